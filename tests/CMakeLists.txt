@@ -33,3 +33,18 @@ if(DEBIAN_PYTHON)
            COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/compare_cli.py
                    $<TARGET_FILE:screwprop> ${CMAKE_SOURCE_DIR}/problems/paper_maarco.yaml 160)
 endif()
+
+# Layers are a build fact: a header that climbs a floor does not compile (src/CMakeLists.txt). Each probe is
+# an object library outside the default build; ctest builds it and expects the build to fail, beside a
+# control probe that must build.
+function(screwprop_layer_probe name source area expect_failure)
+  add_library(${name} OBJECT EXCLUDE_FROM_ALL layers/${source})
+  target_link_libraries(${name} PRIVATE screwprop_${area})
+  add_test(NAME layers.${name}
+           COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target ${name})
+  set_tests_properties(layers.${name} PROPERTIES WILL_FAIL ${expect_failure} RUN_SERIAL TRUE)
+endfunction()
+screwprop_layer_probe(model_cannot_include_config model_includes_config.cpp model TRUE)
+screwprop_layer_probe(optimize_cannot_include_batch optimize_includes_batch.cpp optimize TRUE)
+screwprop_layer_probe(batch_cannot_include_cli batch_includes_cli.cpp batch TRUE)
+screwprop_layer_probe(model_sees_its_own_headers model_includes_model.cpp model FALSE)

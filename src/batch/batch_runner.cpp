@@ -15,8 +15,8 @@
 #include <thread>
 
 #include "screwprop/batch/uncertainty.hpp"
-#include "screwprop/cli/output.hpp"
-#include "screwprop/cli/sweep.hpp"
+#include "screwprop/report/json.hpp"
+#include "screwprop/study/sweep.hpp"
 #include "screwprop/config/optimize_section.hpp"
 #include "screwprop/config/problem_file.hpp"
 #include "screwprop/config/replay_file.hpp"

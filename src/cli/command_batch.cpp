@@ -10,7 +10,8 @@
 
 #include "screwprop/batch/batch_runner.hpp"
 #include "screwprop/cli/commands.hpp"
-#include "screwprop/cli/output.hpp"
+#include "screwprop/report/json.hpp"
+#include "screwprop/report/table.hpp"
 #include "screwprop/config/errors.hpp"
 
 namespace screwprop::cli {

@@ -5,7 +5,8 @@
 #include <numbers>
 
 #include "screwprop/cli/commands.hpp"
-#include "screwprop/cli/output.hpp"
+#include "screwprop/report/json.hpp"
+#include "screwprop/report/table.hpp"
 #include "screwprop/config/problem_file.hpp"
 #include "screwprop/model/payload.hpp"
 

@@ -10,7 +10,8 @@ constexpr double kDeg = 180 / std::numbers::pi;
 }
 
 #include "screwprop/cli/commands.hpp"
-#include "screwprop/cli/output.hpp"
+#include "screwprop/report/json.hpp"
+#include "screwprop/report/table.hpp"
 #include "screwprop/config/optimize_section.hpp"
 #include "screwprop/io/atomic_file.hpp"
 #include "screwprop/optimize/design_optimizer.hpp"

@@ -5,7 +5,8 @@
 #include <iostream>
 
 #include "screwprop/cli/commands.hpp"
-#include "screwprop/cli/output.hpp"
+#include "screwprop/report/json.hpp"
+#include "screwprop/report/table.hpp"
 #include "screwprop/config/replay_file.hpp"
 #include "screwprop/io/atomic_file.hpp"
 #include "screwprop/version.hpp"

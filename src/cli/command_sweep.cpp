@@ -5,8 +5,9 @@
 #include <iostream>
 
 #include "screwprop/cli/commands.hpp"
-#include "screwprop/cli/output.hpp"
-#include "screwprop/cli/sweep.hpp"
+#include "screwprop/report/json.hpp"
+#include "screwprop/report/table.hpp"
+#include "screwprop/study/sweep.hpp"
 #include "screwprop/io/atomic_file.hpp"
 
 namespace screwprop::cli {

@@ -1,5 +1,7 @@
 #include "screwprop/config/optimize_section.hpp"
 
+#include "screwprop/model/check.hpp"
+
 #include "yaml_reading.hpp"
 
 namespace screwprop {
@@ -31,8 +33,8 @@ std::optional<double> read_optional(const YAML::Node& sec, const std::string& le
 
 OptimizeSection read_optimize_section(const Problem& p) {
   const Origin o{p.path, {}};
-  const YAML::Node sec = p.root["optimize"];
-  if (!sec) o.fail("optimize", p.root, "the problem file has no optimize: section");
+  const YAML::Node sec = p.document->root["optimize"];
+  if (!sec) o.fail("optimize", p.document->root, "the problem file has no optimize: section");
   if (!sec.IsMap()) o.fail("optimize", sec, "must be a map of keys");
   reject_unknown(sec, "optimize", kOptimizeKeys, o);
   OptimizeSection out;
@@ -86,6 +88,18 @@ OptimizeSection read_optimize_section(const Problem& p) {
     const std::string h = n.as<std::string>();
     if (h != "exact" && h != "lbfgs") o.fail("optimize.hessian", n, fmt::format("'{}' is not one of exact | lbfgs", h));
     out.exact_hessian = h == "exact";
+  }
+  // The optimiser's own checks of the spec (bounds inside the model's domain at every corner of the box, ...)
+  // run here once, so that their DesignError gets the file and the line of the key at fault.
+  try {
+    DesignProblem(p.vehicle, p.substrates, s);
+  } catch (const DesignError& e) {
+    YAML::Node at = sec;
+    if (e.key().rfind("optimize.", 0) == 0) {
+      const std::string leaf = e.key().substr(9, e.key().find('.', 9) - 9);
+      if (sec[leaf]) at = sec[leaf];
+    }
+    o.fail(e.key(), at, e.detail());
   }
   return out;
 }

@@ -22,87 +22,6 @@ namespace {
 using Range = KeySpec::Range;
 using namespace config_detail;
 
-struct VehicleField {
-  KeySpec spec;
-  double& (*field)(Vehicle&);
-};
-
-// The one table of a problem file's numeric keys.
-const std::vector<VehicleField>& vehicle_fields() {
-  static const std::vector<VehicleField> table{
-      {{"rover.payload", dim::mass, "m_cc: central-console mass, the payload [kg]", true, Range::non_negative},
-       [](Vehicle& v) -> double& { return v.rover.payload; }},
-      {{"rover.half_track", dim::length, "w: centre of mass to each drive axis [m] (transient model)", false,
-        Range::positive},
-       [](Vehicle& v) -> double& { return v.rover.half_track; }},
-      {{"rover.yaw_inertia", dim::inertia, "I_z: yaw inertia of the rover about C [kg m^2] (transient model)",
-        false, Range::positive},
-       [](Vehicle& v) -> double& { return v.rover.yaw_inertia; }},
-      {{"drive.ballast_diameter", dim::length, "D: ballast (central cylinder) diameter [m]", true, Range::positive},
-       [](Vehicle& v) -> double& { return v.drive.ballast_diameter; }},
-      {{"drive.blade_height", dim::length, "h: blade height [m]", true, Range::positive},
-       [](Vehicle& v) -> double& { return v.drive.blade_height; }},
-      {{"drive.pitch_angle", dim::angle, "phi: helix angle at the blade tip [deg]", false, Range::angle_open_90},
-       [](Vehicle& v) -> double& { return v.drive.pitch_angle; }},
-      {{"drive.pitch_length", dim::length, "P: pitch length [m]", false, Range::positive},
-       [](Vehicle& v) -> double& { return v.drive.pitch_length; }},
-      {{"drive.length", dim::length, "L: drive length [m]", true, Range::positive},
-       [](Vehicle& v) -> double& { return v.drive.length; }},
-      {{"drive.mass", dim::mass, "m_HD: mass of one drive [kg] (required with drive.mass_model = fixed)", false,
-        Range::positive},
-       [](Vehicle& v) -> double& { return v.drive.mass; }},
-      {{"drive.shell_thickness", dim::length, "ballast shell and end-cap wall thickness [m] (shell mass model)",
-        false, Range::positive},
-       [](Vehicle& v) -> double& { return v.drive.shell_thickness; }},
-      {{"drive.blade_thickness", dim::length, "helical blade thickness [m] (shell mass model)", false,
-        Range::positive},
-       [](Vehicle& v) -> double& { return v.drive.blade_thickness; }},
-      {{"drive.material_density", dim::density, "density of shell and blade material [kg/m^3] (shell mass model)",
-        false, Range::positive},
-       [](Vehicle& v) -> double& { return v.drive.material_density; }},
-      {{"drive.fittings_mass", dim::mass, "mass that does not scale: motor, bearings [kg] (shell mass model)", false,
-        Range::non_negative},
-       [](Vehicle& v) -> double& { return v.drive.fittings_mass; }},
-      {{"drive.inertia", dim::inertia, "I_x: spin inertia of one drive [kg m^2] (transient model)", false,
-        Range::positive},
-       [](Vehicle& v) -> double& { return v.drive.inertia; }},
-      {{"drive.sinkage", dim::length, "s: sinkage, measured as model.sinkage_reference says [m]", true,
-        Range::positive},
-       [](Vehicle& v) -> double& { return v.drive.sinkage; }},
-      {{"contact.mu_drive", dim::none, "mu1: kinetic friction, drive on substrate [-]", true, Range::non_negative},
-       [](Vehicle& v) -> double& { return v.contact.mu_drive; }},
-      {{"contact.mu_substrate", dim::none, "mu2: kinetic friction, substrate on substrate [-]", true,
-        Range::non_negative},
-       [](Vehicle& v) -> double& { return v.contact.mu_substrate; }},
-  };
-  return table;
-}
-
-struct SubstrateField {
-  KeySpec spec;
-  void (*set)(Substrate&, double);
-};
-
-const std::vector<SubstrateField>& substrate_fields() {
-  static const std::vector<SubstrateField> table{
-      {{"cohesion", dim::pressure, "c: apparent cohesion [Pa]", true, Range::non_negative},
-       [](Substrate& s, double x) { s.cohesion = x; }},
-      {{"friction_angle", dim::angle, "phi_F: angle of internal shearing resistance [deg]", true,
-        Range::angle_open_90},
-       [](Substrate& s, double x) { s.friction_angle = x; }},
-      {{"density", dim::density, "rho: bulk density [kg/m^3]", true, Range::positive},
-       [](Substrate& s, double x) { s.density = x; }},
-      {{"bekker_n", dim::none, "n: Bekker sinkage exponent [-] (kept for later use)", false, Range::positive},
-       [](Substrate& s, double x) { s.bekker_n = x; }},
-      {{"bekker_k_c", dim::none, "k_c: Bekker cohesive modulus, bare SI [N/m^(n+1)]", false, Range::non_negative},
-       [](Substrate& s, double x) { s.bekker_k_c = x; }},
-      {{"bekker_k_phi", dim::none, "k_phi: Bekker frictional modulus, bare SI [N/m^(n+2)]", false,
-        Range::non_negative},
-       [](Substrate& s, double x) { s.bekker_k_phi = x; }},
-  };
-  return table;
-}
-
 const std::vector<std::string> kOptionKeys{"model.pitch_mode", "model.sinkage_reference", "model.load_sharing",
                                            "model.failure_criterion", "drive.mass_model"};
 const std::vector<std::string> kProblemTextKeys{"name", "description", "substrates"};
@@ -188,47 +107,12 @@ std::vector<std::string> substrate_key_names() {
 
 }  // namespace
 
-const std::vector<KeySpec>& problem_keys() {
-  static const std::vector<KeySpec> keys = [] {
-    std::vector<KeySpec> k;
-    for (const auto& f : vehicle_fields()) k.push_back(f.spec);
-    return k;
-  }();
-  return keys;
-}
-
-const std::vector<KeySpec>& substrate_keys() {
-  static const std::vector<KeySpec> keys = [] {
-    std::vector<KeySpec> k;
-    for (const auto& f : substrate_fields()) k.push_back(f.spec);
-    return k;
-  }();
-  return keys;
-}
-
 std::vector<std::string> all_problem_key_names() {
   std::vector<std::string> out(kProblemTextKeys);
   for (const auto& f : vehicle_fields()) out.emplace_back(f.spec.key);
   out.insert(out.end(), kOptionKeys.begin(), kOptionKeys.end());
   return out;
 }
-
-const KeySpec* find_problem_key(const std::string& key) {
-  for (const auto& f : vehicle_fields())
-    if (f.spec.key == key) return &f.spec;
-  return nullptr;
-}
-
-namespace {
-const VehicleField& field_of(const std::string& key) {
-  for (const auto& f : vehicle_fields())
-    if (f.spec.key == key) return f;
-  throw std::out_of_range("unknown problem key " + key);
-}
-}  // namespace
-
-double get_value(const Vehicle& v, const std::string& key) { return field_of(key).field(const_cast<Vehicle&>(v)); }
-void set_value(Vehicle& v, const std::string& key, double value_si) { field_of(key).field(v) = value_si; }
 
 double parse_value(const std::string& key, const std::string& text, const std::string& origin) {
   const KeySpec* spec = find_problem_key(key);
@@ -271,9 +155,9 @@ void check_vehicle(const Vehicle& v, const std::string& origin) {
 Problem load_problem(const std::string& path, const std::vector<std::string>& overrides) {
   Problem p;
   p.path = path;
-  p.root = load_yaml(path);
+  YAML::Node root = load_yaml(path);
   Origin o{path, {}};
-  if (!p.root.IsMap()) o.fail("", p.root, "a problem file is a map of sections (rover, drive, contact, ...)");
+  if (!root.IsMap()) o.fail("", root, "a problem file is a map of sections (rover, drive, contact, ...)");
 
   // --set: problem keys are written into the document; substrate.<key> goes to every substrate.
   const auto names = all_problem_key_names();
@@ -285,7 +169,7 @@ Problem load_problem(const std::string& path, const std::vector<std::string>& ov
       continue;
     }
     if (key.rfind("optimize.", 0) == 0 && key.find('.', 9) == std::string::npos) {
-      set_dotted(p.root, key, value);  // checked by the optimize-section reader
+      set_dotted(root, key, value);  // checked by the optimize-section reader
       continue;
     }
     if (std::find(names.begin(), names.end(), key) == names.end()) {
@@ -293,38 +177,38 @@ Problem load_problem(const std::string& path, const std::vector<std::string>& ov
       throw ConfigError(path + " (--set)", key, 0,
                         guess.empty() ? "unknown key" : fmt::format("unknown key; did you mean '{}'?", guess));
     }
-    set_dotted(p.root, key, value);
+    set_dotted(root, key, value);
     o.overridden.insert(key);
   }
   // A --set of one pitch key makes the file's other one stale: drop it, it is derived below.
-  if (o.overridden.count("drive.pitch_angle") != o.overridden.count("drive.pitch_length") && p.root["drive"]) {
-    p.root["drive"].remove(o.overridden.count("drive.pitch_angle") ? "pitch_length" : "pitch_angle");
+  if (o.overridden.count("drive.pitch_angle") != o.overridden.count("drive.pitch_length") && root["drive"]) {
+    root["drive"].remove(o.overridden.count("drive.pitch_angle") ? "pitch_length" : "pitch_angle");
   }
 
   {
     // Sections read by their own readers (config/optimize_section.cpp) are passed over here.
     std::vector<std::string> allowed = names;
     allowed.push_back("optimize");
-    reject_unknown(p.root, "", allowed, o);
+    reject_unknown(root, "", allowed, o);
   }
-  p.name = p.root["name"] ? p.root["name"].as<std::string>() : fs::path(path).stem().string();
-  p.description = p.root["description"] ? p.root["description"].as<std::string>() : "";
+  p.name = root["name"] ? root["name"].as<std::string>() : fs::path(path).stem().string();
+  p.description = root["description"] ? root["description"].as<std::string>() : "";
 
-  const YAML::Node model = p.root["model"];
+  const YAML::Node model = root["model"];
   p.vehicle.options.pitch_mode = read_option<PitchMode>(model, "pitch_mode", o);
   p.vehicle.options.sinkage_reference = read_option<SinkageReference>(model, "sinkage_reference", o);
   p.vehicle.options.load_sharing = read_option<LoadSharing>(model, "load_sharing", o);
   p.vehicle.options.failure_criterion = read_option<FailureCriterion>(model, "failure_criterion", o);
-  p.vehicle.drive.mass_model = read_option<DriveMassModel>(p.root["drive"], "mass_model", o);
+  p.vehicle.drive.mass_model = read_option<DriveMassModel>(root["drive"], "mass_model", o);
 
   std::set<std::string> present;
   for (const auto& f : vehicle_fields()) {
     const std::string key(f.spec.key);
     const auto dot = key.find('.');
-    const YAML::Node section = p.root[key.substr(0, dot)];
+    const YAML::Node section = root[key.substr(0, dot)];
     const YAML::Node n = section ? section[key.substr(dot + 1)] : YAML::Node();
     if (!n) {
-      if (f.spec.required) o.fail(key, section ? section : p.root, "missing key");
+      if (f.spec.required) o.fail(key, section ? section : root, "missing key");
       f.field(p.vehicle) = std::numeric_limits<double>::quiet_NaN();
       continue;
     }
@@ -334,10 +218,10 @@ Problem load_problem(const std::string& path, const std::vector<std::string>& ov
 
   // The drive-mass model decides which mass keys are needed.
   if (p.vehicle.drive.mass_model == DriveMassModel::fixed) {
-    if (!present.count("drive.mass")) o.fail("drive.mass", p.root["drive"], "missing key (drive.mass_model is fixed)");
+    if (!present.count("drive.mass")) o.fail("drive.mass", root["drive"], "missing key (drive.mass_model is fixed)");
   } else {
     for (const char* key : {"drive.shell_thickness", "drive.blade_thickness", "drive.material_density"})
-      if (!present.count(key)) o.fail(key, p.root["drive"], "missing key (drive.mass_model is shell)");
+      if (!present.count(key)) o.fail(key, root["drive"], "missing key (drive.mass_model is shell)");
     if (!present.count("drive.fittings_mass")) p.vehicle.drive.fittings_mass = 0;
   }
 
@@ -345,7 +229,7 @@ Problem load_problem(const std::string& path, const std::vector<std::string>& ov
   Drive& d = p.vehicle.drive;
   const double r = d.ballast_diameter / 2 + d.blade_height;
   const bool has_angle = present.count("drive.pitch_angle"), has_length = present.count("drive.pitch_length");
-  if (!has_angle && !has_length) o.fail("drive.pitch_angle", p.root["drive"], "missing key (or give drive.pitch_length)");
+  if (!has_angle && !has_length) o.fail("drive.pitch_angle", root["drive"], "missing key (or give drive.pitch_length)");
   if (has_angle && !has_length) d.pitch_length = 2 * std::numbers::pi * r * std::tan(d.pitch_angle);
   if (has_length && !has_angle) d.pitch_angle = std::atan(d.pitch_length / (2 * std::numbers::pi * r));
   if (has_angle && has_length) {
@@ -354,7 +238,7 @@ Problem load_problem(const std::string& path, const std::vector<std::string>& ov
     const bool geometry_overridden = o.overridden.count("drive.ballast_diameter") || o.overridden.count("drive.blade_height");
     const double implied = 2 * std::numbers::pi * r * std::tan(d.pitch_angle);
     if (!geometry_overridden && std::abs(implied - d.pitch_length) > 0.01 * d.pitch_length)
-      o.fail("drive.pitch_length", p.root["drive"]["pitch_length"],
+      o.fail("drive.pitch_length", root["drive"]["pitch_length"],
              fmt::format("disagrees with drive.pitch_angle: at r = {:.6g} m the angle gives P = {:.6g} m; give one of "
                          "them, and say which holds with model.pitch_mode",
                          r, implied));
@@ -369,13 +253,13 @@ Problem load_problem(const std::string& path, const std::vector<std::string>& ov
     require_valid(p.vehicle);
   } catch (const DesignError& e) {
     const auto dot = e.key().find('.');
-    const YAML::Node section = dot == std::string::npos ? YAML::Node() : YAML::Node(p.root[e.key().substr(0, dot)]);
-    o.fail(e.key(), section && section.IsMap() ? YAML::Node(section[e.key().substr(dot + 1)]) : YAML::Node(p.root), e.detail());
+    const YAML::Node section = dot == std::string::npos ? YAML::Node() : YAML::Node(root[e.key().substr(0, dot)]);
+    o.fail(e.key(), section && section.IsMap() ? YAML::Node(section[e.key().substr(dot + 1)]) : YAML::Node(root), e.detail());
   }
 
   // Substrates.
-  const YAML::Node list = p.root["substrates"];
-  if (!list) o.fail("substrates", p.root, "missing key: a list of substrate names");
+  const YAML::Node list = root["substrates"];
+  if (!list) o.fail("substrates", root, "missing key: a list of substrate names");
   if (!list.IsSequence() || list.size() == 0) o.fail("substrates", list, "must be a non-empty list of substrate names");
   for (const auto& entry : list) {
     const std::string name = entry.as<std::string>();
@@ -388,6 +272,7 @@ Problem load_problem(const std::string& path, const std::vector<std::string>& ov
     Substrate s = load_substrate(file->lexically_normal().string(), substrate_overrides);
     p.substrates.push_back(std::move(s));
   }
+  p.document = std::make_shared<const ProblemDocument>(ProblemDocument{root});
   return p;
 }
 

@@ -13,6 +13,15 @@
 #include "screwprop/config/errors.hpp"
 #include "screwprop/config/problem_file.hpp"
 
+namespace screwprop {
+
+/// The document of a problem file, after --set overrides.
+struct ProblemDocument {
+  YAML::Node root;
+};
+
+}  // namespace screwprop
+
 namespace screwprop::config_detail {
 
 using Range = KeySpec::Range;

@@ -5,10 +5,9 @@
 #include <cmath>
 #include <numbers>
 
-#include "screwprop/config/errors.hpp"
-#include "screwprop/config/problem_file.hpp"
 #include "screwprop/model/autodiff.hpp"
 #include "screwprop/model/check.hpp"
+#include "screwprop/model/keys.hpp"
 #include "screwprop/model/payload.hpp"
 
 namespace screwprop {
@@ -42,17 +41,17 @@ int key_index(const std::string& key) {
 DesignProblem::DesignProblem(const Vehicle& base, std::vector<Substrate> substrates, OptimizeSpec spec)
     : base_(base), substrates_(std::move(substrates)), spec_(std::move(spec)), variable_of_key_(kDesignVariableKeys.size(), -1) {
   for (const auto& p : parameters())
-    if (!std::isfinite(p.value)) throw ConfigError("optimize", p.name, 0, fmt::format("must be finite (got {})", p.value));
+    if (!std::isfinite(p.value)) throw DesignError(p.name, fmt::format("must be finite (got {})", p.value));
   std::vector<double> scale, lower, upper, start;
   for (const auto& v : spec_.variables) {
     const int k = key_index(v.key);
-    if (k < 0) throw ConfigError("optimize", "optimize.variables", 0, fmt::format("'{}' cannot be a design variable", v.key));
+    if (k < 0) throw DesignError("optimize.variables", fmt::format("'{}' cannot be a design variable", v.key));
     if ((v.key == "drive.pitch_angle" && base_.options.pitch_mode != PitchMode::fixed_angle) ||
         (v.key == "drive.pitch_length" && base_.options.pitch_mode != PitchMode::fixed_length))
-      throw ConfigError("optimize", "optimize.variables", 0,
+      throw DesignError("optimize.variables",
                         fmt::format("{} does not hold under model.pitch_mode = {}", v.key, option_name(base_.options.pitch_mode)));
     if (!(v.lower > 0 && v.lower <= v.upper && std::isfinite(v.upper)))
-      throw ConfigError("optimize", "optimize.variables." + v.key, 0,
+      throw DesignError("optimize.variables." + v.key,
                         fmt::format("bounds [{}, {}] must be positive, finite and ordered", v.lower, v.upper));
     variable_of_key_[k] = static_cast<int>(scale.size());
     variable_names_.push_back(v.key);
@@ -70,13 +69,13 @@ DesignProblem::DesignProblem(const Vehicle& base, std::vector<Substrate> substra
     try {
       require_valid(v);
     } catch (const DesignError& e) {
-      throw ConfigError("optimize", "optimize.variables", 0,
+      throw DesignError("optimize.variables",
                         fmt::format("the bounds leave the model's domain at a corner of the box: {}", e.what()));
     }
   }
   if (!(spec_.payload_lower >= 0 && spec_.payload_upper > spec_.payload_lower))
-    throw ConfigError("optimize", "optimize.payload", 0, "bounds must satisfy 0 <= lower < upper");
-  if (!(spec_.safety_factor >= 1)) throw ConfigError("optimize", "optimize.safety_factor", 0, "must be at least 1");
+    throw DesignError("optimize.payload", "bounds must satisfy 0 <= lower < upper");
+  if (!(spec_.safety_factor >= 1)) throw DesignError("optimize.safety_factor", "must be at least 1");
 
   // Payload: start from half the maximum payload of the start design on the weakest substrate.
   payload_index_ = static_cast<int>(scale.size());

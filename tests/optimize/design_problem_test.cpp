@@ -262,21 +262,21 @@ TEST(DesignProblem, BadInputIsRejected) {
   const Loaded l = load("paper_maarco.yaml");
   OptimizeSpec bad = l.spec;
   bad.variables[0].key = "rover.half_track";
-  EXPECT_THROW(DesignProblem(l.problem.vehicle, l.problem.substrates, bad), ConfigError);
+  EXPECT_THROW(DesignProblem(l.problem.vehicle, l.problem.substrates, bad), DesignError);
   bad = l.spec;
   bad.variables[1].upper = 0.03;  // h up to 30 mm with blade_tip (s = 16.5 mm) leaves the domain
   Vehicle tip = l.problem.vehicle;
   tip.options.sinkage_reference = SinkageReference::blade_tip;
-  EXPECT_THROW(DesignProblem(tip, l.problem.substrates, bad), ConfigError);
+  EXPECT_THROW(DesignProblem(tip, l.problem.substrates, bad), DesignError);
   bad = l.spec;
   bad.safety_factor = 0.5;
-  EXPECT_THROW(DesignProblem(l.problem.vehicle, l.problem.substrates, bad), ConfigError);
+  EXPECT_THROW(DesignProblem(l.problem.vehicle, l.problem.substrates, bad), DesignError);
   Vehicle nan = l.problem.vehicle;
   nan.contact.mu_substrate = std::nan("");
-  EXPECT_THROW(DesignProblem(nan, l.problem.substrates, l.spec), ConfigError);
+  EXPECT_THROW(DesignProblem(nan, l.problem.substrates, l.spec), DesignError);
   std::vector<Substrate> subs = l.problem.substrates;
   subs[1].cohesion = std::nan("");
-  EXPECT_THROW(DesignProblem(l.problem.vehicle, subs, l.spec), ConfigError);
+  EXPECT_THROW(DesignProblem(l.problem.vehicle, subs, l.spec), DesignError);
 }
 
 TEST(DesignOptimizer, MotorPowerLimitBindsWhenTight) {

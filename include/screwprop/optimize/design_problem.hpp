@@ -48,7 +48,8 @@ struct SensitivityParameter {
 
 class DesignProblem : public NlpProblem {
  public:
-  /// Throws ConfigError (key "optimize.variables") when the bounds leave the model's domain.
+  /// Throws DesignError naming the optimize key at fault (e.g. "optimize.variables") when the spec is
+  /// malformed or its bounds leave the model's domain; the config layer adds the file and line.
   DesignProblem(const Vehicle& base, std::vector<Substrate> substrates, OptimizeSpec spec);
 
   int num_variables() const override { return static_cast<int>(scale_.size()); }

@@ -1,11 +1,11 @@
-#include "screwprop/cli/sweep.hpp"
+#include "screwprop/study/sweep.hpp"
 
 #include <fmt/format.h>
 
 #include <cmath>
 #include <numbers>
 
-#include "screwprop/cli/output.hpp"
+#include "screwprop/config/problem_file.hpp"
 #include "screwprop/model/check.hpp"
 
 namespace screwprop {
