@@ -46,7 +46,7 @@ def main():
          f"Made by `scripts/verification_study.py` on {datetime.date.today().isoformat()} at revision `{rev or 'unknown'}`: "
          "every `problems/replays/verify_*.yaml` replayed with the transient planar model (CVODE, BDF, rtol 1e-10 "
          "unless the file says otherwise), every number read from the JSON that run wrote.\n",
-         "Per substrate: the optimum design at its optimum payload (must stick; steady state = spec §3 to 1e-6), "
+         "Per substrate: the optimum design at its optimum payload (must stick; steady state = docs/model.md §3 to 1e-6), "
          "at 1.05 x its maximum payload (must slip), a launch from rest at the 5 N m torque limit (does the design "
          "survive the transient?), and a left turn.\n",
          f"**{sum(r['verification']['passed'] for r in results)} of {len(results)} replays passed.**\n",
@@ -71,7 +71,7 @@ def main():
         L.append(line)
     L.append("")
     L.append("Reading: the optima hold in steady motion with the margin of SF = 1.2 (U = 0.833), and their steady "
-             "blade force, torque and speed equal the closed forms of spec §3. Above the maximum payload the blade "
+             "blade force, torque and speed equal the closed forms of docs/model.md §3. Above the maximum payload the blade "
              "force reaches the capacity N_fail(W) as soon as the rover moves and the drives slip, with a steady slip ratio of a few per cent. A launch at the full "
              "5 N m torque fails the substrate at once (peak U = 1: the drives spin until the speed controller "
              "lets the torque fall back), so these designs need a torque ramp at start. In the turns the drives slip: "

@@ -1,5 +1,5 @@
 # The clayey_soil optimum of maarco_design at its optimum payload (SF = 1.2): the substrate must hold, and the
-# steady state must equal the closed forms of spec §3.
+# steady state must equal the closed forms of docs/model.md §3.
 description: "clayey_soil optimum at the optimum payload, speed control to 0.2 m/s"
 problem: ../maarco_design.yaml
 substrate: clayey_soil

@@ -1,5 +1,5 @@
 # The dry_sand optimum of maarco_design at its optimum payload (SF = 1.2): the substrate must hold, and the
-# steady state must equal the closed forms of spec §3.
+# steady state must equal the closed forms of docs/model.md §3.
 description: "dry_sand optimum at the optimum payload, speed control to 0.2 m/s"
 problem: ../maarco_design.yaml
 substrate: dry_sand

@@ -9,6 +9,7 @@
 #include "screwprop/report/table.hpp"
 #include "screwprop/config/problem_file.hpp"
 #include "screwprop/model/payload.hpp"
+#include "screwprop/model/units.hpp"
 
 namespace screwprop::cli {
 
@@ -80,7 +81,7 @@ int run_check(const CommonArgs& args) {
     for (const auto& res : results) r.push_back(get(res));
     t.add(r);
   };
-  constexpr double deg = 180 / std::numbers::pi;
+  constexpr double deg = kDegreesPerRadian;
   row("pitch length P", "m", [](const CheckResult& r) { return num(r.geometry.pitch_length); });
   row("helix angle phi", "deg", [&](const CheckResult& r) { return num(r.geometry.pitch_angle * deg); });
   row("effective radius r", "m", [](const CheckResult& r) { return num(r.geometry.effective_radius); });

@@ -6,7 +6,6 @@
 #include <numbers>
 
 namespace {
-constexpr double kDeg = 180 / std::numbers::pi;
 }
 
 #include "screwprop/cli/commands.hpp"
@@ -15,6 +14,7 @@ constexpr double kDeg = 180 / std::numbers::pi;
 #include "screwprop/config/optimize_section.hpp"
 #include "screwprop/io/atomic_file.hpp"
 #include "screwprop/optimize/design_optimizer.hpp"
+#include "screwprop/model/units.hpp"
 
 namespace screwprop::cli {
 
@@ -67,7 +67,7 @@ int run_optimize(const CommonArgs& args, const OptimizeArgs& opt) {
       for (double u : r.utilization) umax = std::max(umax, u);
       const Drive& d = r.design.drive;
       t.add({label, std::string(status_name(r.solve.status)), num(r.max_payload, 7), num(d.ballast_diameter * 1e3, 5),
-             num(d.blade_height * 1e3, 5), num(d.pitch_angle * kDeg, 4), num(d.pitch_length * 1e3, 5), num(r.drive_mass, 4),
+             num(d.blade_height * 1e3, 5), num(d.pitch_angle * kDegreesPerRadian, 4), num(d.pitch_length * 1e3, 5), num(r.drive_mass, 4),
              num(r.motor_torque, 4), num(umax, 6), std::to_string(r.solve.iterations), std::to_string(r.solve.evaluations),
              num(r.solve.seconds * 1e3, 3)});
     }

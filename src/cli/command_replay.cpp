@@ -16,7 +16,7 @@ namespace screwprop::cli {
 int run_replay(const ReplayArgs& args) {
   const ReplayFile rf = load_replay(args.file, args.sets);
   const ReplayResult r = run_replay(rf.input);
-  // The same command on both drives: a straight-line run, where spec §3 applies.
+  // The same command on both drives: a straight-line run, where docs/model.md §3 applies.
   const Verification v = verify(r, rf.expect, rf.input.motors[0] == rf.input.motors[1]);
   nlohmann::json out{{"command", "replay"},
                      {"replay", rf.path},

@@ -225,7 +225,7 @@ Problem load_problem(const std::string& path, const std::vector<std::string>& ov
     if (!present.count("drive.fittings_mass")) p.vehicle.drive.fittings_mass = 0;
   }
 
-  // Pitch: either key, or both if they agree; the other is derived at the file's geometry (spec §2).
+  // Pitch: either key, or both if they agree; the other is derived at the file's geometry (docs/model.md §2).
   Drive& d = p.vehicle.drive;
   const double r = d.ballast_diameter / 2 + d.blade_height;
   const bool has_angle = present.count("drive.pitch_angle"), has_length = present.count("drive.pitch_length");

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include "screwprop/model/units.hpp"
 
 namespace screwprop {
 namespace {
@@ -17,7 +18,6 @@ struct Unit {
   Dimension dim;
 };
 
-constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr std::array<Unit, 31> kUnits{{
     {"m", 1, dim::length},         {"mm", 1e-3, dim::length},     {"cm", 1e-2, dim::length},
     {"km", 1e3, dim::length},      {"um", 1e-6, dim::length},     {"kg", 1, dim::mass},
@@ -26,7 +26,7 @@ constexpr std::array<Unit, 31> kUnits{{
     {"N", 1, dim::force},          {"kN", 1e3, dim::force},       {"Pa", 1, dim::pressure},
     {"kPa", 1e3, dim::pressure},   {"MPa", 1e6, dim::pressure},   {"GPa", 1e9, dim::pressure},
     {"J", 1, {2, 1, -2, 0}},       {"kJ", 1e3, {2, 1, -2, 0}},    {"W", 1, dim::power},
-    {"kW", 1e3, dim::power},       {"rad", 1, dim::angle},        {"deg", kDeg, dim::angle},
+    {"kW", 1e3, dim::power},       {"rad", 1, dim::angle},        {"deg", kRadiansPerDegree, dim::angle},
     {"rpm", 2 * std::numbers::pi / 60, dim::angular_speed},       {"mN", 1e-3, dim::force},
     {"Nm", 1, dim::torque},        {"mNm", 1e-3, dim::torque},    {"mrad", 1e-3, dim::angle},
     {"Wh", 3600, {2, 1, -2, 0}},   {"percent", 0.01, dim::none},

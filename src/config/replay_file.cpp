@@ -6,6 +6,7 @@
 
 #include "screwprop/model/payload.hpp"
 #include "yaml_reading.hpp"
+#include "screwprop/model/units.hpp"
 
 namespace screwprop {
 using namespace config_detail;
@@ -101,7 +102,7 @@ double apply_optimum(const std::string& json_path, const std::string& label, Veh
     const auto& d = r.at("design");
     v.drive.ballast_diameter = d.at("ballast_diameter_m");
     v.drive.blade_height = d.at("blade_height_m");
-    v.drive.pitch_angle = d.at("pitch_angle_deg").get<double>() * std::numbers::pi / 180;
+    v.drive.pitch_angle = d.at("pitch_angle_deg").get<double>() * kRadiansPerDegree;
     v.drive.pitch_length = d.at("pitch_length_m");
     v.drive.length = d.at("length_m");
     v.drive.sinkage = d.at("sinkage_m");

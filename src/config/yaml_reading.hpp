@@ -12,6 +12,7 @@
 
 #include "screwprop/config/errors.hpp"
 #include "screwprop/config/problem_file.hpp"
+#include "screwprop/model/units.hpp"
 
 namespace screwprop {
 
@@ -65,7 +66,7 @@ inline void check_range(const KeySpec& spec, double value, const Origin& o, cons
     case Range::angle_open_90:
       if (!(value > 0 && value < std::numbers::pi / 2))
         o.fail(key, n, fmt::format("must lie strictly between 0 deg and 90 deg (got {:.6g} deg)",
-                                   value * 180 / std::numbers::pi));
+                                   value * kDegreesPerRadian));
       break;
   }
 }

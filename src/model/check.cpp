@@ -1,6 +1,7 @@
 #include "screwprop/model/check.hpp"
 
 #include <fmt/format.h>
+#include "screwprop/model/units.hpp"
 
 namespace screwprop {
 
@@ -9,12 +10,12 @@ Geometry valid_geometry(const Vehicle& v) {
   const Geometry g = compute_geometry(v.drive, v.options);
   if (!(g.pitch_angle > 0 && g.pitch_angle < std::numbers::pi / 2))
     throw DesignError("drive.pitch_length",
-                      fmt::format("gives a helix angle of {} deg, outside (0, 90) deg", g.pitch_angle * 180 / std::numbers::pi));
+                      fmt::format("gives a helix angle of {} deg, outside (0, 90) deg", g.pitch_angle * kDegreesPerRadian));
   if (self_locking(g.pitch_angle, v.contact.mu_drive))
     throw DesignError("contact.mu_drive", fmt::format(
         "the drive self-locks: mu1 tan(phi) = {:.4g} >= 1 (contact.mu_drive = {}, helix angle {:.4g} deg); "
         "eq 51 has no steady state",
-        v.contact.mu_drive * std::tan(g.pitch_angle), v.contact.mu_drive, g.pitch_angle * 180 / std::numbers::pi));
+        v.contact.mu_drive * std::tan(g.pitch_angle), v.contact.mu_drive, g.pitch_angle * kDegreesPerRadian));
   if (!(g.area_blade > 0 && g.area_ballast > 0 && g.area_wall > 0 && g.elements > 0))
     throw DesignError("drive.sinkage", "leaves the drive no substrate element: check it against the drive size");
   return g;

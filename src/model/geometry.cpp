@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include "screwprop/model/units.hpp"
 
 namespace screwprop {
 
@@ -18,7 +19,7 @@ std::optional<DomainProblem> geometry_problem(const Drive& d, const ModelOptions
   if (opt.pitch_mode == PitchMode::fixed_angle) {
     if (!std::isfinite(d.pitch_angle) || d.pitch_angle <= 0 || d.pitch_angle >= std::numbers::pi / 2)
       return DomainProblem{"drive.pitch_angle", fmt::format("must lie in (0 deg, 90 deg) (got {} deg)",
-                                                            d.pitch_angle * 180 / std::numbers::pi)};
+                                                            d.pitch_angle * kDegreesPerRadian)};
   } else if (!positive(d.pitch_length)) {
     return not_positive("drive.pitch_length", d.pitch_length);
   }

@@ -20,7 +20,7 @@ PrincipalStresses principal_values(const Eigen::Matrix3d& tensor) {
 }
 
 double shear_strength(double sigma_ms, const Substrate& sub, FailureCriterion criterion) {
-  // Tension is positive, so compression (sigma_ms < 0) strengthens: model-spec §1, erratum of eq 65.
+  // Tension is positive, so compression (sigma_ms < 0) strengthens: docs/model.md §5, erratum of eq 65.
   switch (criterion) {
     case FailureCriterion::paper:
       return sub.cohesion - sigma_ms * std::tan(sub.friction_angle);

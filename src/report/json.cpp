@@ -7,11 +7,11 @@
 #include <numbers>
 
 #include "screwprop/version.hpp"
+#include "screwprop/model/units.hpp"
 
 namespace screwprop {
 
 namespace {
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 // JSON has no infinity: an unbounded payload is null, with its status saying why.
 nlohmann::json finite_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 }  // namespace
@@ -23,7 +23,7 @@ nlohmann::json to_json(const CheckResult& r) {
   for (int i = 0; i < 3; ++i) tensor.push_back({r.element.tensor(i, 0), r.element.tensor(i, 1), r.element.tensor(i, 2)});
   return {
       {"pitch_length_m", g.pitch_length},
-      {"pitch_angle_deg", g.pitch_angle * kRadToDeg},
+      {"pitch_angle_deg", g.pitch_angle * kDegreesPerRadian},
       {"effective_radius_m", g.effective_radius},
       {"surface_depth_m", g.surface_depth},
       {"elements_per_drive", g.elements},
@@ -52,7 +52,6 @@ nlohmann::json to_json(const CheckResult& r) {
 }
 
 nlohmann::json to_json(const DesignResult& r, const std::string& label) {
-  constexpr double kDeg = 180 / std::numbers::pi;
   const Drive& d = r.design.drive;
   nlohmann::json j{
       {"substrate", label},
@@ -69,7 +68,7 @@ nlohmann::json to_json(const DesignResult& r, const std::string& label) {
       {"design",
        {{"ballast_diameter_m", d.ballast_diameter},
         {"blade_height_m", d.blade_height},
-        {"pitch_angle_deg", d.pitch_angle * kDeg},
+        {"pitch_angle_deg", d.pitch_angle * kDegreesPerRadian},
         {"pitch_length_m", d.pitch_length},
         {"length_m", d.length},
         {"sinkage_m", d.sinkage},

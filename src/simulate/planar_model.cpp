@@ -18,7 +18,7 @@ PlanarRates planar_rates(const PlanarParameters& p, const PlanarState& s, const 
                          const std::array<double, 2>& torque) {
   const double beta = s[2], xd = s[5], yd = s[6], bd = s[7], thdl = s[8], thdr = s[9];
   const double cb = std::cos(beta), sb = std::sin(beta), cp = std::cos(p.pitch_angle), sp = std::sin(p.pitch_angle);
-  // Body-frame velocity of C and of the two contact points (spec §5).
+  // Body-frame velocity of C and of the two contact points (docs/replay.md).
   const double u = xd * cb + yd * sb, v = -xd * sb + yd * cb;
   const Eigen::Vector2d vel[2] = {{u - p.half_track * bd, v + p.radius * thdl}, {u + p.half_track * bd, v - p.radius * thdr}};
   const Eigen::Vector2d n[2] = {{cp, -sp}, {cp, sp}};  // blade normals (eq 7-8)

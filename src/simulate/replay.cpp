@@ -159,7 +159,7 @@ ReplayResult run_replay(const ReplayInput& input) {
   if (!(st.duration > 0 && st.output_interval > 0 && st.relative_tolerance > 0 && st.absolute_tolerance > 0))
     throw std::invalid_argument("replay: duration, output interval and tolerances must be positive");
   Integration c{&in, planar_parameters(in.vehicle, in.substrate, st), {Regime::stick, Regime::stick}, nullptr};
-  // A speed controller may take its feedforward from the steady state of spec §3 at this mass.
+  // A speed controller may take its feedforward from the steady state of docs/model.md §3 at this mass.
   const SteadyState ss = steady_state(c.p.mass, c.p.pitch_angle, c.p.radius, c.p.pitch_length, c.p.mu_drive);
   for (auto& m : in.motors)
     if (m.mode == MotorCommand::Mode::speed && m.feedforward_steady) m.feedforward = ss.motor_torque;

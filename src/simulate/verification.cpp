@@ -54,7 +54,7 @@ Verification verify(const ReplayResult& r, Expectation expect, bool straight) {
     for (auto [name, err] : {std::pair{"blade force N", v.normal_force_error}, {"motor torque", v.torque_error},
                              {"speed", v.speed_error}})
       if (err && *err > kVerificationTolerance)
-        fail(fmt::format("steady {} differs from spec §3 by {:.3g} (relative)", name, *err));
+        fail(fmt::format("steady {} differs from docs/model.md §3 by {:.3g} (relative)", name, *err));
   }
   if (expect == Expectation::slip && !slips) fail("expected the substrate to fail (slip), but both drives held");
   return v;

@@ -7,6 +7,7 @@
 
 #include "screwprop/config/problem_file.hpp"
 #include "screwprop/model/check.hpp"
+#include "screwprop/model/units.hpp"
 
 namespace screwprop {
 
@@ -23,7 +24,7 @@ std::string unit_suffix(const std::string& key) {
 }
 double display(const std::string& key, double si) {
   const KeySpec* spec = find_problem_key(key);
-  return spec && spec->dimension == dim::angle ? si * 180.0 / std::numbers::pi : si;
+  return spec && spec->dimension == dim::angle ? si * kDegreesPerRadian : si;
 }
 }  // namespace
 

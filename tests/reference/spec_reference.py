@@ -1,4 +1,4 @@
-"""An independent implementation of model-spec §2-4 in NumPy, written from the spec, not from the C++.
+"""An independent implementation of docs/model.md §2–4 in NumPy, written from the spec, not from the C++.
 
 It shares no code with screwprop: eigenvalues come from LAPACK (numpy.linalg.eigvalsh) and the maximum
 payload from plain bisection on U(m) - 1. tests/reference/compare_cli.py checks the CLI against it.

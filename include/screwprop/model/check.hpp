@@ -42,7 +42,7 @@ void require_valid(const Vehicle& v);
 /// The geometry of a valid vehicle (throws DesignError otherwise).
 Geometry valid_geometry(const Vehicle& v);
 
-/// Steady state, stress tensor and failure check at the vehicle's payload (spec §2-4).
+/// Steady state, stress tensor and failure check at the vehicle's payload (docs/model.md §2–4).
 CheckResult check_design(const Vehicle& v, const Substrate& sub);
 
 /// The same for a geometry already computed (hot path of the payload search).

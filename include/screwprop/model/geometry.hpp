@@ -1,5 +1,5 @@
 #pragma once
-// Geometry of one helical drive and of the substrate element between two blade turns (model-spec §2).
+// Geometry of one helical drive and of the substrate element between two blade turns (docs/model.md §2).
 #include <cmath>
 #include <numbers>
 #include <optional>
@@ -100,7 +100,7 @@ T helicoid_turn_area(const T& a, const T& b, const T& pitch) {
 }
 
 /// Mass of one drive [kg]: drive.mass with the fixed model; with the shell model the fittings plus a ballast
-/// shell (side and two end caps) and a blade of L/P turns, all of one material (spec §6).
+/// shell (side and two end caps) and a blade of L/P turns, all of one material (docs/optimize.md).
 template <class T>
 T drive_mass(const GeometryT<T>& g, const T& length, const Drive& d) {
   if (d.mass_model == DriveMassModel::fixed) return T(d.mass) + 0.0 * length;

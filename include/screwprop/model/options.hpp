@@ -1,5 +1,5 @@
 #pragma once
-// The model's enumerated choices (model-spec §2–4), each in one table: name, meaning, default.
+// The model's enumerated choices (docs/model.md §2–4), each in one table: name, meaning, default.
 // The config parser, the CLI help and docs/model.md all read these tables.
 #include <array>
 #include <optional>
@@ -8,15 +8,15 @@
 
 namespace screwprop {
 
-/// Which of pitch angle and pitch length holds fixed when D or h change (spec §2).
+/// Which of pitch angle and pitch length holds fixed when D or h change (docs/model.md §2).
 enum class PitchMode { fixed_angle, fixed_length };
-/// What the sinkage s is measured to (spec §2).
+/// What the sinkage s is measured to (docs/model.md §2).
 enum class SinkageReference { ballast, blade_tip };
-/// How a drive's load is shared by the substrate elements along it (spec §2).
+/// How a drive's load is shared by the substrate elements along it (docs/model.md §2).
 enum class LoadSharing { distributed, single };
-/// The shear strength of the substrate (spec §4, paper eq 65).
+/// The shear strength of the substrate (docs/model.md §4, paper eq 65).
 enum class FailureCriterion { paper, mohr_coulomb };
-/// How the mass of a drive follows its size (spec §6).
+/// How the mass of a drive follows its size (docs/optimize.md).
 enum class DriveMassModel { fixed, shell };
 
 template <class E>

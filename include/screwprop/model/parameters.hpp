@@ -8,7 +8,7 @@
 
 namespace screwprop {
 
-inline constexpr double kGravity = 9.81;  ///< g [m/s^2] (model-spec: g = 9.81)
+inline constexpr double kGravity = 9.81;  ///< g [m/s^2] (docs/model.md §1)
 
 /// One helical drive (Archimedes screw). Both drives of the rover are alike.
 struct Drive {

@@ -1,5 +1,5 @@
 #pragma once
-// Maximum payload of a design on a substrate, and the blade-force capacity N_fail(W) (model-spec §4).
+// Maximum payload of a design on a substrate, and the blade-force capacity N_fail(W) (docs/model.md §4).
 #include <string_view>
 
 #include "screwprop/model/check.hpp"
@@ -38,7 +38,7 @@ struct BladeForceWindow {
   double upper = 0;    ///< N_fail(W): the blade force at which the element fails by thrust [N]
 };
 
-/// The window of blade forces, found on the convex failure margin (model-spec §4, N_fail(W)).
+/// The window of blade forces, found on the convex failure margin (docs/model.md §4, N_fail(W)).
 /// Used by the transient model's slip regime.
 BladeForceWindow blade_force_window(const Geometry& g, double drive_load, const Contact& contact,
                                     const Substrate& sub, FailureCriterion criterion);

@@ -1,5 +1,5 @@
 #pragma once
-// Steady straight-line motion (paper eq 49-51, model-spec §3).
+// Steady straight-line motion (paper eq 49-51, docs/model.md §3).
 #include <cmath>
 #include <numbers>
 

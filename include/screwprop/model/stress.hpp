@@ -1,5 +1,5 @@
 #pragma once
-// Stress state of one substrate element and the failure check (paper eq 53-66, model-spec §4).
+// Stress state of one substrate element and the failure check (paper eq 53-66, docs/model.md §4).
 #include <Eigen/Core>
 #include <cmath>
 
@@ -72,7 +72,7 @@ PrincipalStresses principal_stresses(const Eigen::Matrix3d& tensor);
 /// The same without eigenvectors (the hot path of check and payload); `vectors` is left zero.
 PrincipalStresses principal_values(const Eigen::Matrix3d& tensor);
 
-/// Shear strength on the plane of maximum shear (eq 65 corrected, model-spec §1 and §4) [Pa].
+/// Shear strength on the plane of maximum shear (eq 65 corrected, docs/model.md §4 and §5) [Pa].
 double shear_strength(double sigma_at_max_shear, const Substrate& sub, FailureCriterion criterion);
 
 /// The failure margin tau_max - strength [Pa]: >= 0 exactly when the element fails

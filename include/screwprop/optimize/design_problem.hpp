@@ -1,5 +1,5 @@
 #pragma once
-// The rover design NLP (model-spec §6): maximise the payload over drive geometry subject to the substrate
+// The rover design NLP (docs/optimize.md): maximise the payload over drive geometry subject to the substrate
 // failure check on every substrate of the set, with eq 50-51 as equality constraints on N and tau.
 #include <optional>
 #include <string>

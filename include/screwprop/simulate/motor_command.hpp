@@ -1,5 +1,5 @@
 #pragma once
-// Motor torque commands for the transient replay (model-spec §5): constant, a time table, or a PI speed
+// Motor torque commands for the transient replay (docs/replay.md): constant, a time table, or a PI speed
 // controller with a torque limit and, optionally, a DC motor's torque-speed line.
 #include <optional>
 #include <utility>
@@ -16,8 +16,8 @@ struct MotorCommand {
   double ki = 0;             ///< integral gain [N m/rad]
   double torque_limit = 0;   ///< speed mode: the motor's torque limit [N m]
   double ramp_time = 0;      ///< speed mode: the speed target ramps up linearly over this time [s]
-  double feedforward = 0;    ///< speed mode: torque added to the PI output, e.g. the steady torque of spec §3 [N m]
-  bool feedforward_steady = false;  ///< speed mode: take the feedforward from spec §3 at the replay's mass
+  double feedforward = 0;    ///< speed mode: torque added to the PI output, e.g. the steady torque of docs/model.md §3 [N m]
+  bool feedforward_steady = false;  ///< speed mode: take the feedforward from docs/model.md §3 at the replay's mass
   std::optional<double> stall_torque;    ///< DC line: torque at standstill [N m]
   std::optional<double> no_load_speed;   ///< DC line: spin speed with no torque [rad/s]
   friend bool operator==(const MotorCommand&, const MotorCommand&) = default;

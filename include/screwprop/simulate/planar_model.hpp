@@ -1,5 +1,5 @@
 #pragma once
-// The transient planar model (paper eq 15, 16, 34, 47, 48; model-spec §5): ten states
+// The transient planar model (paper eq 15, 16, 34, 47, 48; docs/replay.md): ten states
 // (x, y, beta, theta_L, theta_R and their rates), blade forces from the no-slip constraint while the substrate
 // holds (stick) and capped at the blade-force capacity when it does not (slip).
 #include <Eigen/Core>

@@ -52,7 +52,7 @@ struct ReplayResult {
   std::string warning;  ///< set when the replay stopped early
 };
 
-/// Planar-model parameters of a vehicle on a substrate (N_fail from the failure check, spec §4).
+/// Planar-model parameters of a vehicle on a substrate (N_fail from the failure check, docs/model.md §4).
 PlanarParameters planar_parameters(const Vehicle& v, const Substrate& s, const ReplaySettings& settings);
 
 /// Integrates from rest (both drives sticking) for settings.duration. Throws std::runtime_error on a

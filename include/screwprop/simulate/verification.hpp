@@ -1,5 +1,5 @@
 #pragma once
-// What a replay shows against the steady-state model (spec §3, §5): the verification report.
+// What a replay shows against the steady-state model (docs/model.md §3, docs/replay.md): the verification report.
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -26,7 +26,7 @@ struct Verification {
 /// Tolerance on the steady-state and energy checks.
 inline constexpr double kVerificationTolerance = 1e-6;
 
-/// `straight`: both drives got the same command, so the run is a straight line and the steady state of spec §3
+/// `straight`: both drives got the same command, so the run is a straight line and the steady state of docs/model.md §3
 /// applies.
 Verification verify(const ReplayResult& r, Expectation expect, bool straight);
 nlohmann::json to_json(const Verification& v, const ReplayResult& r);
