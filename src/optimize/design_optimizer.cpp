@@ -3,8 +3,14 @@
 #include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numbers>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "screwprop/model/check.hpp"
+#include "screwprop/model/keys.hpp"
 
 namespace screwprop {
 
@@ -14,8 +20,18 @@ Formulation formulation_for(SolverKind kind, Formulation requested) {
   return info.equality_constraints && info.gradient_based ? requested : Formulation::reduced;
 }
 
-Eigen::VectorXd payload_parameter_derivatives(const DesignProblem& problem, const Eigen::VectorXd& z,
-                                              std::vector<ActiveConstraint>* active) {
+namespace {
+
+// The active set at z and its KKT multipliers by least squares: grad f + J_A' lambda + sum_b sign_b e_b mu_b = 0.
+struct ActiveSet {
+  std::vector<int> rows, bound_vars;
+  std::vector<double> bound_sign;
+  std::vector<int> row_side;   // +1 active at the upper bound, -1 at the lower bound, 0 an equality
+  Eigen::VectorXd lambda;      // rows first, then bounds
+  double stationarity = 0;     // |grad f + A lambda|_inf
+};
+
+ActiveSet active_set(const DesignProblem& problem, const Eigen::VectorXd& z) {
   const int n = problem.num_variables();
   Eigen::VectorXd xl, xu, gl, gu;
   problem.bounds(xl, xu);
@@ -23,35 +39,99 @@ Eigen::VectorXd payload_parameter_derivatives(const DesignProblem& problem, cons
   const Eigen::VectorXd g = problem.constraints(z);
   const Eigen::MatrixXd J = problem.jacobian(z);
   // Active set: equalities, inequalities within 1e-6 of a bound (scaled units), bounds within 1e-7.
-  std::vector<int> rows, bound_vars;
-  std::vector<double> bound_sign;
-  for (int j = 0; j < g.size(); ++j)
-    if (gl[j] == gu[j] || std::abs(g[j] - gu[j]) <= 1e-6 || std::abs(g[j] - gl[j]) <= 1e-6) rows.push_back(j);
-  for (int i = 0; i < n; ++i) {
-    if (std::abs(z[i] - xu[i]) <= 1e-7 * std::max(1.0, std::abs(xu[i]))) bound_vars.push_back(i), bound_sign.push_back(1);
-    else if (std::abs(z[i] - xl[i]) <= 1e-7 * std::max(1.0, std::abs(xl[i]))) bound_vars.push_back(i), bound_sign.push_back(-1);
+  ActiveSet s;
+  for (int j = 0; j < g.size(); ++j) {
+    if (gl[j] == gu[j]) s.rows.push_back(j), s.row_side.push_back(0);
+    else if (std::abs(g[j] - gu[j]) <= 1e-6) s.rows.push_back(j), s.row_side.push_back(1);
+    else if (std::abs(g[j] - gl[j]) <= 1e-6) s.rows.push_back(j), s.row_side.push_back(-1);
   }
-  // Stationarity: grad f + J_A' lambda + sum_b sign_b e_b mu_b = 0, solved in the least-squares sense.
-  const int na = static_cast<int>(rows.size()), nb = static_cast<int>(bound_vars.size());
+  for (int i = 0; i < n; ++i) {
+    if (std::abs(z[i] - xu[i]) <= 1e-7 * std::max(1.0, std::abs(xu[i]))) s.bound_vars.push_back(i), s.bound_sign.push_back(1);
+    else if (std::abs(z[i] - xl[i]) <= 1e-7 * std::max(1.0, std::abs(xl[i]))) s.bound_vars.push_back(i), s.bound_sign.push_back(-1);
+  }
+  const int na = static_cast<int>(s.rows.size()), nb = static_cast<int>(s.bound_vars.size());
   Eigen::MatrixXd A(n, na + nb);
-  for (int a = 0; a < na; ++a) A.col(a) = J.row(rows[a]).transpose();
+  for (int a = 0; a < na; ++a) A.col(a) = J.row(s.rows[a]).transpose();
   for (int b = 0; b < nb; ++b) {
     A.col(na + b).setZero();
-    A(bound_vars[b], na + b) = bound_sign[b];
+    A(s.bound_vars[b], na + b) = s.bound_sign[b];
   }
-  const Eigen::VectorXd lambda = A.colPivHouseholderQr().solve(-problem.objective_gradient(z));
+  const Eigen::VectorXd grad = problem.objective_gradient(z);
+  s.lambda = A.colPivHouseholderQr().solve(-grad);
+  s.stationarity = (grad + A * s.lambda).lpNorm<Eigen::Infinity>();
+  return s;
+}
+
+}  // namespace
+
+Eigen::VectorXd payload_parameter_derivatives(const DesignProblem& problem, const Eigen::VectorXd& z,
+                                              std::vector<ActiveConstraint>* active) {
+  const ActiveSet s = active_set(problem, z);
+  const int na = static_cast<int>(s.rows.size()), nb = static_cast<int>(s.bound_vars.size());
   if (active) {
     active->clear();
-    for (int a = 0; a < na; ++a) active->push_back({problem.constraint_name(rows[a]), lambda[a]});
+    for (int a = 0; a < na; ++a) active->push_back({problem.constraint_name(s.rows[a]), s.lambda[a]});
     for (int b = 0; b < nb; ++b)
-      active->push_back({problem.variable_name(bound_vars[b]) + (bound_sign[b] > 0 ? " (upper bound)" : " (lower bound)"),
-                         lambda[na + b]});
+      active->push_back({problem.variable_name(s.bound_vars[b]) + (s.bound_sign[b] > 0 ? " (upper bound)" : " (lower bound)"),
+                         s.lambda[na + b]});
   }
   // Envelope theorem: d f*/dp = lambda' dg_A/dp, and m* = -payload_scale f*.
   const Eigen::MatrixXd dg = problem.constraint_parameter_jacobian(z);
   Eigen::VectorXd df = Eigen::VectorXd::Zero(dg.cols());
-  for (int a = 0; a < na; ++a) df += lambda[a] * dg.row(rows[a]).transpose();
+  for (int a = 0; a < na; ++a) df += s.lambda[a] * dg.row(s.rows[a]).transpose();
   return -problem.payload_scale() * df;
+}
+
+std::vector<VerifiedRow> verify_design(const DesignProblem& problem, const DesignResult& r) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  std::vector<VerifiedRow> rows;
+  auto add = [&](std::string name, double value, double lower, double upper, std::string unit) {
+    const double size = std::max({std::isfinite(lower) ? std::abs(lower) : 0.0, std::isfinite(upper) ? std::abs(upper) : 0.0,
+                                  std::abs(value), 1e-300});
+    const double tol = kVerifyTolerance * size;
+    const bool holds = std::isfinite(value) && value >= lower - tol && value <= upper + tol;
+    rows.push_back({std::move(name), value, lower, upper, std::move(unit), holds});
+  };
+  const OptimizeSpec& spec = problem.spec();
+  const Vehicle& v = r.design;
+  for (const auto& dv : spec.variables) add("bound " + dv.key, get_value(v, dv.key), dv.lower, dv.upper, "SI");
+  add("bound rover.payload", r.max_payload, spec.payload_lower, spec.payload_upper, "kg");
+
+  const Geometry g = compute_geometry(v.drive, v.options);
+  CheckResult c;
+  for (std::size_t k = 0; k < r.substrates.size(); ++k) {
+    c = check_design(g, v, r.substrates[k]);
+    add("substrate." + r.substrates[k].name, c.utilization * spec.safety_factor, -inf, 1.0, "U x SF");
+    const PayloadResult& p = r.payload_check[k];
+    const double most = p.status == PayloadStatus::ok ? p.max_payload : p.status == PayloadStatus::unbounded ? inf : 0.0;
+    add("payload_recheck." + r.substrates[k].name, r.max_payload, -inf, most, "kg");
+  }
+  // c now holds the closed-form steady state at the design (the same on every substrate).
+  if (r.formulation == Formulation::simultaneous) {
+    add("eq51_thrust_balance", r.normal_force, c.steady.normal_force, c.steady.normal_force, "N");
+    add("eq50_torque_balance", r.motor_torque, c.steady.motor_torque, c.steady.motor_torque, "N m");
+  }
+  if (spec.motor_torque_max) add("motor_torque_max", c.steady.motor_torque, -inf, *spec.motor_torque_max, "N m");
+  if (spec.motor_power_max) {
+    const double omega = 2 * std::numbers::pi * spec.target_speed / g.pitch_length;  // v = P omega / 2 pi
+    add("motor_power_max", c.steady.motor_torque * omega, -inf, *spec.motor_power_max, "W");
+  }
+  if (spec.flotation_reserve) {
+    const double displaced = 2 * spec.water_density * std::numbers::pi * g.ballast_radius * g.ballast_radius * v.drive.length;
+    add("flotation", *spec.flotation_reserve * c.steady.rover_mass, -inf, displaced, "kg");
+  }
+  if (spec.envelope_max) add("envelope_max", v.drive.ballast_diameter + 2 * v.drive.blade_height, -inf, *spec.envelope_max, "m");
+
+  // KKT: the objective gradient lies in the cone of the active constraints' gradients (scaled problem), with
+  // multipliers of the right sign. A point where the payload could still grow (say, 0 kg at a corner of the
+  // box with nothing active) fails here even though every constraint holds.
+  const ActiveSet s = active_set(problem, r.solve.x);
+  add("kkt_stationarity", s.stationarity, -inf, kKktTolerance, "-");
+  double worst_sign = 0;
+  for (std::size_t a = 0; a < s.rows.size(); ++a) worst_sign = std::min(worst_sign, s.row_side[a] * s.lambda[a]);
+  for (std::size_t b = 0; b < s.bound_vars.size(); ++b) worst_sign = std::min(worst_sign, s.lambda[s.rows.size() + b]);
+  add("kkt_multiplier_signs", worst_sign, -kKktTolerance, inf, "-");
+  return rows;
 }
 
 DesignResult optimize_design(const Vehicle& base, const std::vector<Substrate>& substrates, OptimizeSpec spec,
@@ -76,6 +156,15 @@ DesignResult optimize_design(const Vehicle& base, const std::vector<Substrate>& 
     r.payload_check.push_back(max_payload(g, r.design, s));
   }
   if (r.solve.status != SolveStatus::converged) return r;
+  r.verification = verify_design(problem, r);
+  std::vector<std::string> failed;
+  for (const auto& row : r.verification)
+    if (!row.holds) failed.push_back(row.name);
+  if (!failed.empty()) {
+    r.solve.status = SolveStatus::failed_verification;
+    r.solve.message += "; the independent check of the answer failed on: " + fmt::format("{}", fmt::join(failed, ", "));
+    return r;
+  }
   const Eigen::VectorXd d = payload_parameter_derivatives(problem, z, &r.active);
   const auto params = problem.parameters();
   const bool sinkage_is_variable = std::any_of(spec.variables.begin(), spec.variables.end(),

@@ -144,8 +144,11 @@ SolveResult solve_ipopt(const NlpProblem& problem, const Eigen::VectorXd& x0, co
   app->Options()->SetStringValue("mu_strategy", "monotone");
   app->Options()->SetIntegerValue("mumps_mem_percent", 1);
   SolveResult r;
-  if (app->Initialize() != Ipopt::Solve_Succeeded) {
+  // Initialize("") reads no options file: a stray ipopt.opt in the working directory must neither change an
+  // optimum nor, with an option this Ipopt does not know, stop it.
+  if (app->Initialize("") != Ipopt::Solve_Succeeded) {
     r.message = "Ipopt failed to initialise";
+    r.x = x0;
     return r;
   }
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));

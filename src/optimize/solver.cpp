@@ -40,6 +40,7 @@ std::string_view status_name(SolveStatus s) {
     case SolveStatus::infeasible: return "infeasible";
     case SolveStatus::iteration_limit: return "iteration_limit";
     case SolveStatus::error: return "error";
+    case SolveStatus::failed_verification: return "failed_verification";
   }
   return "?";
 }

@@ -87,6 +87,10 @@ nlohmann::json to_json(const DesignResult& r, const std::string& label) {
     const auto& pc = r.payload_check[k];
     j["payload_check_kg"][name] = pc.status == PayloadStatus::ok ? nlohmann::json(pc.max_payload) : nlohmann::json(nullptr);
   }
+  j["verification"] = nlohmann::json::array();
+  for (const auto& v : r.verification)
+    j["verification"].push_back({{"name", v.name}, {"value", finite_or_null(v.value)}, {"lower", finite_or_null(v.lower)},
+                                 {"upper", finite_or_null(v.upper)}, {"unit", v.unit}, {"holds", v.holds}});
   j["active_constraints"] = nlohmann::json::array();
   for (const auto& a : r.active) j["active_constraints"].push_back({{"name", a.name}, {"multiplier", a.multiplier}});
   j["sensitivities"] = nlohmann::json::array();

@@ -23,6 +23,23 @@ struct Sensitivity {
   double elasticity;  ///< (p / m*) d m* / d p [-]
 };
 
+/// One constraint of the design recomputed in physical units at the returned design, independently of the
+/// solver's scaled rows: it holds when lower - tol <= value <= upper + tol, tol = kVerifyTolerance x the size
+/// of the limit (docs/optimize.md#verification).
+struct VerifiedRow {
+  std::string name;   ///< e.g. "substrate.snow", "flotation", "bound drive.blade_height", "kkt_stationarity"
+  double value = 0;   ///< [unit]
+  double lower = 0;   ///< [unit] (-inf when none)
+  double upper = 0;   ///< [unit] (+inf when none)
+  std::string unit;
+  bool holds = true;
+};
+
+/// Relative tolerance of the verification rows.
+inline constexpr double kVerifyTolerance = 1e-6;
+/// Absolute tolerance of the KKT rows (scaled problem, where the objective's gradient has unit norm).
+inline constexpr double kKktTolerance = 1e-4;
+
 struct DesignResult {
   SolveResult solve;
   SolverKind solver = SolverKind::ipopt;
@@ -37,6 +54,7 @@ struct DesignResult {
   std::vector<PayloadResult> payload_check;   ///< `payload` recomputed at the optimum design, per substrate
   std::vector<ActiveConstraint> active;       ///< constraints and bounds active at the optimum
   std::vector<Sensitivity> sensitivities;     ///< ranked by |elasticity|
+  std::vector<VerifiedRow> verification;      ///< every constraint and bound, recomputed (converged runs)
 };
 
 /// The formulation a solver needs: solvers without equality constraints get `reduced`.
@@ -44,6 +62,11 @@ Formulation formulation_for(SolverKind kind, Formulation requested);
 
 DesignResult optimize_design(const Vehicle& base, const std::vector<Substrate>& substrates, OptimizeSpec spec,
                              SolverKind solver, const SolveOptions& options = {});
+
+/// Recomputes every constraint, bound and the KKT conditions at the result's design in physical units
+/// (model functions, not the solver's scaled rows). A converged result whose rows do not all hold becomes
+/// `failed_verification`.
+std::vector<VerifiedRow> verify_design(const DesignProblem& problem, const DesignResult& r);
 
 /// KKT multipliers at z by least squares on the active set (solver independent); fills `active`.
 /// Returns d(max payload)/d(parameter) in parameters() order.

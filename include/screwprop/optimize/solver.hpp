@@ -35,7 +35,9 @@ const SolverInfo& solver_info(SolverKind k);
 std::optional<SolverKind> parse_solver(std::string_view name);
 std::string solver_names();
 
-enum class SolveStatus { converged, infeasible, iteration_limit, error };
+/// `failed_verification`: the solver said converged, but the independent check of its answer (the design
+/// optimiser recomputes every constraint in physical units and the KKT conditions) did not pass.
+enum class SolveStatus { converged, infeasible, iteration_limit, error, failed_verification };
 std::string_view status_name(SolveStatus s);
 
 struct SolveOptions {

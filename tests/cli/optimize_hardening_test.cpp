@@ -1,0 +1,95 @@
+// The optimiser checks its own answer before it says `converged` (issue: wrong answers reported as converged),
+// and no Ipopt options file in the working directory reaches a solve.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "cli_support.hpp"
+
+using namespace screwprop::cli_test;
+
+namespace {
+const std::string kDesign = kSource + "/problems/maarco_design.yaml";
+
+nlohmann::json first_result(const CmdResult& r) {
+  EXPECT_FALSE(r.out.empty()) << r.err;
+  return nlohmann::json::parse(r.out).at("results").at(0);
+}
+
+const nlohmann::json* row(const nlohmann::json& result, const std::string& name) {
+  for (const auto& v : result.at("verification"))
+    if (v.at("name") == name) return &v;
+  return nullptr;
+}
+}  // namespace
+
+TEST(OptimizeHardening, StrayIpoptOptionsFileInTheWorkingDirectoryIsNotRead) {
+  const std::string args = "optimize " + kDesign + " --substrate snow --solver ipopt --json";
+  const nlohmann::json clean = first_result(run(args));
+  ASSERT_EQ(clean.at("status"), "converged");
+  const fs::path dir = fs::temp_directory_path() / ("screwprop_ipopt_opt_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  // An option this Ipopt does not know (crashed `optimize` before), then a valid one that would change the answer.
+  for (const std::string text : {"no_such_option_of_ipopt 3\n", "max_iter 1\n"}) {
+    std::ofstream(dir / "ipopt.opt") << text;
+    const CmdResult r = run(args, "cd " + dir.string() + " && ");
+    ASSERT_EQ(r.code, 0) << text << r.err;
+    const nlohmann::json j = first_result(r);
+    EXPECT_EQ(j.at("status"), "converged") << text;
+    EXPECT_EQ(j.at("max_payload_kg").get<double>(), clean.at("max_payload_kg").get<double>()) << text;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(OptimizeHardening, MmaStuckAtACornerIsNotCalledConverged) {
+  // From a start at a corner of the box MMA stops at 0 kg with nothing active: every constraint holds, but the
+  // payload could still grow (the payload's lower-bound multiplier has the wrong sign).
+  const CmdResult r = run("optimize " + kDesign +
+                          " --substrate snow --solver mma --set drive.ballast_diameter=40mm --set drive.blade_height=5mm"
+                          " --set drive.pitch_angle=6deg --json");
+  const nlohmann::json j = first_result(r);
+  if (j.at("status") == "converged") {
+    // Only acceptable if it really found the optimum the other solvers find.
+    EXPECT_NEAR(j.at("max_payload_kg").get<double>(), 18.02, 0.01);
+    EXPECT_EQ(r.code, 0);
+  } else {
+    EXPECT_EQ(j.at("status"), "failed_verification");
+    EXPECT_EQ(r.code, 3);
+    const auto* kkt = row(j, "kkt_multiplier_signs");
+    ASSERT_NE(kkt, nullptr);
+    EXPECT_FALSE(kkt->at("holds").get<bool>());
+  }
+}
+
+TEST(OptimizeHardening, AHugePayloadBoundCannotHideAFlotationViolation) {
+  for (const std::string solver : {"ipopt", "mma", "slsqp"}) {
+    const CmdResult r = run("optimize " + kDesign + " --substrate snow --solver " + solver +
+                            " --set \"optimize.payload=[0 kg, 1e12 kg]\" --json");
+    const nlohmann::json j = first_result(r);
+    const auto* flotation = row(j, "flotation");
+    if (j.at("status") == "converged") {
+      ASSERT_NE(flotation, nullptr) << solver;
+      EXPECT_TRUE(flotation->at("holds").get<bool>()) << solver;
+      EXPECT_LE(flotation->at("value").get<double>(), flotation->at("upper").get<double>() * (1 + 1e-6)) << solver;
+    } else {
+      EXPECT_EQ(r.code, 3) << solver;
+    }
+  }
+}
+
+TEST(OptimizeHardening, EveryConvergedExampleCarriesAPassingVerification) {
+  for (const std::string solver : {"ipopt", "slsqp"}) {
+    const CmdResult r = run("optimize " + kDesign + " --solver " + solver + " --json");
+    ASSERT_EQ(r.code, 0) << solver << r.err;
+    for (const auto& res : nlohmann::json::parse(r.out).at("results")) {
+      ASSERT_EQ(res.at("status"), "converged");
+      ASSERT_FALSE(res.at("verification").empty());
+      for (const auto& v : res.at("verification")) EXPECT_TRUE(v.at("holds").get<bool>()) << solver << " " << v.dump();
+      ASSERT_NE(row(res, "substrate." + res.at("substrate").get<std::string>()), nullptr);
+      ASSERT_NE(row(res, "flotation"), nullptr);
+    }
+  }
+}
