@@ -33,3 +33,10 @@ if(DEBIAN_PYTHON)
            COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/compare_cli.py
                    $<TARGET_FILE:screwprop> ${CMAKE_SOURCE_DIR}/problems/paper_maarco.yaml 160)
 endif()
+
+# scripts/slurm/ under a real single-node Slurm cluster that the test starts on localhost (Debian's slurm-wlm
+# and munge; skipped, exit code 77, without them). Serial: its array tasks need the machine's cores.
+add_test(NAME slurm.array_merge_and_resume_on_a_local_cluster
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_cluster_test.sh $<TARGET_FILE:screwprop>)
+set_tests_properties(slurm.array_merge_and_resume_on_a_local_cluster PROPERTIES
+                     RUN_SERIAL TRUE TIMEOUT 300 SKIP_RETURN_CODE 77)
