@@ -48,3 +48,10 @@ screwprop_layer_probe(model_cannot_include_config model_includes_config.cpp mode
 screwprop_layer_probe(optimize_cannot_include_batch optimize_includes_batch.cpp optimize TRUE)
 screwprop_layer_probe(batch_cannot_include_cli batch_includes_cli.cpp batch TRUE)
 screwprop_layer_probe(model_sees_its_own_headers model_includes_model.cpp model FALSE)
+
+# scripts/slurm/ under a real single-node Slurm cluster that the test starts on localhost (Debian's slurm-wlm
+# and munge; skipped, exit code 77, without them). Serial: its array tasks need the machine's cores.
+add_test(NAME slurm.array_merge_and_resume_on_a_local_cluster
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_cluster_test.sh $<TARGET_FILE:screwprop>)
+set_tests_properties(slurm.array_merge_and_resume_on_a_local_cluster PROPERTIES
+                     RUN_SERIAL TRUE TIMEOUT 300 SKIP_RETURN_CODE 77)
