@@ -3,6 +3,7 @@
 #include <nlopt.hpp>
 
 #include <exception>
+#include <mutex>
 #include <fmt/format.h>
 
 #include "screwprop/optimize/solver.hpp"
@@ -174,7 +175,16 @@ SolveResult solve_nlopt(const NlpProblem& problem, SolverKind kind, const Eigen:
                         const SolveOptions& options) {
   if (kind == SolverKind::isres) {
     // A global search, then a local SLSQP polish from its best point (ISRES alone converges slowly).
-    SolveResult global = run(problem, nlopt::GN_ISRES, x0, options, true);
+    // NLopt's random numbers come from one process-wide generator, seeded from the clock unless told
+    // otherwise: seed it from the options so that a run is reproducible, and let one ISRES search draw from
+    // it at a time (batch threads would otherwise interleave their draws).
+    static std::mutex generator;
+    SolveResult global;
+    {
+      std::lock_guard<std::mutex> lock(generator);
+      nlopt::srand(options.seed);
+      global = run(problem, nlopt::GN_ISRES, x0, options, true);
+    }
     SolveResult local = run(problem, nlopt::LD_SLSQP, global.x, options, false);
     local.evaluations += global.evaluations;
     local.iterations += global.iterations;

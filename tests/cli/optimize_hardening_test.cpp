@@ -93,3 +93,11 @@ TEST(OptimizeHardening, EveryConvergedExampleCarriesAPassingVerification) {
     }
   }
 }
+
+TEST(OptimizeHardening, TheGlobalSolverIsReproducible) {
+  // NLopt seeds ISRES from the clock unless told otherwise: two runs gave different optima before.
+  const std::string args = "optimize " + kDesign + " --substrate dry_sand --solver isres --json";
+  const nlohmann::json a = first_result(run(args)), b = first_result(run(args));
+  EXPECT_EQ(a.at("max_payload_kg").get<double>(), b.at("max_payload_kg").get<double>());
+  EXPECT_EQ(a.at("design"), b.at("design"));
+}
