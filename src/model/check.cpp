@@ -1,6 +1,11 @@
 #include "screwprop/model/check.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <cmath>
+
+#include "screwprop/model/keys.hpp"
 #include "screwprop/model/units.hpp"
 
 namespace screwprop {
@@ -23,6 +28,27 @@ Geometry valid_geometry(const Vehicle& v) {
 
 void require_valid(const Vehicle& v) { (void)valid_geometry(v); }
 
+std::vector<std::string> extreme_inputs(const Vehicle& v, const Substrate& sub) {
+  auto extreme = [](double x) { return std::abs(x) > 1e100 || (x != 0 && std::abs(x) < 1e-100); };
+  std::vector<std::string> keys;
+  for (const auto& f : vehicle_fields())
+    if (extreme(get_value(v, std::string(f.spec.key)))) keys.emplace_back(f.spec.key);
+  const std::pair<const char*, double> soil[] = {
+      {"substrate.cohesion", sub.cohesion}, {"substrate.friction_angle", sub.friction_angle}, {"substrate.density", sub.density}};
+  for (const auto& [key, value] : soil)
+    if (extreme(value)) keys.emplace_back(key);
+  return keys;
+}
+
+void throw_non_finite(const std::string& what, const Vehicle& v, const Substrate& sub) {
+  const auto keys = extreme_inputs(v, sub);
+  if (keys.empty())
+    throw DesignError("", fmt::format("{} is not finite on substrate {}: the inputs overflow the model", what, sub.name));
+  throw DesignError(keys.front(), fmt::format("{} is not finite on substrate {}: the product of the inputs overflows or "
+                                              "underflows (extreme values: {})",
+                                              what, sub.name, fmt::join(keys, ", ")));
+}
+
 CheckResult check_design(const Geometry& g, const Vehicle& v, const Substrate& sub) {
   CheckResult out;
   out.geometry = g;
@@ -36,8 +62,11 @@ CheckResult check_design(const Geometry& g, const Vehicle& v, const Substrate& s
   out.strength = shear_strength(out.sigma_at_max_shear, sub, v.options.failure_criterion);
   out.utilization = utilization(out.principal, sub, v.options.failure_criterion);
   // Decided on the margin tau_max - strength, as the payload search does, so that U rounding to 1.0 at m*
-  // cannot disagree with it.
-  out.fails = out.tau_max - out.strength >= 0;
+  // cannot disagree with it. A non-finite margin is no verdict at all.
+  const double margin = out.tau_max - out.strength;
+  if (!std::isfinite(margin) || !std::isfinite(out.steady.motor_torque) || !std::isfinite(out.steady.drive_load))
+    throw_non_finite("the failure margin", v, sub);
+  out.fails = margin >= 0;
   return out;
 }
 

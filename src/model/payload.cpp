@@ -5,6 +5,10 @@
 #include <cmath>
 #include <limits>
 
+#include <fmt/format.h>
+
+#include "screwprop/model/check.hpp"
+
 namespace screwprop {
 
 std::string_view status_name(PayloadStatus s) {
@@ -17,6 +21,10 @@ std::string_view status_name(PayloadStatus s) {
 }
 
 namespace {
+
+// Every search loop has a cap: far beyond what a well-posed design needs (a few dozen), so reaching it means
+// the inputs are out of the model's domain, and it says so instead of looping.
+constexpr int kSearchIterations = 400;
 
 // margin = a lambda3 - b lambda1 - c0 for both criteria (eq 64-66):
 //   paper:        a = (1 + tan phi_F)/2, b = (1 - tan phi_F)/2, c0 = c
@@ -38,7 +46,8 @@ MarginForm margin_form(const Substrate& sub, FailureCriterion criterion) {
 // tolerance of the root: the solver may land on an exact zero, which counts as failure, so step back.
 template <class F>
 double first_root(F&& f, double lo, double hi, double flo, double fhi, int& evaluations) {
-  std::uintmax_t iterations = 200;
+  const std::uintmax_t cap = kSearchIterations;
+  std::uintmax_t iterations = cap;
   auto tol = [](double a, double b) { return std::abs(b - a) <= std::max(kPayloadTolerance, 4e-16 * std::abs(b)); };
   auto counted = [&](double x) {
     ++evaluations;
@@ -46,6 +55,8 @@ double first_root(F&& f, double lo, double hi, double flo, double fhi, int& eval
   };
   auto [a, b] = fhi == 0 ? std::pair{hi, hi} : boost::math::tools::toms748_solve(counted, lo, hi, flo, fhi, tol, iterations);
   (void)b;
+  if (fhi != 0 && iterations >= cap)
+    throw DesignError("", fmt::format("TOMS 748 did not reach the tolerance in {} iterations", kSearchIterations));
   for (double step = std::max(kPayloadTolerance, 4e-16 * std::abs(a)); a > lo && counted(a) >= 0; step *= 2)
     a = std::max(lo, a - step);
   return a;
@@ -100,7 +111,9 @@ PayloadResult max_payload(const Geometry& g, const Vehicle& v, const Substrate& 
     return element_stresses(g, W, N, v.contact, sub.density).tensor;
   };
   auto margin = [&](double payload) {
-    return failure_margin(principal_values(tensor_at(payload)), sub, criterion);
+    const double m = failure_margin(principal_values(tensor_at(payload)), sub, criterion);
+    if (!std::isfinite(m)) throw_non_finite(fmt::format("the failure margin at a payload of {:.6g} kg", payload), v, sub);
+    return m;
   };
   // The tensor is affine in the payload (W, N, N_w all are); its slope decides boundedness.
   const Eigen::Matrix3d slope = tensor_at(1.0) - tensor_at(0.0);
@@ -126,16 +139,30 @@ PayloadResult max_payload(const Vehicle& v, const Substrate& sub) { return max_p
 
 BladeForceWindow blade_force_window(const Geometry& g, double drive_load, const Contact& contact,
                                     const Substrate& sub, FailureCriterion criterion) {
+  if (!(std::isfinite(drive_load) && drive_load >= 0))
+    throw DesignError("rover.payload", fmt::format("gives a drive load W = {} N: the blade-force window needs a finite "
+                                                   "load", drive_load));
   auto margin = [&](double N) {
-    return failure_margin(principal_values(element_stresses(g, drive_load, N, contact, sub.density).tensor), sub,
-                          criterion);
+    const double m = failure_margin(principal_values(element_stresses(g, drive_load, N, contact, sub.density).tensor),
+                                    sub, criterion);
+    if (!std::isfinite(m))
+      throw DesignError("", fmt::format("the failure margin at a blade force of {:.6g} N (drive load {:.6g} N) is not "
+                                        "finite on substrate {}: the inputs overflow the model", N, drive_load, sub.name));
+    return m;
   };
   // The margin is convex in N (see margin_form) and grows without bound, so it has one minimum: bracket it
-  // by doubling until the margin rises, then Brent's method.
+  // by doubling until the margin rises, then Brent's method (both capped: kSearchIterations).
   double hi = std::max(1.0, drive_load);
-  while (margin(2 * hi) <= margin(hi) && hi < 1e12) hi *= 2;
+  for (int it = 0; margin(2 * hi) <= margin(hi) && hi < 1e12; ++it) {
+    if (it == kSearchIterations) throw DesignError("", "blade-force window: the margin's minimum was not bracketed");
+    hi *= 2;
+  }
   hi *= 2;
-  const auto [n_min, m_min] = boost::math::tools::brent_find_minima(margin, 0.0, hi, 24);
+  std::uintmax_t brent_iterations = kSearchIterations;
+  const auto [n_min, m_min] = boost::math::tools::brent_find_minima(margin, 0.0, hi, 24, brent_iterations);
+  if (brent_iterations >= static_cast<std::uintmax_t>(kSearchIterations))
+    throw DesignError("", fmt::format("blade-force window: Brent's minimiser did not converge in {} iterations",
+                                      kSearchIterations));
   BladeForceWindow w;
   if (m_min >= 0) return w;
   w.holds = true;
@@ -150,7 +177,8 @@ BladeForceWindow blade_force_window(const Geometry& g, double drive_load, const 
   // Upper edge: N_fail(W), by doubling from the minimum.
   double lo = n_min, flo = m_min, top = std::max(2 * n_min, 1.0);
   double ftop = margin(top);
-  while (ftop < 0) {
+  for (int it = 0; ftop < 0; ++it) {
+    if (it == kSearchIterations) throw DesignError("", "blade-force window: the upper edge was not bracketed");
     lo = top;
     flo = ftop;
     top *= 4;

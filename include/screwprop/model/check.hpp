@@ -2,6 +2,7 @@
 // One full evaluation of a design on a substrate at its payload: what `screwprop check` prints.
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "screwprop/model/geometry.hpp"
 #include "screwprop/model/parameters.hpp"
@@ -35,6 +36,15 @@ struct CheckResult {
   double utilization = 0;         ///< U = tau_max / strength [-]
   bool fails = false;             ///< U >= 1 or strength <= 0
 };
+
+/// Inputs that are finite but so large or so small that the model's products overflow or underflow: the keys
+/// (problem keys, and "substrate.KEY" for the substrate's) whose |value| exceeds 1e100 or is below 1e-100.
+std::vector<std::string> extreme_inputs(const Vehicle& v, const Substrate& sub);
+
+/// Throws DesignError for a non-finite intermediate `what` of the model: every result is finite or is a
+/// status, never a verdict drawn from a NaN. Names the extreme inputs (the first one as the key), or all of
+/// the vehicle's and substrate's inputs when none stands out.
+[[noreturn]] void throw_non_finite(const std::string& what, const Vehicle& v, const Substrate& sub);
 
 /// Throws DesignError when the vehicle is outside the model's domain.
 void require_valid(const Vehicle& v);
