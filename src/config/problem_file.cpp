@@ -227,16 +227,16 @@ Problem load_problem(const std::string& path, const std::vector<std::string>& ov
 
   // Pitch: either key, or both if they agree; the other is derived at the file's geometry (docs/model.md §2).
   Drive& d = p.vehicle.drive;
-  const double r = d.ballast_diameter / 2 + d.blade_height;
+  const double r = tip_radius(d.ballast_diameter, d.blade_height);
   const bool has_angle = present.count("drive.pitch_angle"), has_length = present.count("drive.pitch_length");
   if (!has_angle && !has_length) o.fail("drive.pitch_angle", root["drive"], "missing key (or give drive.pitch_length)");
-  if (has_angle && !has_length) d.pitch_length = 2 * std::numbers::pi * r * std::tan(d.pitch_angle);
-  if (has_length && !has_angle) d.pitch_angle = std::atan(d.pitch_length / (2 * std::numbers::pi * r));
+  if (has_angle && !has_length) d.pitch_length = pitch_length_of(r, d.pitch_angle);
+  if (has_length && !has_angle) d.pitch_angle = pitch_angle_of(r, d.pitch_length);
   if (has_angle && has_length) {
     // Both given: they must agree at the file's own geometry (a --set of D or h moves r, and the held one
     // then wins). The one that does not hold is derived again at the current geometry.
     const bool geometry_overridden = o.overridden.count("drive.ballast_diameter") || o.overridden.count("drive.blade_height");
-    const double implied = 2 * std::numbers::pi * r * std::tan(d.pitch_angle);
+    const double implied = pitch_length_of(r, d.pitch_angle);
     if (!geometry_overridden && std::abs(implied - d.pitch_length) > 0.01 * d.pitch_length)
       o.fail("drive.pitch_length", root["drive"]["pitch_length"],
              fmt::format("disagrees with drive.pitch_angle: at r = {:.6g} m the angle gives P = {:.6g} m; give one of "
@@ -245,7 +245,7 @@ Problem load_problem(const std::string& path, const std::vector<std::string>& ov
     if (p.vehicle.options.pitch_mode == PitchMode::fixed_angle)
       d.pitch_length = implied;
     else
-      d.pitch_angle = std::atan(d.pitch_length / (2 * std::numbers::pi * r));
+      d.pitch_angle = pitch_angle_of(r, d.pitch_length);
   }
 
   // The design must lie in the model's domain; the message names the key at fault, at its line.

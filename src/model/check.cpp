@@ -27,7 +27,7 @@ CheckResult check_design(const Geometry& g, const Vehicle& v, const Substrate& s
   CheckResult out;
   out.geometry = g;
   out.drive_mass = drive_mass(g, v.drive.length, v.drive);
-  out.steady = steady_state(v.rover.payload + 2.0 * out.drive_mass, g.pitch_angle, g.effective_radius,
+  out.steady = steady_state(rover_mass(v.rover.payload, out.drive_mass), g.pitch_angle, g.effective_radius,
                             g.pitch_length, v.contact.mu_drive);
   out.element = element_stresses(g, out.steady.drive_load, out.steady.normal_force, v.contact, sub.density);
   out.principal = principal_values(out.element.tensor);
@@ -37,7 +37,7 @@ CheckResult check_design(const Geometry& g, const Vehicle& v, const Substrate& s
   out.utilization = utilization(out.principal, sub, v.options.failure_criterion);
   // Decided on the margin tau_max - strength, as the payload search does, so that U rounding to 1.0 at m*
   // cannot disagree with it.
-  out.fails = out.tau_max - out.strength >= 0;
+  out.fails = failure_margin(out.principal, sub, v.options.failure_criterion) >= 0;
   return out;
 }
 

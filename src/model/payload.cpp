@@ -18,9 +18,9 @@ std::string_view status_name(PayloadStatus s) {
 
 namespace {
 
-// margin = a lambda3 - b lambda1 - c0 for both criteria (eq 64-66):
-//   paper:        a = (1 + tan phi_F)/2, b = (1 - tan phi_F)/2, c0 = c
-//   mohr_coulomb: a = (1 + sin phi_F)/2, b = (1 - sin phi_F)/2, c0 = c cos phi_F
+// margin = a lambda3 - b lambda1 - c0 for both criteria (eq 64-66), with the strength line
+// tau_sub = c0 - k sigma_ms of stress.hpp (k = tan phi_F, c0 = c for paper; k = sin phi_F, c0 = c cos phi_F for
+// mohr_coulomb): a = (1 + k)/2, b = (1 - k)/2.
 // lambda3 is convex and lambda1 concave in the tensor, so the margin is convex along any line of tensors
 // whenever b >= 0: always for mohr_coulomb, for paper while phi_F <= 45 deg.
 struct MarginForm {
@@ -29,9 +29,8 @@ struct MarginForm {
 };
 
 MarginForm margin_form(const Substrate& sub, FailureCriterion criterion) {
-  const double k = criterion == FailureCriterion::paper ? std::tan(sub.friction_angle) : std::sin(sub.friction_angle);
-  const double c0 = criterion == FailureCriterion::paper ? sub.cohesion : sub.cohesion * std::cos(sub.friction_angle);
-  return {(1 + k) / 2, (1 - k) / 2, c0};
+  const StrengthLine line = strength_line(sub, criterion);
+  return {(1 + line.slope) / 2, (1 - line.slope) / 2, line.intercept};
 }
 
 // Root of f on [lo, hi] with f(lo) < 0 <= f(hi), by TOMS 748. Returns a point on the f < 0 side within the
@@ -94,8 +93,7 @@ PayloadResult max_payload(const Geometry& g, const Vehicle& v, const Substrate& 
   const MarginForm form = margin_form(sub, criterion);
   const double m_hd = drive_mass(g, v.drive.length, v.drive);
   auto tensor_at = [&](double payload) {
-    const double mass = payload + 2.0 * m_hd;
-    const double W = mass * kGravity / 2.0;
+    const double W = drive_load(rover_mass(payload, m_hd));
     const double N = steady_normal_force(W, g.pitch_angle, v.contact.mu_drive);
     return element_stresses(g, W, N, v.contact, sub.density).tensor;
   };

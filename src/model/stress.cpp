@@ -19,19 +19,8 @@ PrincipalStresses principal_values(const Eigen::Matrix3d& tensor) {
   return {solver.eigenvalues(), Eigen::Matrix3d::Zero()};
 }
 
-double shear_strength(double sigma_ms, const Substrate& sub, FailureCriterion criterion) {
-  // Tension is positive, so compression (sigma_ms < 0) strengthens: docs/model.md §5, erratum of eq 65.
-  switch (criterion) {
-    case FailureCriterion::paper:
-      return sub.cohesion - sigma_ms * std::tan(sub.friction_angle);
-    case FailureCriterion::mohr_coulomb:
-      return sub.cohesion * std::cos(sub.friction_angle) - sigma_ms * std::sin(sub.friction_angle);
-  }
-  return 0;
-}
-
 double failure_margin(const PrincipalStresses& p, const Substrate& sub, FailureCriterion criterion) {
-  return p.tau_max() - shear_strength(p.sigma_at_max_shear(), sub, criterion);
+  return safety_margin(p.values[0], p.values[2], sub, criterion, 1.0);
 }
 
 double utilization(const PrincipalStresses& p, const Substrate& sub, FailureCriterion criterion) {

@@ -94,9 +94,9 @@ DesignProblem::DesignProblem(const Vehicle& base, std::vector<Substrate> substra
   start.push_back(std::clamp(0.5 * m0, spec_.payload_lower, spec_.payload_upper) / spec_.payload_upper);
 
   const Geometry g0 = compute_geometry(v0.drive, v0.options);
-  const double W0 = (start.back() * spec_.payload_upper + 2 * drive_mass(g0, v0.drive.length, v0.drive)) * kGravity / 2;
+  const double W0 = drive_load(rover_mass(start.back() * spec_.payload_upper, drive_mass(g0, v0.drive.length, v0.drive)));
   const double N0 = steady_normal_force(W0, g0.pitch_angle, base_.contact.mu_drive);
-  const double tau0 = g0.effective_radius * N0 / std::sin(g0.pitch_angle);
+  const double tau0 = steady_motor_torque(N0, g0.pitch_angle, g0.effective_radius);
   if (spec_.formulation == Formulation::simultaneous) {
     // N and tau as decision variables (eq 50-51 as equalities); scaled by their start values.
     normal_index_ = static_cast<int>(scale.size());
@@ -145,10 +145,10 @@ DesignProblem::DesignProblem(const Vehicle& base, std::vector<Substrate> substra
     Eigen::VectorXd z = start_;
     z[payload_index_] = m / scale_[payload_index_];
     if (spec_.formulation == Formulation::simultaneous) {
-      const double W = (m + 2 * drive_mass(g0, v0.drive.length, v0.drive)) * kGravity / 2;
+      const double W = drive_load(rover_mass(m, drive_mass(g0, v0.drive.length, v0.drive)));
       const double N = steady_normal_force(W, g0.pitch_angle, base_.contact.mu_drive);
       z[normal_index_] = N / scale_[normal_index_];
-      z[torque_index_] = g0.effective_radius * N / std::sin(g0.pitch_angle) / scale_[torque_index_];
+      z[torque_index_] = steady_motor_torque(N, g0.pitch_angle, g0.effective_radius) / scale_[torque_index_];
     }
     const Eigen::VectorXd g = constraints(z);
     for (int j = 0; j < g.size(); ++j)
@@ -209,15 +209,15 @@ Eigen::Matrix<T, Eigen::Dynamic, 1> DesignProblem::evaluate(const Eigen::Matrix<
   const GeometryT<T> g = compute_geometry(shape, base_.options);
   const T m_hd = drive_mass(g, shape.length, base_.drive);
   const T payload = z[payload_index_] * scale_[payload_index_];
-  const T mass = payload + 2.0 * m_hd;
-  const T W = mass * kGravity / 2.0;
+  const T mass = rover_mass(payload, m_hd);
+  const T W = drive_load(mass);
   T N, tau;
   if (spec_.formulation == Formulation::simultaneous) {
     N = z[normal_index_] * scale_[normal_index_];
     tau = z[torque_index_] * scale_[torque_index_];
   } else {
-    N = steady_normal_force(W, g.pitch_angle, mu1);            // eq 51
-    tau = g.effective_radius * N / sin(g.pitch_angle);         // eq 50, theta'' = 0
+    N = steady_normal_force(W, g.pitch_angle, mu1);               // eq 51
+    tau = steady_motor_torque(N, g.pitch_angle, g.effective_radius);  // eq 50, theta'' = 0
   }
   Eigen::Matrix<T, Eigen::Dynamic, 1> out(1 + num_constraints());
   out[0] = -z[payload_index_];  // maximise the payload
@@ -226,15 +226,18 @@ Eigen::Matrix<T, Eigen::Dynamic, 1> DesignProblem::evaluate(const Eigen::Matrix<
     out[row] = v / constraint_scale_[row - 1];
     ++row;
   };
+  const ContactT<T> contact{mu1, mu2};
   for (std::size_t k = 0; k < substrates_.size(); ++k) {
-    const auto e = element_stresses(g, W, N, mu1, mu2, params[k * kParamsPerSubstrate + 2]);
-    put(safety_margin(e.tensor, params[k * kParamsPerSubstrate], params[k * kParamsPerSubstrate + 1],
-                      base_.options.failure_criterion, safety));
+    SubstrateT<T> soil;
+    soil.cohesion = params[k * kParamsPerSubstrate];
+    soil.friction_angle = params[k * kParamsPerSubstrate + 1];
+    soil.density = params[k * kParamsPerSubstrate + 2];
+    const auto e = element_stresses(g, W, N, contact, soil.density);
+    put(safety_margin(e.tensor, soil, base_.options.failure_criterion, safety));
   }
   if (spec_.formulation == Formulation::simultaneous) {
-    const T friction = mu1 * (W + N);
-    put(T(N * cos(g.pitch_angle) - friction * sin(g.pitch_angle)));                          // eq 51
-    put(T(tau - g.effective_radius * (N * sin(g.pitch_angle) + friction * cos(g.pitch_angle))));  // eq 50
+    put(thrust_balance(W, N, g.pitch_angle, mu1));                              // eq 51
+    put(torque_balance(tau, W, N, g.pitch_angle, g.effective_radius, mu1));     // eq 50
   }
   if (spec_.motor_torque_max) put(T(tau - *spec_.motor_torque_max));
   if (spec_.motor_power_max) {
@@ -243,7 +246,7 @@ Eigen::Matrix<T, Eigen::Dynamic, 1> DesignProblem::evaluate(const Eigen::Matrix<
   }
   if (spec_.flotation_reserve) {
     // Hollow ballasts afloat: displaced water of both drives >= k times the rover mass.
-    const T displaced = 2.0 * spec_.water_density * std::numbers::pi * g.ballast_radius * g.ballast_radius * shape.length;
+    const T displaced = displaced_water_mass(g, shape.length, spec_.water_density);
     put(T(*spec_.flotation_reserve * mass - displaced));
   }
   if (spec_.envelope_max) put(T(shape.ballast_diameter + 2.0 * shape.blade_height - *spec_.envelope_max));
@@ -343,7 +346,7 @@ std::pair<double, double> DesignProblem::forces_at(const Eigen::VectorXd& z) con
     return {z[normal_index_] * scale_[normal_index_], z[torque_index_] * scale_[torque_index_]};
   const Vehicle v = vehicle_at(z);
   const Geometry g = compute_geometry(v.drive, v.options);
-  const auto s = steady_state(v.rover.payload + 2 * drive_mass(g, v.drive.length, v.drive), g.pitch_angle,
+  const auto s = steady_state(rover_mass(v.rover.payload, drive_mass(g, v.drive.length, v.drive)), g.pitch_angle,
                               g.effective_radius, g.pitch_length, v.contact.mu_drive);
   return {s.normal_force, s.motor_torque};
 }

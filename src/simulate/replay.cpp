@@ -138,7 +138,7 @@ PlanarParameters planar_parameters(const Vehicle& v, const Substrate& s, const R
   if (!(v.rover.half_track > 0) || !(v.rover.yaw_inertia > 0) || !(v.drive.inertia > 0))
     throw DesignError("", "rover.half_track, rover.yaw_inertia and drive.inertia are needed by the transient model");
   PlanarParameters p;
-  p.mass = v.rover.payload + 2 * drive_mass(g, v.drive.length, v.drive);
+  p.mass = rover_mass(v.rover.payload, drive_mass(g, v.drive.length, v.drive));
   p.yaw_inertia = v.rover.yaw_inertia;
   p.spin_inertia = v.drive.inertia;
   p.half_track = v.rover.half_track;
@@ -146,7 +146,7 @@ PlanarParameters planar_parameters(const Vehicle& v, const Substrate& s, const R
   p.pitch_angle = g.pitch_angle;
   p.pitch_length = g.pitch_length;
   p.mu_drive = v.contact.mu_drive;
-  p.drive_load = p.mass * kGravity / 2;
+  p.drive_load = drive_load(p.mass);
   p.blade_capacity = blade_force_window(g, p.drive_load, v.contact, s, v.options.failure_criterion).upper;
   p.friction_speed = settings.friction_speed;
   p.baumgarte = settings.baumgarte;

@@ -97,3 +97,24 @@ TEST(GeometryDomain, RejectsBadDrives) {
   nan.drive.length = std::nan("");
   EXPECT_EQ(geometry_problem(nan.drive, nan.options)->key, "drive.length");
 }
+
+TEST(Geometry, PitchRelationHasOneHomeBothWays) {
+  // P = 2 pi r tan(phi) and its inverse, at the paper's baseline (r = 33 mm: 10 deg gives 36.6 mm).
+  const double r = tip_radius(0.048, 0.009);
+  EXPECT_DOUBLE_EQ(r, 0.033);
+  EXPECT_NEAR(pitch_length_of(r, deg(10)), 0.0366, 1e-4);
+  EXPECT_NEAR(pitch_angle_of(r, pitch_length_of(r, deg(10))), deg(10), 1e-15);
+  // compute_geometry composes the same functions in both pitch modes.
+  Vehicle v = fixtures::paper_vehicle();
+  EXPECT_EQ(compute_geometry(v.drive, v.options).pitch_length, pitch_length_of(r, v.drive.pitch_angle));
+  v.options.pitch_mode = PitchMode::fixed_length;
+  EXPECT_EQ(compute_geometry(v.drive, v.options).pitch_angle, pitch_angle_of(r, v.drive.pitch_length));
+}
+
+TEST(Geometry, DisplacedWaterOfBothBallasts) {
+  // 2 rho_w pi R_b^2 L: the paper's 48 mm x 0.319 m ballasts displace 1.15 kg of water (docs/optimize.md).
+  const Vehicle v = fixtures::paper_vehicle();
+  const Geometry g = compute_geometry(v.drive, v.options);
+  EXPECT_NEAR(displaced_water_mass(g, v.drive.length, 1000.0), 2 * 1000 * std::numbers::pi * 0.024 * 0.024 * 0.319, 1e-12);
+  EXPECT_NEAR(displaced_water_mass(g, v.drive.length, 1000.0), 1.1545, 1e-4);
+}

@@ -43,3 +43,23 @@ TEST(SteadyState, SelfLocking) {
   EXPECT_TRUE(self_locking(std::atan(1 / 0.35), 0.35));
   EXPECT_TRUE(self_locking(deg(80), 0.35));
 }
+
+TEST(SteadyState, MassAndLoadRelationsOfEq12And17) {
+  // m = m_cc + 2 m_HD (eq 12) and W = m g / 2 (eq 17-18), the one spelling the check, the optimiser and the
+  // replay compose.
+  EXPECT_DOUBLE_EQ(rover_mass(10.0, 2.25), 14.5);
+  EXPECT_DOUBLE_EQ(drive_load(14.5), 14.5 * 9.81 / 2);
+  EXPECT_DOUBLE_EQ(steady_state(14.5, deg(10), 0.033, 0.0366, 0.35).drive_load, drive_load(14.5));
+}
+
+TEST(SteadyState, BalanceResidualsVanishAtTheClosedForms) {
+  // The residual forms of eq 50-51 (the optimiser's equality rows) are zero at the closed forms.
+  const double W = drive_load(14.5), phi = deg(12), mu1 = 0.35, r = 0.04;
+  const double N = steady_normal_force(W, phi, mu1), tau = steady_motor_torque(N, phi, r);
+  EXPECT_NEAR(thrust_balance(W, N, phi, mu1), 0, 1e-12 * N);
+  EXPECT_NEAR(torque_balance(tau, W, N, phi, r, mu1), 0, 1e-12 * tau);
+  EXPECT_DOUBLE_EQ(tau, steady_state(14.5, phi, r, 0.05, mu1).motor_torque);
+  // and not elsewhere: more blade force than eq 51 asks for is net thrust.
+  EXPECT_GT(thrust_balance(W, 1.1 * N, phi, mu1), 0);
+  EXPECT_GT(torque_balance(1.1 * tau, W, N, phi, r, mu1), 0);
+}

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "../test_support.hpp"
+#include "screwprop/model/autodiff.hpp"
 #include "screwprop/model/check.hpp"
 
 using namespace screwprop;
@@ -50,6 +51,37 @@ TEST(Strength, CompressionStrengthensBothCriteria) {
   EXPECT_NEAR(shear_strength(-1000, s, FailureCriterion::mohr_coulomb),
               1040 * std::cos(deg(28)) + 1000 * std::sin(deg(28)), 1e-9);
   EXPECT_GT(shear_strength(-2000, s, FailureCriterion::paper), shear_strength(-1000, s, FailureCriterion::paper));
+}
+
+TEST(Strength, OneStrengthLineForEveryCaller) {
+  // eq 65 (corrected) as tau_sub = intercept - slope sigma_ms: the failure margin, the payload search's convex
+  // form and the optimiser's safety margin all read this line.
+  const Substrate s = fixtures::dry_sand();
+  const StrengthLine paper = strength_line(s, FailureCriterion::paper);
+  EXPECT_EQ(paper.intercept, s.cohesion);
+  EXPECT_EQ(paper.slope, std::tan(s.friction_angle));
+  const StrengthLine mc = strength_line(s, FailureCriterion::mohr_coulomb);
+  EXPECT_EQ(mc.intercept, s.cohesion * std::cos(s.friction_angle));
+  EXPECT_EQ(mc.slope, std::sin(s.friction_angle));
+  PrincipalStresses p;
+  p.values << -3000, -500, 200;
+  EXPECT_EQ(failure_margin(p, s, FailureCriterion::paper), p.tau_max() - shear_strength(p.sigma_at_max_shear(), s, FailureCriterion::paper));
+  EXPECT_EQ(safety_margin(-3000.0, 200.0, s, FailureCriterion::paper, 1.0), failure_margin(p, s, FailureCriterion::paper));
+}
+
+TEST(Strength, TemplatedSubstrateGivesTheParameterDerivatives) {
+  // The same margin on SubstrateT<AutoDiff> seeded on (c, phi_F): d margin / dc = -intercept'(c) = -1 (paper),
+  // d margin / d phi_F = sigma_ms / cos^2(phi_F).
+  const Substrate s = fixtures::snow();
+  SubstrateT<AutoDiff> sa;
+  sa.cohesion = ad_variable(s.cohesion, 2, 0);
+  sa.friction_angle = ad_variable(s.friction_angle, 2, 1);
+  const AutoDiff lo = ad_constant(-3000, 2), hi = ad_constant(200, 2), sf = ad_constant(1.2, 2);
+  const AutoDiff m = safety_margin(lo, hi, sa, FailureCriterion::paper, sf);
+  EXPECT_EQ(m.value(), safety_margin(-3000.0, 200.0, s, FailureCriterion::paper, 1.2));
+  EXPECT_DOUBLE_EQ(m.derivatives()[0], -1.0);
+  const double c = std::cos(s.friction_angle);
+  EXPECT_NEAR(m.derivatives()[1], -1400.0 / (c * c), 1e-9);
 }
 
 TEST(Strength, MohrCoulombTangentTouchesTheCircle) {

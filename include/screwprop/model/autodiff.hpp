@@ -3,6 +3,7 @@
 // and first-order eigenvalue perturbation (d lambda_i = v_i' dS v_i) for the principal stresses.
 #include <Eigen/Core>
 #include <unsupported/Eigen/AutoDiff>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -111,20 +112,23 @@ inline std::pair<AutoDiff2, AutoDiff2> extreme_eigenvalues(const Matrix3T<AutoDi
   return {lambda(0), lambda(2)};
 }
 
-/// SF tau_max - tau_sub (eq 64-66): <= 0 exactly when U <= 1/SF. Smooth in S, unlike U, and free of the
-/// division, so optimisers use it as the substrate constraint.
-template <class T, class P>
-T safety_margin(const Matrix3T<T>& S, const P& cohesion, const P& friction_angle, FailureCriterion criterion,
-                const P& safety_factor) {
-  using std::cos;
-  using std::sin;
-  using std::tan;
+/// The lift of a plain number to the scalar T: a constant with a zero derivative vector of `size` directions.
+template <class T>
+T constant_as(double v, int size) {
+  if constexpr (std::is_same_v<T, double>)
+    return v;
+  else if constexpr (std::is_same_v<T, AutoDiff>)
+    return ad_constant(v, size);
+  else
+    return ad2_constant(v, size);
+}
+
+/// The safety margin of eq 64-66 (stress.hpp) of a stress tensor, on any scalar: the extreme eigenvalues with
+/// their derivatives, then the one margin formula.
+template <class T>
+T safety_margin(const Matrix3T<T>& S, const SubstrateT<T>& sub, FailureCriterion criterion, const T& safety_factor) {
   const auto [lo, hi] = extreme_eigenvalues(S);
-  const T tau_max = (hi - lo) / 2.0;
-  const T sigma_ms = (hi + lo) / 2.0;
-  const T strength = criterion == FailureCriterion::paper ? T(cohesion - sigma_ms * tan(friction_angle))
-                                                          : T(cohesion * cos(friction_angle) - sigma_ms * sin(friction_angle));
-  return safety_factor * tau_max - strength;
+  return safety_margin(T(lo), T(hi), sub, criterion, safety_factor);
 }
 
 }  // namespace screwprop

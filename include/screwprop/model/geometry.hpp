@@ -21,6 +21,21 @@ struct ShapeT {
   T sinkage;           ///< s [m]
 };
 
+/// The members of ShapeT, to name one at run time (a design variable, a sensitivity parameter).
+enum class ShapeField { ballast_diameter, blade_height, pitch, length, sinkage };
+
+template <class T>
+T& shape_field(ShapeT<T>& x, ShapeField f) {
+  switch (f) {
+    case ShapeField::ballast_diameter: return x.ballast_diameter;
+    case ShapeField::blade_height: return x.blade_height;
+    case ShapeField::pitch: return x.pitch;
+    case ShapeField::length: return x.length;
+    case ShapeField::sinkage: return x.sinkage;
+  }
+  return x.sinkage;
+}
+
 template <class T>
 struct GeometryT {
   T ballast_radius;    ///< R_b = D/2 [m]
@@ -37,6 +52,27 @@ struct GeometryT {
   T elements;          ///< n_e: elements sharing one drive's load, L/P or 1 [-]
 };
 using Geometry = GeometryT<double>;
+
+/// r = D/2 + h: the blade tip of a drive of ballast diameter D [m] and blade height h [m], in [m] (eq 22-23).
+template <class T>
+T tip_radius(const T& ballast_diameter, const T& blade_height) {
+  return ballast_diameter / 2.0 + blade_height;
+}
+
+/// P = 2 pi r tan(phi): the pitch [m] of a helix of angle phi [rad] at radius r [m].
+template <class T>
+T pitch_length_of(const T& radius, const T& pitch_angle) {
+  using std::tan;
+  return 2.0 * std::numbers::pi * radius * tan(pitch_angle);
+}
+
+/// phi = atan(P / (2 pi r)): the helix angle [rad] of a pitch P [m] at radius r [m].
+template <class T>
+T pitch_angle_of(const T& radius, const T& pitch_length) {
+  using std::atan2;
+  const T circumference = 2.0 * std::numbers::pi * radius;
+  return atan2(pitch_length, circumference);  // atan2: AutoDiffScalar has no atan
+}
 
 /// Circular segment of radius R below a chord at distance d from the centre: R^2 a - d sqrt(R^2 - d^2).
 template <class T>
@@ -59,19 +95,15 @@ T segment_area(const T& R, const T& d, T* half_angle = nullptr) {
 
 template <class T>
 GeometryT<T> compute_geometry(const ShapeT<T>& x, const ModelOptions& opt) {
-  using std::atan2;
-  using std::tan;
-  constexpr double two_pi = 2.0 * std::numbers::pi;
   GeometryT<T> g;
   g.ballast_radius = x.ballast_diameter / 2.0;
-  g.effective_radius = g.ballast_radius + x.blade_height;
+  g.effective_radius = tip_radius(x.ballast_diameter, x.blade_height);
   if (opt.pitch_mode == PitchMode::fixed_angle) {
     g.pitch_angle = x.pitch;
-    g.pitch_length = two_pi * g.effective_radius * tan(x.pitch);
+    g.pitch_length = pitch_length_of(g.effective_radius, x.pitch);
   } else {
     g.pitch_length = x.pitch;
-    const T circumference = two_pi * g.effective_radius;
-    g.pitch_angle = atan2(x.pitch, circumference);  // atan2: AutoDiffScalar has no atan
+    g.pitch_angle = pitch_angle_of(g.effective_radius, x.pitch);
   }
   g.surface_depth = (opt.sinkage_reference == SinkageReference::ballast ? g.ballast_radius : g.effective_radius) -
                     x.sinkage;
@@ -108,6 +140,13 @@ T drive_mass(const GeometryT<T>& g, const T& length, const Drive& d) {
   const T shell = (2.0 * std::numbers::pi * Rb * length + 2.0 * std::numbers::pi * Rb * Rb) * d.shell_thickness;
   const T blade = length / g.pitch_length * helicoid_turn_area(Rb, g.effective_radius, g.pitch_length) * d.blade_thickness;
   return d.fittings_mass + d.material_density * (shell + blade);
+}
+
+/// The mass of water both ballasts displace when submerged, 2 rho_w pi R_b^2 L [kg], for a water density
+/// rho_w [kg/m^3]: the hollow ballasts float the rover when it is at least the rover's mass (docs/optimize.md).
+template <class T>
+T displaced_water_mass(const GeometryT<T>& g, const T& length, double water_density) {
+  return 2.0 * water_density * std::numbers::pi * g.ballast_radius * g.ballast_radius * length;
 }
 
 /// The drive's shape as the options read it.

@@ -34,23 +34,28 @@ struct Rover {
   double yaw_inertia = 0;  ///< I_z: yaw moment of inertia of the whole rover about C [kg m^2]
 };
 
-/// Friction between drive and substrate, and within the substrate.
-struct Contact {
-  double mu_drive = 0;      ///< mu1: kinetic friction, drive surface on substrate [-]
-  double mu_substrate = 0;  ///< mu2: kinetic friction, moving on stationary substrate [-]
+/// Friction between drive and substrate, and within the substrate. Templated on the scalar (Pinocchio's
+/// ModelTpl habit) so that one model chain gives values (double) and derivatives (AutoDiff) with respect to them.
+template <class T>
+struct ContactT {
+  T mu_drive{};        ///< mu1: kinetic friction, drive surface on substrate [-]
+  T mu_substrate{};    ///< mu2: kinetic friction, moving on stationary substrate [-]
 };
+using Contact = ContactT<double>;
 
-/// Bulk properties of one terrain (paper Table 1; Wong's terrain-value table).
-struct Substrate {
+/// Bulk properties of one terrain (paper Table 1; Wong's terrain-value table), templated like ContactT.
+template <class T>
+struct SubstrateT {
   std::string name;            ///< identifier, e.g. dry_sand
   std::string source;          ///< where the values come from
-  double cohesion = 0;         ///< c: apparent cohesion [Pa]
-  double friction_angle = 0;   ///< phi_F: angle of internal shearing resistance [rad]
-  double density = 0;          ///< rho: bulk density [kg/m^3]
+  T cohesion{};                ///< c: apparent cohesion [Pa]
+  T friction_angle{};          ///< phi_F: angle of internal shearing resistance [rad]
+  T density{};                 ///< rho: bulk density [kg/m^3]
   std::optional<double> bekker_n;      ///< Bekker sinkage exponent n [-] (not used by the model yet)
   std::optional<double> bekker_k_c;    ///< Bekker cohesive modulus k_c [N/m^(n+1)]
   std::optional<double> bekker_k_phi;  ///< Bekker frictional modulus k_phi [N/m^(n+2)]
 };
+using Substrate = SubstrateT<double>;
 
 /// Everything about the vehicle that one evaluation needs, bar the substrate.
 struct Vehicle {
