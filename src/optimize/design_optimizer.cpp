@@ -77,11 +77,11 @@ DesignResult optimize_design(const Vehicle& base, const std::vector<Substrate>& 
   }
   if (r.solve.status != SolveStatus::converged) return r;
   const Eigen::VectorXd d = payload_parameter_derivatives(problem, z, &r.active);
-  const auto params = problem.parameters();
+  const auto& params = problem.parameters();
   const bool sinkage_is_variable = std::any_of(spec.variables.begin(), spec.variables.end(),
                                                [](const DesignVariable& v) { return v.key == "drive.sinkage"; });
   for (std::size_t k = 0; k < params.size(); ++k) {
-    if (params[k].name == "drive.sinkage" && sinkage_is_variable) continue;
+    if (params[k].kind == ParameterKind::sinkage && sinkage_is_variable) continue;
     const double e = r.max_payload > 0 ? params[k].value / r.max_payload * d[k] : 0.0;
     r.sensitivities.push_back({params[k].name, params[k].unit, params[k].value, d[k], e});
   }

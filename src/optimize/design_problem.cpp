@@ -2,8 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 #include "screwprop/model/autodiff.hpp"
 #include "screwprop/model/check.hpp"
@@ -13,17 +15,6 @@
 namespace screwprop {
 
 namespace {
-constexpr int kParamsPerSubstrate = 3;  // cohesion, friction angle, density
-
-template <class T>
-T lift(double v, int size) {
-  if constexpr (std::is_same_v<T, double>)
-    return v;
-  else if constexpr (std::is_same_v<T, AutoDiff>)
-    return ad_constant(v, size);
-  else
-    return ad2_constant(v, size);
-}
 template <class T>
 int derivative_size(const Eigen::Matrix<T, Eigen::Dynamic, 1>& z) {
   if constexpr (std::is_same_v<T, double>)
@@ -31,21 +22,65 @@ int derivative_size(const Eigen::Matrix<T, Eigen::Dynamic, 1>& z) {
   else
     return static_cast<int>(z.size() ? z[0].derivatives().size() : 0);
 }
-int key_index(const std::string& key) {
-  for (std::size_t i = 0; i < kDesignVariableKeys.size(); ++i)
-    if (kDesignVariableKeys[i] == key) return static_cast<int>(i);
-  return -1;
+
+// The drive shape entry each geometry key sets (both pitch keys set the pitch; the pitch mode says which holds).
+std::optional<ShapeField> shape_field_of(const std::string& key) {
+  if (key == "drive.ballast_diameter") return ShapeField::ballast_diameter;
+  if (key == "drive.blade_height") return ShapeField::blade_height;
+  if (key == "drive.pitch_angle" || key == "drive.pitch_length") return ShapeField::pitch;
+  if (key == "drive.length") return ShapeField::length;
+  if (key == "drive.sinkage") return ShapeField::sinkage;
+  return std::nullopt;
 }
 }  // namespace
 
 DesignProblem::DesignProblem(const Vehicle& base, std::vector<Substrate> substrates, OptimizeSpec spec)
-    : base_(base), substrates_(std::move(substrates)), spec_(std::move(spec)), variable_of_key_(kDesignVariableKeys.size(), -1) {
-  for (const auto& p : parameters())
-    if (!std::isfinite(p.value)) throw DesignError(p.name, fmt::format("must be finite (got {})", p.value));
-  std::vector<double> scale, lower, upper, start;
+    : base_(base), substrates_(std::move(substrates)), spec_(std::move(spec)) {
+  parameters_ = parameter_table();
+  values_ = lifted_parameters<double>([](double v, int) { return v; });
+  add_geometry_columns();
+  check_domain();
+  const StartDesign s = add_payload_column();
+  if (spec_.formulation == Formulation::simultaneous) add_force_columns(s);
+  add_rows(s);
+  start_ = feasible_start(s);
+}
+
+// Every parameter a sensitivity is reported for, with its value; all must be finite.
+std::vector<SensitivityParameter> DesignProblem::parameter_table() const {
+  std::vector<SensitivityParameter> p;
+  for (std::size_t k = 0; k < substrates_.size(); ++k) {
+    const Substrate& s = substrates_[k];
+    const int i = static_cast<int>(k);
+    p.push_back({ParameterKind::cohesion, i, s.name + ".cohesion", "Pa", s.cohesion});
+    p.push_back({ParameterKind::friction_angle, i, s.name + ".friction_angle", "rad", s.friction_angle});
+    p.push_back({ParameterKind::density, i, s.name + ".density", "kg/m^3", s.density});
+  }
+  p.push_back({ParameterKind::mu_drive, -1, "contact.mu_drive", "-", base_.contact.mu_drive});
+  p.push_back({ParameterKind::mu_substrate, -1, "contact.mu_substrate", "-", base_.contact.mu_substrate});
+  p.push_back({ParameterKind::sinkage, -1, "drive.sinkage", "m", base_.drive.sinkage});
+  p.push_back({ParameterKind::safety_factor, -1, "optimize.safety_factor", "-", spec_.safety_factor});
+  for (const auto& e : p)
+    if (!std::isfinite(e.value)) throw DesignError(e.name, fmt::format("must be finite (got {})", e.value));
+  return p;
+}
+
+// The parameter table on the scalar T: every entry lift(value, index).
+template <class T, class Lift>
+DesignParametersT<T> DesignProblem::lifted_parameters(Lift&& lift) const {
+  DesignParametersT<T> p;
+  p.substrates.resize(substrates_.size());
+  for (std::size_t k = 0; k < substrates_.size(); ++k) p.substrates[k].name = substrates_[k].name;
+  for (std::size_t k = 0; k < parameters_.size(); ++k)
+    parameter_entry(p, parameters_[k]) = lift(parameters_[k].value, static_cast<int>(k));
+  return p;
+}
+
+// One column per geometry key of the spec, scaled by its upper bound.
+void DesignProblem::add_geometry_columns() {
   for (const auto& v : spec_.variables) {
-    const int k = key_index(v.key);
-    if (k < 0) throw DesignError("optimize.variables", fmt::format("'{}' cannot be a design variable", v.key));
+    const std::optional<ShapeField> field = shape_field_of(v.key);
+    if (!field) throw DesignError("optimize.variables", fmt::format("'{}' cannot be a design variable", v.key));
     if ((v.key == "drive.pitch_angle" && base_.options.pitch_mode != PitchMode::fixed_angle) ||
         (v.key == "drive.pitch_length" && base_.options.pitch_mode != PitchMode::fixed_length))
       throw DesignError("optimize.variables",
@@ -53,14 +88,14 @@ DesignProblem::DesignProblem(const Vehicle& base, std::vector<Substrate> substra
     if (!(v.lower > 0 && v.lower <= v.upper && std::isfinite(v.upper)))
       throw DesignError("optimize.variables." + v.key,
                         fmt::format("bounds [{}, {}] must be positive, finite and ordered", v.lower, v.upper));
-    variable_of_key_[k] = static_cast<int>(scale.size());
-    variable_names_.push_back(v.key);
-    scale.push_back(v.upper);
-    lower.push_back(v.lower / v.upper);
-    upper.push_back(1.0);
-    start.push_back(std::clamp(get_value(base_, v.key), v.lower, v.upper) / v.upper);
+    columns_.push_back({VariableKind::geometry, v.key, *field, v.upper, v.lower / v.upper, 1.0,
+                        std::clamp(get_value(base_, v.key), v.lower, v.upper) / v.upper});
   }
-  // Every corner of the geometry box must lie in the model's domain (the constraints are only defined there).
+}
+
+// Every corner of the geometry box must lie in the model's domain (the constraints are only defined there),
+// and the payload bounds and SF must make sense.
+void DesignProblem::check_domain() const {
   const int nv = static_cast<int>(spec_.variables.size());
   for (int corner = 0; corner < (1 << nv); ++corner) {
     Vehicle v = base_;
@@ -76,190 +111,165 @@ DesignProblem::DesignProblem(const Vehicle& base, std::vector<Substrate> substra
   if (!(spec_.payload_lower >= 0 && spec_.payload_upper > spec_.payload_lower))
     throw DesignError("optimize.payload", "bounds must satisfy 0 <= lower < upper");
   if (!(spec_.safety_factor >= 1)) throw DesignError("optimize.safety_factor", "must be at least 1");
+}
 
-  // Payload: start from half the maximum payload of the start design on the weakest substrate.
-  payload_index_ = static_cast<int>(scale.size());
-  variable_names_.push_back("rover.payload");
-  scale.push_back(spec_.payload_upper);
-  lower.push_back(spec_.payload_lower / spec_.payload_upper);
-  upper.push_back(1.0);
-  Vehicle v0 = base_;
-  for (int i = 0; i < nv; ++i) set_value(v0, spec_.variables[i].key, start[i] * scale[i]);
+// The payload column, starting from half the maximum payload of the start design on the weakest substrate;
+// returns that design with its steady state.
+DesignProblem::StartDesign DesignProblem::add_payload_column() {
+  StartDesign s{base_, {}};
+  for (const auto& c : columns_) set_value(s.vehicle, c.name, c.start * c.scale);
   double m0 = spec_.payload_upper;
-  for (const auto& s : substrates_) {
-    const PayloadResult r = max_payload(v0, s);
+  for (const auto& sub : substrates_) {
+    const PayloadResult r = max_payload(s.vehicle, sub);
     if (r.status == PayloadStatus::ok) m0 = std::min(m0, r.max_payload);
     if (r.status == PayloadStatus::infeasible) m0 = spec_.payload_lower;
   }
-  start.push_back(std::clamp(0.5 * m0, spec_.payload_lower, spec_.payload_upper) / spec_.payload_upper);
+  payload_index_ = static_cast<int>(columns_.size());
+  const double start = std::clamp(0.5 * m0, spec_.payload_lower, spec_.payload_upper) / spec_.payload_upper;
+  columns_.push_back({VariableKind::payload, "rover.payload", ShapeField::ballast_diameter, spec_.payload_upper,
+                      spec_.payload_lower / spec_.payload_upper, 1.0, start});
+  s.geometry = compute_geometry(s.vehicle.drive, s.vehicle.options);
+  s.drive_mass = drive_mass(s.geometry, s.vehicle.drive.length, s.vehicle.drive);
+  s.drive_load = drive_load(rover_mass(start * spec_.payload_upper, s.drive_mass));
+  s.normal_force = steady_normal_force(s.drive_load, s.geometry.pitch_angle, base_.contact.mu_drive);
+  s.motor_torque = steady_motor_torque(s.normal_force, s.geometry.pitch_angle, s.geometry.effective_radius);
+  return s;
+}
 
-  const Geometry g0 = compute_geometry(v0.drive, v0.options);
-  const double W0 = drive_load(rover_mass(start.back() * spec_.payload_upper, drive_mass(g0, v0.drive.length, v0.drive)));
-  const double N0 = steady_normal_force(W0, g0.pitch_angle, base_.contact.mu_drive);
-  const double tau0 = steady_motor_torque(N0, g0.pitch_angle, g0.effective_radius);
+// N and tau as decision variables (eq 50-51 as equalities), scaled by ten times their start values.
+void DesignProblem::add_force_columns(const StartDesign& s) {
+  const double Nref = std::max(s.normal_force, 1.0), tref = std::max(s.motor_torque, 1e-3);
+  normal_index_ = static_cast<int>(columns_.size());
+  columns_.push_back({VariableKind::normal_force, "normal_force", ShapeField::ballast_diameter, 10 * Nref, 0, kNoBound,
+                      s.normal_force / (10 * Nref)});
+  torque_index_ = static_cast<int>(columns_.size());
+  columns_.push_back({VariableKind::motor_torque, "motor_torque", ShapeField::ballast_diameter, 10 * tref, 0, kNoBound,
+                      s.motor_torque / (10 * tref)});
+}
+
+// The constraint rows, each scaled to O(1) at the start design.
+void DesignProblem::add_rows(const StartDesign& s) {
+  for (std::size_t k = 0; k < substrates_.size(); ++k)
+    rows_.push_back({ConstraintKind::substrate, static_cast<int>(k), "substrate." + substrates_[k].name,
+                     std::max(substrates_[k].cohesion, 100.0)});
   if (spec_.formulation == Formulation::simultaneous) {
-    // N and tau as decision variables (eq 50-51 as equalities); scaled by their start values.
-    normal_index_ = static_cast<int>(scale.size());
-    variable_names_.push_back("normal_force");
-    const double Nref = std::max(N0, 1.0);
-    scale.push_back(10 * Nref);
-    lower.push_back(0);
-    upper.push_back(kNoBound);
-    start.push_back(N0 / (10 * Nref));
-    torque_index_ = static_cast<int>(scale.size());
-    variable_names_.push_back("motor_torque");
-    const double tref = std::max(tau0, 1e-3);
-    scale.push_back(10 * tref);
-    lower.push_back(0);
-    upper.push_back(kNoBound);
-    start.push_back(tau0 / (10 * tref));
+    rows_.push_back({ConstraintKind::thrust_balance, -1, "eq51_thrust_balance", std::max(s.drive_load, 1.0)});
+    rows_.push_back({ConstraintKind::torque_balance, -1, "eq50_torque_balance", std::max(s.motor_torque, 1e-3)});
   }
-  scale_ = Eigen::Map<Eigen::VectorXd>(scale.data(), static_cast<Eigen::Index>(scale.size()));
-  lower_ = Eigen::Map<Eigen::VectorXd>(lower.data(), static_cast<Eigen::Index>(lower.size()));
-  upper_ = Eigen::Map<Eigen::VectorXd>(upper.data(), static_cast<Eigen::Index>(upper.size()));
-  start_ = Eigen::Map<Eigen::VectorXd>(start.data(), static_cast<Eigen::Index>(start.size()));
+  if (spec_.motor_torque_max) rows_.push_back({ConstraintKind::motor_torque_max, -1, "motor_torque_max", *spec_.motor_torque_max});
+  if (spec_.motor_power_max) rows_.push_back({ConstraintKind::motor_power_max, -1, "motor_power_max", *spec_.motor_power_max});
+  if (spec_.flotation_reserve)
+    rows_.push_back({ConstraintKind::flotation, -1, "flotation", *spec_.flotation_reserve * spec_.payload_upper});
+  if (spec_.envelope_max) rows_.push_back({ConstraintKind::envelope_max, -1, "envelope_max", *spec_.envelope_max});
+}
 
-  std::vector<double> cl, cu, cs;
-  auto add = [&](std::string name, double lo, double hi, double sc) {
-    constraint_names_.push_back(std::move(name));
-    cl.push_back(lo);
-    cu.push_back(hi);
-    cs.push_back(sc);
-  };
-  for (const auto& s : substrates_) add("substrate." + s.name, -kNoBound, 0, std::max(s.cohesion, 100.0));
-  if (spec_.formulation == Formulation::simultaneous) {
-    add("eq51_thrust_balance", 0, 0, std::max(W0, 1.0));
-    add("eq50_torque_balance", 0, 0, std::max(tau0, 1e-3));
-  }
-  if (spec_.motor_torque_max) add("motor_torque_max", -kNoBound, 0, *spec_.motor_torque_max);
-  if (spec_.motor_power_max) add("motor_power_max", -kNoBound, 0, *spec_.motor_power_max);
-  if (spec_.flotation_reserve) add("flotation", -kNoBound, 0, *spec_.flotation_reserve * spec_.payload_upper);
-  if (spec_.envelope_max) add("envelope_max", -kNoBound, 0, *spec_.envelope_max);
-  constraint_lower_ = Eigen::Map<Eigen::VectorXd>(cl.data(), static_cast<Eigen::Index>(cl.size()));
-  constraint_upper_ = Eigen::Map<Eigen::VectorXd>(cu.data(), static_cast<Eigen::Index>(cu.size()));
-  constraint_scale_ = Eigen::Map<Eigen::VectorXd>(cs.data(), static_cast<Eigen::Index>(cs.size()));
-
-  // A feasible start helps every solver (MMA above all): at the start geometry, the largest payload that
-  // satisfies every inequality (N and tau from their closed forms), by bisection; the start takes half of it.
+// A feasible start helps every solver (MMA above all): at the start geometry, the largest payload that
+// satisfies every inequality (N and tau from their closed forms), by bisection; the start takes half of it.
+Eigen::VectorXd DesignProblem::feasible_start(const StartDesign& s) const {
+  Eigen::VectorXd z0(columns_.size());
+  for (std::size_t i = 0; i < columns_.size(); ++i) z0[static_cast<Eigen::Index>(i)] = columns_[i].start;
   auto feasible_at = [&](double m) {
-    Eigen::VectorXd z = start_;
-    z[payload_index_] = m / scale_[payload_index_];
+    Eigen::VectorXd z = z0;
+    z[payload_index_] = m / columns_[payload_index_].scale;
     if (spec_.formulation == Formulation::simultaneous) {
-      const double W = drive_load(rover_mass(m, drive_mass(g0, v0.drive.length, v0.drive)));
-      const double N = steady_normal_force(W, g0.pitch_angle, base_.contact.mu_drive);
-      z[normal_index_] = N / scale_[normal_index_];
-      z[torque_index_] = steady_motor_torque(N, g0.pitch_angle, g0.effective_radius) / scale_[torque_index_];
+      const double W = drive_load(rover_mass(m, s.drive_mass));
+      const double N = steady_normal_force(W, s.geometry.pitch_angle, base_.contact.mu_drive);
+      z[normal_index_] = N / columns_[normal_index_].scale;
+      z[torque_index_] = steady_motor_torque(N, s.geometry.pitch_angle, s.geometry.effective_radius) / columns_[torque_index_].scale;
     }
     const Eigen::VectorXd g = constraints(z);
     for (int j = 0; j < g.size(); ++j)
-      if (constraint_lower_[j] != constraint_upper_[j] && !(g[j] <= constraint_upper_[j])) return std::pair{false, z};
+      if (!rows_[j].equality() && !(g[j] <= 0)) return std::pair{false, z};
     return std::pair{true, z};
   };
   double lo = spec_.payload_lower, hi = spec_.payload_upper;
-  if (feasible_at(lo).first) {
-    if (feasible_at(hi).first) lo = hi;
-    for (int it = 0; it < 60 && hi - lo > 1e-9 * hi; ++it) (feasible_at(0.5 * (lo + hi)).first ? lo : hi) = 0.5 * (lo + hi);
-    start_ = feasible_at(spec_.payload_lower + 0.5 * (lo - spec_.payload_lower)).second;
-  }
+  if (!feasible_at(lo).first) return z0;
+  if (feasible_at(hi).first) lo = hi;
+  for (int it = 0; it < 60 && hi - lo > 1e-9 * hi; ++it) (feasible_at(0.5 * (lo + hi)).first ? lo : hi) = 0.5 * (lo + hi);
+  return feasible_at(spec_.payload_lower + 0.5 * (lo - spec_.payload_lower)).second;
 }
 
 void DesignProblem::bounds(Eigen::VectorXd& lo, Eigen::VectorXd& hi) const {
-  lo = lower_;
-  hi = upper_;
+  lo.resize(num_variables());
+  hi.resize(num_variables());
+  for (int i = 0; i < num_variables(); ++i) lo[i] = columns_[i].lower, hi[i] = columns_[i].upper;
 }
 void DesignProblem::constraint_bounds(Eigen::VectorXd& lo, Eigen::VectorXd& hi) const {
-  lo = constraint_lower_;
-  hi = constraint_upper_;
+  lo.resize(num_constraints());
+  hi.resize(num_constraints());
+  for (int j = 0; j < num_constraints(); ++j) lo[j] = rows_[j].equality() ? 0.0 : -kNoBound, hi[j] = 0.0;
 }
 
-std::vector<SensitivityParameter> DesignProblem::parameters() const {
-  std::vector<SensitivityParameter> p;
-  for (const auto& s : substrates_) {
-    p.push_back({s.name + ".cohesion", "Pa", s.cohesion});
-    p.push_back({s.name + ".friction_angle", "rad", s.friction_angle});
-    p.push_back({s.name + ".density", "kg/m^3", s.density});
-  }
-  p.push_back({"contact.mu_drive", "-", base_.contact.mu_drive});
-  p.push_back({"contact.mu_substrate", "-", base_.contact.mu_substrate});
-  p.push_back({"drive.sinkage", "m", base_.drive.sinkage});
-  p.push_back({"optimize.safety_factor", "-", spec_.safety_factor});
-  return p;
+int DesignProblem::column(VariableKind kind) const {
+  for (int i = 0; i < num_variables(); ++i)
+    if (columns_[i].kind == kind) return i;
+  return -1;
+}
+int DesignProblem::column(const std::string& name) const {
+  for (int i = 0; i < num_variables(); ++i)
+    if (columns_[i].name == name) return i;
+  return -1;
+}
+int DesignProblem::row(ConstraintKind kind, int substrate) const {
+  for (int j = 0; j < num_constraints(); ++j)
+    if (rows_[j].kind == kind && rows_[j].substrate == substrate) return j;
+  return -1;
+}
+int DesignProblem::row(const std::string& name) const {
+  for (int j = 0; j < num_constraints(); ++j)
+    if (rows_[j].name == name) return j;
+  return -1;
 }
 
-// Objective (row 0) and constraints (rows 1..m) at scaled variables z, for parameter values `params`
-// (in parameters() order). The one formula set behind values, Jacobians and sensitivities.
 template <class T>
 Eigen::Matrix<T, Eigen::Dynamic, 1> DesignProblem::evaluate(const Eigen::Matrix<T, Eigen::Dynamic, 1>& z,
-                                                            const std::vector<T>& params) const {
-  using std::cos;
-  using std::sin;
+                                                            const DesignParametersT<T>& p) const {
   const int size = derivative_size(z);
-  const std::size_t np = substrates_.size() * kParamsPerSubstrate;
-  const T& mu1 = params[np];
-  const T& mu2 = params[np + 1];
-  const T& safety = params[np + 3];
-  auto value = [&](int key) -> T {
-    const int i = variable_of_key_[key];
-    if (i >= 0) return T(z[i] * scale_[i]);
-    if (kDesignVariableKeys[key] == "drive.sinkage") return params[np + 2];
-    return lift<T>(get_value(base_, kDesignVariableKeys[key]), size);
-  };
-  const bool fixed_angle = base_.options.pitch_mode == PitchMode::fixed_angle;
-  const ShapeT<T> shape{value(0), value(1), fixed_angle ? value(2) : value(3), value(4), value(5)};
+  // The drive shape: the file's, with the sinkage parameter, then the design variables.
+  const ShapeT<double> file = shape_of(base_.drive, base_.options);
+  ShapeT<T> shape{constant_as<T>(file.ballast_diameter, size), constant_as<T>(file.blade_height, size),
+                  constant_as<T>(file.pitch, size), constant_as<T>(file.length, size), p.sinkage};
+  for (int i = 0; i < num_variables(); ++i)
+    if (columns_[i].kind == VariableKind::geometry) shape_field(shape, columns_[i].field) = T(z[i] * columns_[i].scale);
   const GeometryT<T> g = compute_geometry(shape, base_.options);
   const T m_hd = drive_mass(g, shape.length, base_.drive);
-  const T payload = z[payload_index_] * scale_[payload_index_];
+  const T payload = z[payload_index_] * columns_[payload_index_].scale;
   const T mass = rover_mass(payload, m_hd);
   const T W = drive_load(mass);
+  const T& mu1 = p.contact.mu_drive;
   T N, tau;
   if (spec_.formulation == Formulation::simultaneous) {
-    N = z[normal_index_] * scale_[normal_index_];
-    tau = z[torque_index_] * scale_[torque_index_];
+    N = z[normal_index_] * columns_[normal_index_].scale;
+    tau = z[torque_index_] * columns_[torque_index_].scale;
   } else {
-    N = steady_normal_force(W, g.pitch_angle, mu1);               // eq 51
+    N = steady_normal_force(W, g.pitch_angle, mu1);                   // eq 51
     tau = steady_motor_torque(N, g.pitch_angle, g.effective_radius);  // eq 50, theta'' = 0
   }
   Eigen::Matrix<T, Eigen::Dynamic, 1> out(1 + num_constraints());
   out[0] = -z[payload_index_];  // maximise the payload
-  int row = 1;
-  auto put = [&](const T& v) {
-    out[row] = v / constraint_scale_[row - 1];
-    ++row;
+  auto residual = [&](const ConstraintRow& r) -> T {
+    switch (r.kind) {
+      case ConstraintKind::substrate: {  // eq 53-66: SF tau_max - tau_sub
+        const SubstrateT<T>& soil = p.substrates[r.substrate];
+        const auto e = element_stresses(g, W, N, p.contact, soil.density);
+        return safety_margin(e.tensor, soil, base_.options.failure_criterion, p.safety_factor);
+      }
+      case ConstraintKind::thrust_balance: return thrust_balance(W, N, g.pitch_angle, mu1);
+      case ConstraintKind::torque_balance: return torque_balance(tau, W, N, g.pitch_angle, g.effective_radius, mu1);
+      case ConstraintKind::motor_torque_max: return tau - *spec_.motor_torque_max;
+      case ConstraintKind::motor_power_max: {
+        const T omega = 2.0 * std::numbers::pi * spec_.target_speed / g.pitch_length;  // v = P omega / 2 pi
+        return tau * omega - *spec_.motor_power_max;
+      }
+      case ConstraintKind::flotation:  // hollow ballasts afloat: displaced water of both drives >= k m
+        return *spec_.flotation_reserve * mass - displaced_water_mass(g, shape.length, spec_.water_density);
+      case ConstraintKind::envelope_max: return shape.ballast_diameter + 2.0 * shape.blade_height - *spec_.envelope_max;
+    }
+    throw std::logic_error("DesignProblem: a constraint row of no known kind");
   };
-  const ContactT<T> contact{mu1, mu2};
-  for (std::size_t k = 0; k < substrates_.size(); ++k) {
-    SubstrateT<T> soil;
-    soil.cohesion = params[k * kParamsPerSubstrate];
-    soil.friction_angle = params[k * kParamsPerSubstrate + 1];
-    soil.density = params[k * kParamsPerSubstrate + 2];
-    const auto e = element_stresses(g, W, N, contact, soil.density);
-    put(safety_margin(e.tensor, soil, base_.options.failure_criterion, safety));
-  }
-  if (spec_.formulation == Formulation::simultaneous) {
-    put(thrust_balance(W, N, g.pitch_angle, mu1));                              // eq 51
-    put(torque_balance(tau, W, N, g.pitch_angle, g.effective_radius, mu1));     // eq 50
-  }
-  if (spec_.motor_torque_max) put(T(tau - *spec_.motor_torque_max));
-  if (spec_.motor_power_max) {
-    const T omega = 2.0 * std::numbers::pi * spec_.target_speed / g.pitch_length;  // v = P omega / 2 pi
-    put(T(tau * omega - *spec_.motor_power_max));
-  }
-  if (spec_.flotation_reserve) {
-    // Hollow ballasts afloat: displaced water of both drives >= k times the rover mass.
-    const T displaced = displaced_water_mass(g, shape.length, spec_.water_density);
-    put(T(*spec_.flotation_reserve * mass - displaced));
-  }
-  if (spec_.envelope_max) put(T(shape.ballast_diameter + 2.0 * shape.blade_height - *spec_.envelope_max));
+  for (int j = 0; j < num_constraints(); ++j) out[j + 1] = residual(rows_[j]) / rows_[j].scale;
   return out;
 }
-
-namespace {
-std::vector<double> parameter_values(const std::vector<SensitivityParameter>& ps) {
-  std::vector<double> v;
-  for (const auto& p : ps) v.push_back(p.value);
-  return v;
-}
-}  // namespace
 
 double DesignProblem::objective(const Eigen::VectorXd& z) const { return -z[payload_index_]; }
 
@@ -270,18 +280,16 @@ Eigen::VectorXd DesignProblem::objective_gradient(const Eigen::VectorXd& z) cons
 }
 
 Eigen::VectorXd DesignProblem::constraints(const Eigen::VectorXd& z) const {
-  return evaluate<double>(z, parameter_values(parameters())).tail(num_constraints());
+  return evaluate<double>(z, values_).tail(num_constraints());
 }
 
 // d(constraints) / d(variables), or / d(parameters): one forward AutoDiff pass seeded on either.
 Eigen::MatrixXd DesignProblem::constraint_derivatives(const Eigen::VectorXd& z, bool wrt_parameters) const {
-  const auto ps = parameters();
-  const int n = wrt_parameters ? static_cast<int>(ps.size()) : num_variables();
+  const int n = wrt_parameters ? static_cast<int>(parameters_.size()) : num_variables();
   Eigen::Matrix<AutoDiff, Eigen::Dynamic, 1> za(z.size());
   for (int i = 0; i < z.size(); ++i) za[i] = wrt_parameters ? ad_constant(z[i], n) : ad_variable(z[i], n, i);
-  std::vector<AutoDiff> params;
-  for (std::size_t k = 0; k < ps.size(); ++k)
-    params.push_back(wrt_parameters ? ad_variable(ps[k].value, n, static_cast<int>(k)) : ad_constant(ps[k].value, n));
+  const auto params = lifted_parameters<AutoDiff>(
+      [&](double v, int k) { return wrt_parameters ? ad_variable(v, n, k) : ad_constant(v, n); });
   const auto out = evaluate<AutoDiff>(za, params);
   Eigen::MatrixXd J(num_constraints(), n);
   for (int j = 0; j < num_constraints(); ++j) {
@@ -297,8 +305,7 @@ Eigen::MatrixXd DesignProblem::lagrangian_hessian(const Eigen::VectorXd& z, doub
   const int n = num_variables();
   Eigen::Matrix<AutoDiff2, Eigen::Dynamic, 1> za(n);
   for (int i = 0; i < n; ++i) za[i] = ad2_variable(z[i], n, i);
-  std::vector<AutoDiff2> params;
-  for (double v : parameter_values(parameters())) params.push_back(ad2_constant(v, n));
+  const auto params = lifted_parameters<AutoDiff2>([&](double v, int) { return ad2_constant(v, n); });
   const auto out = evaluate<AutoDiff2>(za, params);
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
   for (int j = 0; j < num_constraints(); ++j) {
@@ -310,18 +317,19 @@ Eigen::MatrixXd DesignProblem::lagrangian_hessian(const Eigen::VectorXd& z, doub
 }
 
 std::vector<std::pair<int, int>> DesignProblem::jacobian_structure() const {
-  // Dense but for the known zeros: no constraint but eq 50 and the motor limits sees tau, and the
-  // substrate, eq 51 and the geometric rows do not.
+  // Dense but for the known zeros: only eq 50 and the motor limits see tau, and the envelope sees the
+  // geometry alone.
+  auto sees = [](const ConstraintRow& r, const VariableColumn& c) {
+    if (c.kind == VariableKind::motor_torque)
+      return r.kind == ConstraintKind::torque_balance || r.kind == ConstraintKind::motor_torque_max ||
+             r.kind == ConstraintKind::motor_power_max;
+    if (r.kind == ConstraintKind::envelope_max) return c.kind == VariableKind::geometry;
+    return true;
+  };
   std::vector<std::pair<int, int>> s;
-  for (int j = 0; j < num_constraints(); ++j) {
-    const std::string& name = constraint_names_[j];
-    const bool sees_torque = name == "eq50_torque_balance" || name.rfind("motor_", 0) == 0;
-    for (int i = 0; i < num_variables(); ++i) {
-      if (i == torque_index_ && !sees_torque) continue;
-      if (name == "envelope_max" && i >= payload_index_) continue;
-      s.emplace_back(j, i);
-    }
-  }
+  for (int j = 0; j < num_constraints(); ++j)
+    for (int i = 0; i < num_variables(); ++i)
+      if (sees(rows_[j], columns_[i])) s.emplace_back(j, i);
   return s;
 }
 
@@ -331,7 +339,8 @@ Eigen::MatrixXd DesignProblem::constraint_parameter_jacobian(const Eigen::Vector
 
 Vehicle DesignProblem::vehicle_at(const Eigen::VectorXd& z) const {
   Vehicle v = base_;
-  for (std::size_t i = 0; i < spec_.variables.size(); ++i) set_value(v, spec_.variables[i].key, z[i] * scale_[i]);
+  for (int i = 0; i < num_variables(); ++i)
+    if (columns_[i].kind == VariableKind::geometry) set_value(v, columns_[i].name, z[i] * columns_[i].scale);
   v.rover.payload = payload_at(z);
   const Geometry g = compute_geometry(v.drive, v.options);
   v.drive.pitch_length = g.pitch_length;  // keep both pitch keys consistent for output
@@ -339,11 +348,11 @@ Vehicle DesignProblem::vehicle_at(const Eigen::VectorXd& z) const {
   return v;
 }
 
-double DesignProblem::payload_at(const Eigen::VectorXd& z) const { return z[payload_index_] * scale_[payload_index_]; }
+double DesignProblem::payload_at(const Eigen::VectorXd& z) const { return z[payload_index_] * payload_scale(); }
 
 std::pair<double, double> DesignProblem::forces_at(const Eigen::VectorXd& z) const {
   if (spec_.formulation == Formulation::simultaneous)
-    return {z[normal_index_] * scale_[normal_index_], z[torque_index_] * scale_[torque_index_]};
+    return {z[normal_index_] * columns_[normal_index_].scale, z[torque_index_] * columns_[torque_index_].scale};
   const Vehicle v = vehicle_at(z);
   const Geometry g = compute_geometry(v.drive, v.options);
   const auto s = steady_state(rover_mass(v.rover.payload, drive_mass(g, v.drive.length, v.drive)), g.pitch_angle,
@@ -352,6 +361,6 @@ std::pair<double, double> DesignProblem::forces_at(const Eigen::VectorXd& z) con
 }
 
 template Eigen::Matrix<double, Eigen::Dynamic, 1> DesignProblem::evaluate<double>(
-    const Eigen::Matrix<double, Eigen::Dynamic, 1>&, const std::vector<double>&) const;
+    const Eigen::Matrix<double, Eigen::Dynamic, 1>&, const DesignParametersT<double>&) const;
 
 }  // namespace screwprop

@@ -48,11 +48,16 @@ TEST(DesignProblem, ExactGradientsMatchCentralDifferences) {
     Eigen::VectorXd z = p.start();
     for (int i = 0; i < z.size(); ++i)  // a point inside the box, away from the start
       if (hi[i] < kNoBound) z[i] = lo[i] + 0.37 * (hi[i] - lo[i]);
-    EXPECT_LT(fixtures::gradient_error(p, z), 1e-6) << file;
-    EXPECT_LT(fixtures::gradient_error(p, p.start()), 1e-6) << file;
-    // The checker catches a 1 % error in the substrate row.
-    const fixtures::WrongJacobian wrong(p, 0, 0, 0.01);
-    EXPECT_GT(fixtures::gradient_error(wrong, z), 1e-3);
+    const fixtures::DerivativeCheck inside = fixtures::check_gradient(p, z), at_start = fixtures::check_gradient(p, p.start());
+    EXPECT_LT(inside.error, 1e-6) << file << ": " << inside;
+    EXPECT_LT(at_start.error, 1e-6) << file << ": " << at_start;
+    // The checker catches a 1 % error in the first substrate row, and names the entry.
+    const int row = p.row(ConstraintKind::substrate, 0), col = p.column(VariableKind::geometry);
+    const fixtures::WrongJacobian wrong(p, row, col, 0.01);
+    const fixtures::DerivativeCheck caught = fixtures::check_gradient(wrong, z);
+    EXPECT_GT(caught.error, 1e-3);
+    EXPECT_EQ(caught.row_name, p.rows()[row].name) << caught;
+    EXPECT_EQ(caught.column_name, p.columns()[col].name) << caught;
   });
 }
 
@@ -60,9 +65,13 @@ TEST(DesignProblem, ExactHessianMatchesCentralDifferencesOfTheGradient) {
   for_each_example_problem([](const DesignProblem& p, const std::string& file) {
     Eigen::VectorXd lambda(p.num_constraints());
     for (int j = 0; j < lambda.size(); ++j) lambda[j] = 0.3 + 0.17 * j;  // any multipliers
-    EXPECT_LT(fixtures::hessian_error(p, p.start(), 1.0, lambda), 1e-5) << file;
+    const fixtures::DerivativeCheck good = fixtures::check_hessian(p, p.start(), 1.0, lambda);
+    EXPECT_LT(good.error, 1e-5) << file << ": " << good;
     const fixtures::WrongJacobian wrong(p, -1, 0, 0.01);
-    EXPECT_GT(fixtures::hessian_error(wrong, p.start(), 1.0, lambda), 1e-3) << file;
+    const fixtures::DerivativeCheck caught = fixtures::check_hessian(wrong, p.start(), 1.0, lambda);
+    EXPECT_GT(caught.error, 1e-3) << file;
+    EXPECT_EQ(caught.row_name, p.columns()[0].name) << caught;
+    EXPECT_EQ(caught.column_name, p.columns()[0].name) << caught;
   });
 }
 
@@ -85,18 +94,17 @@ TEST(DesignProblem, ParameterJacobianMatchesCentralDifferences) {
   const DesignProblem p(l.problem.vehicle, l.problem.substrates, l.spec);
   const Eigen::VectorXd z = p.start();
   const Eigen::MatrixXd J = p.constraint_parameter_jacobian(z);
-  const auto params = p.parameters();
+  const auto& params = p.parameters();
   for (std::size_t k = 0; k < params.size(); ++k) {
     const double h = 1e-6 * std::max(1.0, std::abs(params[k].value));
     auto with = [&](double delta) {
-      std::vector<double> v;
-      for (const auto& q : params) v.push_back(q.value);
-      v[k] += delta;
-      return Eigen::VectorXd(p.evaluate<double>(z, v).tail(p.num_constraints()));
+      DesignParametersT<double> q = p.parameter_values();
+      parameter_entry(q, params[k]) += delta;
+      return Eigen::VectorXd(p.evaluate<double>(z, q).tail(p.num_constraints()));
     };
     const Eigen::VectorXd fd = (with(h) - with(-h)) / (2 * h);
     for (int j = 0; j < fd.size(); ++j)
-      EXPECT_NEAR(J(j, k), fd[j], 1e-6 * std::max(1.0, std::abs(fd[j]))) << params[k].name << " row " << j;
+      EXPECT_NEAR(J(j, k), fd[j], 1e-6 * std::max(1.0, std::abs(fd[j]))) << "d " << p.rows()[j].name << " / d " << params[k].name;
   }
 }
 
@@ -110,10 +118,12 @@ TEST(DesignProblem, ConstraintsAgreeWithTheCoreModel) {
   for (std::size_t k = 0; k < l.problem.substrates.size(); ++k) {
     const auto& s = l.problem.substrates[k];
     const CheckResult c = check_design(v, s);
-    EXPECT_NEAR(g[k] * std::max(s.cohesion, 100.0), 1.5 * c.tau_max - c.strength, 1e-8 * c.strength);
+    const int row = p.row(ConstraintKind::substrate, static_cast<int>(k));
+    EXPECT_EQ(p.rows()[row].name, "substrate." + s.name);
+    EXPECT_NEAR(g[row] * p.rows()[row].scale, 1.5 * c.tau_max - c.strength, 1e-8 * c.strength) << s.name;
   }
-  EXPECT_NEAR(g[4], 0, 1e-12);  // eq 51 holds at the start (closed-form N)
-  EXPECT_NEAR(g[5], 0, 1e-12);  // eq 50
+  EXPECT_NEAR(g[p.row(ConstraintKind::thrust_balance)], 0, 1e-12);  // eq 51 holds at the start (closed-form N)
+  EXPECT_NEAR(g[p.row(ConstraintKind::torque_balance)], 0, 1e-12);  // eq 50
 }
 
 class RoverProblems : public ::testing::TestWithParam<const char*> {};
@@ -143,14 +153,13 @@ TEST_P(RoverProblems, IpoptAndSlsqpAgreeAndBeatTheGrid) {
       }
       // The most payload this design carries under every constraint: search the payload variable by bisection.
       Eigen::VectorXd z = p.start();
-      for (int i = 0; i < nv; ++i) z[i] = get_value(v, l.spec.variables[i].key) / l.spec.variables[i].upper;
+      for (int i = 0; i < p.num_variables(); ++i)
+        if (p.columns()[i].kind == VariableKind::geometry) z[i] = get_value(v, p.columns()[i].name) / p.columns()[i].scale;
       auto feasible = [&](double m) {
-        z[p.payload_index()] = m / p.payload_scale();
+        z[p.column(VariableKind::payload)] = m / p.payload_scale();
         const Eigen::VectorXd g2 = p.constraints(z);
-        Eigen::VectorXd gl, gu;
-        p.constraint_bounds(gl, gu);
         for (int j = 0; j < g2.size(); ++j)
-          if (gl[j] != gu[j] && g2[j] > gu[j]) return false;
+          if (!p.rows()[j].equality() && g2[j] > 0) return false;
         return true;
       };
       if (feasible(l.spec.payload_lower)) {
@@ -204,16 +213,13 @@ TEST(DesignOptimizer, NoFeasibleImprovementBySmallPerturbation) {
       const PayloadResult pr = max_payload(v, s);
       // Substrate alone (SF = 1.2 applied to U): the payload with U = 1/SF is below the one with U = 1.
       if (pr.status != PayloadStatus::ok) continue;
-      const DesignProblem p(v, {s}, l.spec);
-      Eigen::VectorXd gl, gu;
-      p.constraint_bounds(gl, gu);
       // Feasible payloads of the perturbed design are bounded by flotation, envelope and torque too; check the
       // optimiser's payload is infeasible there or no larger.
       Vehicle w = v;
       w.rover.payload = r.max_payload * (1 + 1e-6);
       const Geometry g = compute_geometry(w.drive, w.options);
-      const double mass = w.rover.payload + 2 * drive_mass(g, w.drive.length, w.drive);
-      const double displaced = 2 * 1000 * std::numbers::pi * g.ballast_radius * g.ballast_radius * w.drive.length;
+      const double mass = rover_mass(w.rover.payload, drive_mass(g, w.drive.length, w.drive));
+      const double displaced = displaced_water_mass(g, w.drive.length, l.spec.water_density);
       const bool floats = displaced >= *l.spec.flotation_reserve * mass;
       const bool fits = w.drive.ballast_diameter + 2 * w.drive.blade_height <= *l.spec.envelope_max;
       const CheckResult c = check_design(g, w, s);
@@ -297,5 +303,84 @@ TEST(DesignOptimizer, MotorPowerLimitBindsWhenTight) {
     bool active = false;
     for (const auto& a : r.active) active = active || a.name == "motor_power_max";
     EXPECT_TRUE(active);
+  }
+}
+
+TEST(DesignProblem, RowTableDrivesBoundsAndSparsity) {
+  const Loaded l = load("maarco_design.yaml");
+  const DesignProblem p(l.problem.vehicle, l.problem.substrates, l.spec);
+  ASSERT_EQ(p.num_constraints(), static_cast<int>(p.rows().size()));
+  for (std::size_t k = 0; k < l.problem.substrates.size(); ++k)
+    EXPECT_EQ(p.row("substrate." + l.problem.substrates[k].name), p.row(ConstraintKind::substrate, static_cast<int>(k)));
+  for (const char* name : {"eq51_thrust_balance", "eq50_torque_balance", "motor_torque_max", "flotation", "envelope_max"})
+    EXPECT_GE(p.row(name), 0) << name;
+  EXPECT_EQ(p.row(ConstraintKind::motor_power_max), -1);  // not in this file
+  Eigen::VectorXd gl, gu;
+  p.constraint_bounds(gl, gu);
+  for (int j = 0; j < p.num_constraints(); ++j) {
+    EXPECT_EQ(gu[j], 0) << p.rows()[j].name;
+    EXPECT_EQ(gl[j], p.rows()[j].equality() ? 0 : -kNoBound) << p.rows()[j].name;
+  }
+  // Only eq 50 and the motor limits see tau; the envelope sees the geometry alone.
+  const int tau = p.column(VariableKind::motor_torque);
+  ASSERT_GE(tau, 0);
+  for (const auto& [j, i] : p.jacobian_structure()) {
+    const ConstraintRow& r = p.rows()[j];
+    if (i == tau)
+      EXPECT_TRUE(r.kind == ConstraintKind::torque_balance || r.kind == ConstraintKind::motor_torque_max) << r.name;
+    if (r.kind == ConstraintKind::envelope_max) EXPECT_EQ(p.columns()[i].kind, VariableKind::geometry) << p.columns()[i].name;
+  }
+  // And the zeros the structure leaves out are zeros of the Jacobian.
+  const Eigen::MatrixXd J = p.jacobian(p.start());
+  Eigen::MatrixXd mask = Eigen::MatrixXd::Zero(J.rows(), J.cols());
+  for (const auto& [j, i] : p.jacobian_structure()) mask(j, i) = 1;
+  for (int j = 0; j < J.rows(); ++j)
+    for (int i = 0; i < J.cols(); ++i)
+      if (mask(j, i) == 0) EXPECT_EQ(J(j, i), 0) << p.rows()[j].name << " / " << p.columns()[i].name;
+}
+
+TEST(DesignProblem, VariableTableNamesEveryColumn) {
+  const Loaded l = load("maarco_design.yaml");
+  const DesignProblem p(l.problem.vehicle, l.problem.substrates, l.spec);
+  ASSERT_EQ(p.num_variables(), static_cast<int>(l.spec.variables.size()) + 3);  // geometry, payload, N, tau
+  for (const auto& v : l.spec.variables) {
+    const int i = p.column(v.key);
+    ASSERT_GE(i, 0) << v.key;
+    EXPECT_EQ(p.columns()[i].kind, VariableKind::geometry);
+    EXPECT_EQ(p.columns()[i].scale, v.upper);
+  }
+  EXPECT_EQ(p.column("rover.payload"), p.payload_index());
+  EXPECT_EQ(p.column(VariableKind::payload), p.payload_index());
+  // The vehicle at the start reads each geometry column back.
+  const Vehicle v = p.vehicle_at(p.start());
+  for (int i = 0; i < p.num_variables(); ++i)
+    if (p.columns()[i].kind == VariableKind::geometry)
+      EXPECT_DOUBLE_EQ(get_value(v, p.columns()[i].name), p.start()[i] * p.columns()[i].scale) << p.columns()[i].name;
+  OptimizeSpec reduced = l.spec;
+  reduced.formulation = Formulation::reduced;
+  const DesignProblem r(l.problem.vehicle, l.problem.substrates, reduced);
+  EXPECT_EQ(r.column(VariableKind::normal_force), -1);
+  EXPECT_EQ(r.row(ConstraintKind::thrust_balance), -1);
+}
+
+TEST(DesignProblem, ParameterTableNamesEveryEntry) {
+  const Loaded l = load("paper_maarco.yaml");
+  const DesignProblem p(l.problem.vehicle, l.problem.substrates, l.spec);
+  DesignParametersT<double> q = p.parameter_values();
+  for (const auto& e : p.parameters()) {
+    EXPECT_EQ(parameter_entry(q, e), e.value) << e.name;
+    if (e.substrate >= 0) EXPECT_EQ(e.name.substr(0, e.name.find('.')), l.problem.substrates[e.substrate].name);
+  }
+  const auto& s = l.problem.substrates[1];
+  EXPECT_EQ(q.substrates[1].cohesion, s.cohesion);
+  EXPECT_EQ(q.contact.mu_drive, l.problem.vehicle.contact.mu_drive);
+  EXPECT_EQ(q.safety_factor, l.spec.safety_factor);
+  // The row of substrate k depends on that substrate's soil alone.
+  const Eigen::MatrixXd J = p.constraint_parameter_jacobian(p.start());
+  for (std::size_t a = 0; a < p.parameters().size(); ++a) {
+    const SensitivityParameter& e = p.parameters()[a];
+    if (e.substrate < 0) continue;
+    for (int k = 0; k < static_cast<int>(l.problem.substrates.size()); ++k)
+      if (k != e.substrate) EXPECT_EQ(J(p.row(ConstraintKind::substrate, k), a), 0) << e.name;
   }
 }

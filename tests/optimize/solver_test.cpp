@@ -32,18 +32,29 @@ INSTANTIATE_TEST_SUITE_P(AllSolvers, Hs071EverySolver,
 TEST(GradientCheck, Hs071DerivativesAreRightAndAWrongOneIsCaught) {
   const fixtures::Hs071 p;
   const Eigen::Vector4d x(1.3, 4.1, 3.7, 1.6);
-  EXPECT_LT(fixtures::gradient_error(p, x), 1e-7);
+  const fixtures::DerivativeCheck good = fixtures::check_gradient(p, x);
+  EXPECT_LT(good.error, 1e-7) << good;
   const fixtures::WrongJacobian wrong(p, 1, 2, 0.01);  // 1 % off in one entry
-  EXPECT_GT(fixtures::gradient_error(wrong, x), 1e-3);
+  const fixtures::DerivativeCheck caught = fixtures::check_gradient(wrong, x);
+  EXPECT_GT(caught.error, 1e-3);
+  // The report names the spoiled entry.
+  EXPECT_EQ(caught.row, 1) << caught;
+  EXPECT_EQ(caught.column, 2) << caught;
+  EXPECT_EQ(caught.row_name, p.constraint_name(1));
+  EXPECT_EQ(caught.column_name, p.variable_name(2));
 }
 
 TEST(GradientCheck, Hs071HessianIsRightAndAWrongOneIsCaught) {
   const fixtures::Hs071 p;
   const Eigen::Vector4d x(1.3, 4.1, 3.7, 1.6);
   const Eigen::Vector2d lambda(-0.55, 0.16);
-  EXPECT_LT(fixtures::hessian_error(p, x, 1.0, lambda), 1e-7);
+  const fixtures::DerivativeCheck good = fixtures::check_hessian(p, x, 1.0, lambda);
+  EXPECT_LT(good.error, 1e-7) << good;
   const fixtures::WrongJacobian wrong(p, -1, 0, 0.01);
-  EXPECT_GT(fixtures::hessian_error(wrong, x, 1.0, lambda), 1e-3);
+  const fixtures::DerivativeCheck caught = fixtures::check_hessian(wrong, x, 1.0, lambda);
+  EXPECT_GT(caught.error, 1e-3);
+  EXPECT_EQ(caught.row, 0) << caught;
+  EXPECT_EQ(caught.column, 0) << caught;
 }
 
 TEST(Solver, IpoptWithTheExactHessianFindsHs071) {

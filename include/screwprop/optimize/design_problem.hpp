@@ -1,10 +1,13 @@
 #pragma once
 // The rover design NLP (docs/optimize.md): maximise the payload over drive geometry subject to the substrate
 // failure check on every substrate of the set, with eq 50-51 as equality constraints on N and tau.
+// What the solvers see is named: a table of variable columns, a table of constraint rows (Drake's typed
+// bindings) and a table of sensitivity parameters; all three drive bounds, sparsity, reports and tests.
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "screwprop/model/geometry.hpp"
 #include "screwprop/model/parameters.hpp"
 #include "screwprop/optimize/nlp.hpp"
 
@@ -39,12 +42,69 @@ struct OptimizeSpec {
   std::optional<double> envelope_max;       ///< D + 2h <= this [m]
 };
 
-/// The parameters a sensitivity can be taken with respect to, in a fixed order.
+/// What one column of the NLP is.
+enum class VariableKind { geometry, payload, normal_force, motor_torque };
+
+/// One decision variable as the solvers see it: z = value / scale, lower <= z <= upper.
+struct VariableColumn {
+  VariableKind kind;
+  std::string name;     ///< the problem key ("drive.blade_height", "rover.payload"), or normal_force, motor_torque
+  ShapeField field = ShapeField::ballast_diameter;  ///< the drive shape entry it sets (geometry columns)
+  double scale = 1;     ///< value [SI] = z * scale
+  double lower = 0;     ///< bound on z [-]
+  double upper = 0;     ///< bound on z [-] (kNoBound: none)
+  double start = 0;     ///< z of the file's design [-]
+};
+
+/// What one constraint row is.
+enum class ConstraintKind { substrate, thrust_balance, torque_balance, motor_torque_max, motor_power_max, flotation, envelope_max };
+
+/// One constraint as the solvers see it: g = residual / scale, with g = 0 for the eq 50-51 balances and g <= 0
+/// for every other kind (the one convention lb <= g <= ub).
+struct ConstraintRow {
+  ConstraintKind kind;
+  int substrate = -1;  ///< index into DesignProblem::substrates() for substrate rows, -1 otherwise
+  std::string name;    ///< "substrate.snow", "eq51_thrust_balance", "flotation", ...
+  double scale = 1;    ///< the residual's typical size, in its unit (Pa, N, N m, W, kg, m)
+  bool equality() const { return kind == ConstraintKind::thrust_balance || kind == ConstraintKind::torque_balance; }
+};
+
+/// What a sensitivity can be taken with respect to.
+enum class ParameterKind { cohesion, friction_angle, density, mu_drive, mu_substrate, sinkage, safety_factor };
+
+/// One entry of the parameter table.
 struct SensitivityParameter {
-  std::string name;  ///< e.g. "dry_sand.cohesion", "contact.mu_drive", "optimize.safety_factor"
-  std::string unit;  ///< SI unit of the value
+  ParameterKind kind;
+  int substrate = -1;  ///< index into DesignProblem::substrates() for the soil kinds, -1 otherwise
+  std::string name;    ///< e.g. "dry_sand.cohesion", "contact.mu_drive", "optimize.safety_factor"
+  std::string unit;    ///< SI unit of the value
   double value;
 };
+
+/// The inputs a DesignProblem holds fixed, on one scalar type: plain values, or AutoDiff seeded on them for
+/// the parameter Jacobian. Named entries, not a positional vector; parameters() lists them.
+template <class T>
+struct DesignParametersT {
+  std::vector<SubstrateT<T>> substrates;  ///< c, phi_F and rho of every substrate of the run
+  ContactT<T> contact;                    ///< mu1, mu2
+  T sinkage{};                            ///< s [m] (overridden when drive.sinkage is a design variable)
+  T safety_factor{};                      ///< SF [-]
+};
+
+/// The entry of `p` that `which` names.
+template <class T>
+T& parameter_entry(DesignParametersT<T>& p, const SensitivityParameter& which) {
+  switch (which.kind) {
+    case ParameterKind::cohesion: return p.substrates.at(which.substrate).cohesion;
+    case ParameterKind::friction_angle: return p.substrates.at(which.substrate).friction_angle;
+    case ParameterKind::density: return p.substrates.at(which.substrate).density;
+    case ParameterKind::mu_drive: return p.contact.mu_drive;
+    case ParameterKind::mu_substrate: return p.contact.mu_substrate;
+    case ParameterKind::sinkage: return p.sinkage;
+    case ParameterKind::safety_factor: return p.safety_factor;
+  }
+  return p.safety_factor;
+}
 
 class DesignProblem : public NlpProblem {
  public:
@@ -52,8 +112,8 @@ class DesignProblem : public NlpProblem {
   /// malformed or its bounds leave the model's domain; the config layer adds the file and line.
   DesignProblem(const Vehicle& base, std::vector<Substrate> substrates, OptimizeSpec spec);
 
-  int num_variables() const override { return static_cast<int>(scale_.size()); }
-  int num_constraints() const override { return static_cast<int>(constraint_names_.size()); }
+  int num_variables() const override { return static_cast<int>(columns_.size()); }
+  int num_constraints() const override { return static_cast<int>(rows_.size()); }
   void bounds(Eigen::VectorXd& lo, Eigen::VectorXd& hi) const override;
   void constraint_bounds(Eigen::VectorXd& lo, Eigen::VectorXd& hi) const override;
   Eigen::VectorXd start() const override { return start_; }
@@ -65,8 +125,21 @@ class DesignProblem : public NlpProblem {
   bool has_exact_hessian() const override { return true; }
   /// By forward-over-forward AutoDiff and second-order eigenvalue perturbation (the objective is linear).
   Eigen::MatrixXd lagrangian_hessian(const Eigen::VectorXd& z, double sigma, const Eigen::VectorXd& lambda) const override;
-  std::string variable_name(int i) const override { return variable_names_[i]; }
-  std::string constraint_name(int j) const override { return constraint_names_[j]; }
+  std::string variable_name(int i) const override { return columns_.at(i).name; }
+  std::string constraint_name(int j) const override { return rows_.at(j).name; }
+
+  /// The variable columns, in z order.
+  const std::vector<VariableColumn>& columns() const { return columns_; }
+  /// The constraint rows, in g order.
+  const std::vector<ConstraintRow>& rows() const { return rows_; }
+  /// The first column of `kind`, or -1.
+  int column(VariableKind kind) const;
+  /// The column named `name` (a problem key, "normal_force", "motor_torque"), or -1.
+  int column(const std::string& name) const;
+  /// The row of `kind` (of substrate k for substrate rows), or -1.
+  int row(ConstraintKind kind, int substrate = -1) const;
+  /// The row named `name`, or -1.
+  int row(const std::string& name) const;
 
   /// The vehicle at a point of the (scaled) variables.
   Vehicle vehicle_at(const Eigen::VectorXd& z) const;
@@ -74,7 +147,10 @@ class DesignProblem : public NlpProblem {
   /// N and tau at z (decision variables or closed forms, by formulation) [N], [N m].
   std::pair<double, double> forces_at(const Eigen::VectorXd& z) const;
 
-  std::vector<SensitivityParameter> parameters() const;
+  /// The parameter table, in the column order of constraint_parameter_jacobian().
+  const std::vector<SensitivityParameter>& parameters() const { return parameters_; }
+  /// The parameters' values, by name.
+  const DesignParametersT<double>& parameter_values() const { return values_; }
   /// d g / d p at z: rows constraints, columns parameters().
   Eigen::MatrixXd constraint_parameter_jacobian(const Eigen::VectorXd& z) const;
 
@@ -82,25 +158,43 @@ class DesignProblem : public NlpProblem {
   const OptimizeSpec& spec() const { return spec_; }
   /// Scale of the payload variable: payload [kg] = z[payload_index()] * payload_scale().
   int payload_index() const { return payload_index_; }
-  double payload_scale() const { return scale_[payload_index_]; }
-  /// Index of the first substrate constraint; they are in substrates() order.
-  int substrate_constraint(int k) const { return k; }
+  double payload_scale() const { return columns_[payload_index_].scale; }
 
+  /// Objective (entry 0) and constraints (entries 1..m) at scaled variables z for parameters p: the one
+  /// formula set behind values, Jacobians, Hessians and sensitivities.
   template <class T>
   Eigen::Matrix<T, Eigen::Dynamic, 1> evaluate(const Eigen::Matrix<T, Eigen::Dynamic, 1>& z,
-                                               const std::vector<T>& params) const;
+                                               const DesignParametersT<T>& p) const;
 
  private:
+  // The file's design with the start payload, and its steady state (N and tau from eq 50-51).
+  struct StartDesign {
+    Vehicle vehicle;
+    Geometry geometry;
+    double drive_mass = 0, drive_load = 0, normal_force = 0, motor_torque = 0;
+  };
+  // The construction, step by step.
+  std::vector<SensitivityParameter> parameter_table() const;
+  void add_geometry_columns();
+  void check_domain() const;
+  StartDesign add_payload_column();
+  void add_force_columns(const StartDesign& s);
+  void add_rows(const StartDesign& s);
+  Eigen::VectorXd feasible_start(const StartDesign& s) const;
+
+  template <class T, class Lift>
+  DesignParametersT<T> lifted_parameters(Lift&& lift) const;
   Eigen::MatrixXd constraint_derivatives(const Eigen::VectorXd& z, bool wrt_parameters) const;
 
   Vehicle base_;
   std::vector<Substrate> substrates_;
   OptimizeSpec spec_;
-  std::vector<int> variable_of_key_;  // per kDesignVariableKeys entry: variable index or -1
-  int payload_index_ = 0, normal_index_ = -1, torque_index_ = -1;
-  Eigen::VectorXd scale_, lower_, upper_, start_;
-  std::vector<std::string> variable_names_, constraint_names_;
-  Eigen::VectorXd constraint_lower_, constraint_upper_, constraint_scale_;
+  std::vector<SensitivityParameter> parameters_;
+  DesignParametersT<double> values_;
+  std::vector<VariableColumn> columns_;
+  std::vector<ConstraintRow> rows_;
+  int payload_index_ = -1, normal_index_ = -1, torque_index_ = -1;
+  Eigen::VectorXd start_;
 };
 
 }  // namespace screwprop
