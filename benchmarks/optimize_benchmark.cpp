@@ -59,4 +59,22 @@ static void BM_DesignJacobian(benchmark::State& state) {
 }
 BENCHMARK(BM_DesignJacobian);
 
+// The same templated chain seeded on the parameters (sensitivities) and nested (exact Hessian).
+static void BM_DesignParameterJacobian(benchmark::State& state) {
+  const auto& p = paper();
+  const DesignProblem d(p.problem.vehicle, {p.problem.substrates[0]}, p.spec);
+  const Eigen::VectorXd z = d.start();
+  for (auto _ : state) benchmark::DoNotOptimize(d.constraint_parameter_jacobian(z));
+}
+BENCHMARK(BM_DesignParameterJacobian);
+
+static void BM_DesignHessian(benchmark::State& state) {
+  const auto& p = paper();
+  const DesignProblem d(p.problem.vehicle, {p.problem.substrates[0]}, p.spec);
+  const Eigen::VectorXd z = d.start();
+  const Eigen::VectorXd lambda = Eigen::VectorXd::Ones(d.num_constraints());
+  for (auto _ : state) benchmark::DoNotOptimize(d.lagrangian_hessian(z, 1.0, lambda));
+}
+BENCHMARK(BM_DesignHessian);
+
 BENCHMARK_MAIN();

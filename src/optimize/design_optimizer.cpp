@@ -17,16 +17,15 @@ Formulation formulation_for(SolverKind kind, Formulation requested) {
 Eigen::VectorXd payload_parameter_derivatives(const DesignProblem& problem, const Eigen::VectorXd& z,
                                               std::vector<ActiveConstraint>* active) {
   const int n = problem.num_variables();
-  Eigen::VectorXd xl, xu, gl, gu;
+  Eigen::VectorXd xl, xu;
   problem.bounds(xl, xu);
-  problem.constraint_bounds(gl, gu);
   const Eigen::VectorXd g = problem.constraints(z);
   const Eigen::MatrixXd J = problem.jacobian(z);
-  // Active set: equalities, inequalities within 1e-6 of a bound (scaled units), bounds within 1e-7.
+  // Active set: the eq 50-51 rows, inequalities within 1e-6 of their bound 0 (scaled units), bounds within 1e-7.
   std::vector<int> rows, bound_vars;
   std::vector<double> bound_sign;
   for (int j = 0; j < g.size(); ++j)
-    if (gl[j] == gu[j] || std::abs(g[j] - gu[j]) <= 1e-6 || std::abs(g[j] - gl[j]) <= 1e-6) rows.push_back(j);
+    if (problem.rows()[j].equality() || std::abs(g[j]) <= 1e-6) rows.push_back(j);
   for (int i = 0; i < n; ++i) {
     if (std::abs(z[i] - xu[i]) <= 1e-7 * std::max(1.0, std::abs(xu[i]))) bound_vars.push_back(i), bound_sign.push_back(1);
     else if (std::abs(z[i] - xl[i]) <= 1e-7 * std::max(1.0, std::abs(xl[i]))) bound_vars.push_back(i), bound_sign.push_back(-1);
