@@ -221,16 +221,22 @@ int DesignProblem::row(const std::string& name) const {
   return -1;
 }
 
+// The drive shape at z: the file's, with the sinkage parameter, then the design variables.
 template <class T>
-Eigen::Matrix<T, Eigen::Dynamic, 1> DesignProblem::evaluate(const Eigen::Matrix<T, Eigen::Dynamic, 1>& z,
-                                                            const DesignParametersT<T>& p) const {
+ShapeT<T> DesignProblem::shape_at(const Eigen::Matrix<T, Eigen::Dynamic, 1>& z, const DesignParametersT<T>& p) const {
   const int size = derivative_size(z);
-  // The drive shape: the file's, with the sinkage parameter, then the design variables.
   const ShapeT<double> file = shape_of(base_.drive, base_.options);
   ShapeT<T> shape{constant_as<T>(file.ballast_diameter, size), constant_as<T>(file.blade_height, size),
                   constant_as<T>(file.pitch, size), constant_as<T>(file.length, size), p.sinkage};
   for (int i = 0; i < num_variables(); ++i)
     if (columns_[i].kind == VariableKind::geometry) shape_field(shape, columns_[i].field) = T(z[i] * columns_[i].scale);
+  return shape;
+}
+
+template <class T>
+Eigen::Matrix<T, Eigen::Dynamic, 1> DesignProblem::evaluate(const Eigen::Matrix<T, Eigen::Dynamic, 1>& z,
+                                                            const DesignParametersT<T>& p) const {
+  const ShapeT<T> shape = shape_at(z, p);
   const GeometryT<T> g = compute_geometry(shape, base_.options);
   const T m_hd = drive_mass(g, shape.length, base_.drive);
   const T payload = z[payload_index_] * columns_[payload_index_].scale;

@@ -184,6 +184,8 @@ class DesignProblem : public NlpProblem {
 
   template <class T, class Lift>
   DesignParametersT<T> lifted_parameters(Lift&& lift) const;
+  template <class T>
+  ShapeT<T> shape_at(const Eigen::Matrix<T, Eigen::Dynamic, 1>& z, const DesignParametersT<T>& p) const;
   Eigen::MatrixXd constraint_derivatives(const Eigen::VectorXd& z, bool wrt_parameters) const;
 
   Vehicle base_;
