@@ -269,7 +269,8 @@ Eigen::Matrix<T, Eigen::Dynamic, 1> DesignProblem::evaluate(const Eigen::Matrix<
       }
       case ConstraintKind::flotation:  // hollow ballasts afloat: displaced water of both drives >= k m
         return *spec_.flotation_reserve * mass - displaced_water_mass(g, shape.length, spec_.water_density);
-      case ConstraintKind::envelope_max: return shape.ballast_diameter + 2.0 * shape.blade_height - *spec_.envelope_max;
+      case ConstraintKind::envelope_max:
+        return outer_diameter(shape.ballast_diameter, shape.blade_height) - *spec_.envelope_max;
     }
     throw std::logic_error("DesignProblem: a constraint row of no known kind");
   };

@@ -103,6 +103,7 @@ TEST(Geometry, PitchRelationHasOneHomeBothWays) {
   const double r = tip_radius(0.048, 0.009);
   EXPECT_DOUBLE_EQ(r, 0.033);
   EXPECT_NEAR(pitch_length_of(r, deg(10)), 0.0366, 1e-4);
+  EXPECT_DOUBLE_EQ(outer_diameter(0.048, 0.009), 2 * r);
   EXPECT_NEAR(pitch_angle_of(r, pitch_length_of(r, deg(10))), deg(10), 1e-15);
   // compute_geometry composes the same functions in both pitch modes.
   Vehicle v = fixtures::paper_vehicle();

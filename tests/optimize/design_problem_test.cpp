@@ -221,7 +221,7 @@ TEST(DesignOptimizer, NoFeasibleImprovementBySmallPerturbation) {
       const double mass = rover_mass(w.rover.payload, drive_mass(g, w.drive.length, w.drive));
       const double displaced = displaced_water_mass(g, w.drive.length, l.spec.water_density);
       const bool floats = displaced >= *l.spec.flotation_reserve * mass;
-      const bool fits = w.drive.ballast_diameter + 2 * w.drive.blade_height <= *l.spec.envelope_max;
+      const bool fits = outer_diameter(w.drive.ballast_diameter, w.drive.blade_height) <= *l.spec.envelope_max;
       const CheckResult c = check_design(g, w, s);
       const bool holds = 1.2 * c.tau_max <= c.strength;
       EXPECT_FALSE(floats && fits && holds && c.steady.motor_torque <= *l.spec.motor_torque_max)

@@ -59,6 +59,12 @@ T tip_radius(const T& ballast_diameter, const T& blade_height) {
   return ballast_diameter / 2.0 + blade_height;
 }
 
+/// D + 2h: the outer diameter of a drive, blade tips included [m] (the optimiser's envelope).
+template <class T>
+T outer_diameter(const T& ballast_diameter, const T& blade_height) {
+  return ballast_diameter + 2.0 * blade_height;
+}
+
 /// P = 2 pi r tan(phi): the pitch [m] of a helix of angle phi [rad] at radius r [m].
 template <class T>
 T pitch_length_of(const T& radius, const T& pitch_angle) {
