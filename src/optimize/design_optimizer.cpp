@@ -33,17 +33,16 @@ struct ActiveSet {
 
 ActiveSet active_set(const DesignProblem& problem, const Eigen::VectorXd& z) {
   const int n = problem.num_variables();
-  Eigen::VectorXd xl, xu, gl, gu;
+  Eigen::VectorXd xl, xu;
   problem.bounds(xl, xu);
-  problem.constraint_bounds(gl, gu);
   const Eigen::VectorXd g = problem.constraints(z);
   const Eigen::MatrixXd J = problem.jacobian(z);
-  // Active set: equalities, inequalities within 1e-6 of a bound (scaled units), bounds within 1e-7.
+  // Active set: the eq 50-51 rows, inequalities within 1e-6 of their bound 0 (scaled units; every inequality
+  // row is g <= 0), bounds within 1e-7.
   ActiveSet s;
   for (int j = 0; j < g.size(); ++j) {
-    if (gl[j] == gu[j]) s.rows.push_back(j), s.row_side.push_back(0);
-    else if (std::abs(g[j] - gu[j]) <= 1e-6) s.rows.push_back(j), s.row_side.push_back(1);
-    else if (std::abs(g[j] - gl[j]) <= 1e-6) s.rows.push_back(j), s.row_side.push_back(-1);
+    if (problem.rows()[j].equality()) s.rows.push_back(j), s.row_side.push_back(0);
+    else if (std::abs(g[j]) <= 1e-6) s.rows.push_back(j), s.row_side.push_back(1);
   }
   for (int i = 0; i < n; ++i) {
     if (std::abs(z[i] - xu[i]) <= 1e-7 * std::max(1.0, std::abs(xu[i]))) s.bound_vars.push_back(i), s.bound_sign.push_back(1);
@@ -117,10 +116,10 @@ std::vector<VerifiedRow> verify_design(const DesignProblem& problem, const Desig
     add("motor_power_max", c.steady.motor_torque * omega, -inf, *spec.motor_power_max, "W");
   }
   if (spec.flotation_reserve) {
-    const double displaced = 2 * spec.water_density * std::numbers::pi * g.ballast_radius * g.ballast_radius * v.drive.length;
+    const double displaced = displaced_water_mass(g, v.drive.length, spec.water_density);
     add("flotation", *spec.flotation_reserve * c.steady.rover_mass, -inf, displaced, "kg");
   }
-  if (spec.envelope_max) add("envelope_max", v.drive.ballast_diameter + 2 * v.drive.blade_height, -inf, *spec.envelope_max, "m");
+  if (spec.envelope_max) add("envelope_max", outer_diameter(v.drive.ballast_diameter, v.drive.blade_height), -inf, *spec.envelope_max, "m");
 
   // KKT: the objective gradient lies in the cone of the active constraints' gradients (scaled problem), with
   // multipliers of the right sign. A point where the payload could still grow (say, 0 kg at a corner of the
@@ -166,11 +165,11 @@ DesignResult optimize_design(const Vehicle& base, const std::vector<Substrate>& 
     return r;
   }
   const Eigen::VectorXd d = payload_parameter_derivatives(problem, z, &r.active);
-  const auto params = problem.parameters();
+  const auto& params = problem.parameters();
   const bool sinkage_is_variable = std::any_of(spec.variables.begin(), spec.variables.end(),
                                                [](const DesignVariable& v) { return v.key == "drive.sinkage"; });
   for (std::size_t k = 0; k < params.size(); ++k) {
-    if (params[k].name == "drive.sinkage" && sinkage_is_variable) continue;
+    if (params[k].kind == ParameterKind::sinkage && sinkage_is_variable) continue;
     const double e = r.max_payload > 0 ? params[k].value / r.max_payload * d[k] : 0.0;
     r.sensitivities.push_back({params[k].name, params[k].unit, params[k].value, d[k], e});
   }

@@ -73,7 +73,7 @@ nlohmann::json to_json(const DesignResult& r, const std::string& label) {
         {"length_m", d.length},
         {"sinkage_m", d.sinkage},
         {"drive_mass_kg", r.drive_mass},
-        {"envelope_m", d.ballast_diameter + 2 * d.blade_height}}},
+        {"envelope_m", outer_diameter(d.ballast_diameter, d.blade_height)}}},
       {"normal_force_n", r.normal_force},
       {"motor_torque_nm", r.motor_torque},
   };
