@@ -19,8 +19,15 @@
 namespace screwprop {
 
 namespace {
-// State vector: 10 mechanical states, 2 PI integrators, then motor work, friction work and blade work.
-constexpr int kStates = 15;
+// CVODE's state vector: the ten mechanical states (planar::Index), the PI integrators of the two speed
+// controllers (kIntegrator + drive), then the cumulative motor work, friction work and blade work.
+enum StateIndex : int {
+  kIntegrator = PlanarState::RowsAtCompileTime,
+  kMotorWork = kIntegrator + 2,
+  kFrictionWork,
+  kBladeWork,
+  kStates
+};
 constexpr int kRoots = 4;  // two per drive
 
 struct Integration {
@@ -35,7 +42,7 @@ PlanarState mechanical(const double* y) { return Eigen::Map<const PlanarState>(y
 std::array<double, 2> torques(const Integration& c, double t, const double* y, std::array<double, 2>* rates) {
   std::array<double, 2> tau{};
   for (int i = 0; i < 2; ++i) {
-    const MotorOutput m = motor_torque(c.in->motors[i], t, y[8 + i], y[10 + i], c.p.pitch_length);
+    const MotorOutput m = motor_torque(c.in->motors[i], t, y[planar::theta_rate(i)], y[kIntegrator + i], c.p.pitch_length);
     tau[i] = m.torque;
     if (rates) (*rates)[i] = m.integrator_rate;
   }
@@ -50,12 +57,12 @@ int rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* data) {
     std::array<double, 2> irate{};
     const auto tau = torques(c, t, y, &irate);
     const PlanarRates r = planar_rates(c.p, mechanical(y), c.regime, tau);
-    for (int k = 0; k < 10; ++k) yd[k] = r.state_rate[k];
-    yd[10] = irate[0];
-    yd[11] = irate[1];
-    yd[12] = tau[0] * y[8] + tau[1] * y[9];
-    yd[13] = r.friction_power;
-    yd[14] = r.blade_power;
+    for (int k = 0; k < PlanarState::RowsAtCompileTime; ++k) yd[k] = r.state_rate[k];
+    yd[kIntegrator + 0] = irate[0];
+    yd[kIntegrator + 1] = irate[1];
+    yd[kMotorWork] = tau[0] * y[planar::theta_l_rate] + tau[1] * y[planar::theta_r_rate];
+    yd[kFrictionWork] = r.friction_power;
+    yd[kBladeWork] = r.blade_power;
     return 0;
   } catch (...) {
     c.error = std::current_exception();
@@ -173,8 +180,8 @@ ReplayResult run_replay(const ReplayInput& input) {
   N_VConst(0.0, cv.y);
   if (st.initial_speed > 0) {  // straight no-slip motion: x' = P theta' / 2 pi
     double* y = N_VGetArrayPointer(cv.y);
-    y[5] = st.initial_speed;
-    y[8] = y[9] = 2 * std::numbers::pi * st.initial_speed / c.p.pitch_length;
+    y[planar::x_rate] = st.initial_speed;
+    y[planar::theta_l_rate] = y[planar::theta_r_rate] = 2 * std::numbers::pi * st.initial_speed / c.p.pitch_length;
   }
   cv.mem = CVodeCreate(CV_BDF, cv.ctx);
   if (!cv.mem) throw std::runtime_error("CVODE: CVodeCreate failed");
@@ -199,13 +206,13 @@ ReplayResult run_replay(const ReplayInput& input) {
     const auto tau = torques(c, t, y, nullptr);
     const PlanarState s = mechanical(y);
     const PlanarRates r = planar_rates(c.p, s, c.regime, tau);
-    ReplaySample smp{t, s, r.normal, {}, tau, {}, c.regime, y[12], y[13], y[14], kinetic_energy(c.p, s)};
-    const double u = s[5] * std::cos(s[2]) + s[6] * std::sin(s[2]);
+    ReplaySample smp{t, s, r.normal, {}, tau, {}, c.regime, y[kMotorWork], y[kFrictionWork], y[kBladeWork], kinetic_energy(c.p, s)};
+    const double u = s[planar::x_rate] * std::cos(s[planar::beta]) + s[planar::y_rate] * std::sin(s[planar::beta]);
     for (int i = 0; i < 2; ++i) {
       const auto e = element_stresses(geometry, c.p.drive_load, r.normal[i], in.vehicle.contact, in.substrate.density);
       smp.utilization[i] = utilization(principal_values(e.tensor), in.substrate, in.vehicle.options.failure_criterion);
-      const double forward = u + (i == 0 ? -1 : 1) * c.p.half_track * s[7];
-      const double screw = c.p.pitch_length * s[8 + i] / (2 * std::numbers::pi);
+      const double forward = u + (i == 0 ? -1 : 1) * c.p.half_track * s[planar::beta_rate];
+      const double screw = c.p.pitch_length * s[planar::theta_rate(i)] / (2 * std::numbers::pi);
       smp.slip[i] = std::abs(screw) > 1e-12 ? 1 - forward / screw : 0.0;
     }
     out.samples.push_back(smp);
@@ -218,8 +225,8 @@ ReplayResult run_replay(const ReplayInput& input) {
   {
     std::array<double, kStates> probe{};  // (from rest only)
     const double creep = 1e3 * c.p.friction_speed / c.p.radius;  // spin rate of the creep [rad/s]
-    probe[5] = c.p.pitch_length * creep / (2 * std::numbers::pi);
-    probe[8] = probe[9] = creep;
+    probe[planar::x_rate] = c.p.pitch_length * creep / (2 * std::numbers::pi);
+    probe[planar::theta_l_rate] = probe[planar::theta_r_rate] = creep;
     const double* y0 = st.initial_speed > 0 ? N_VGetArrayPointer(cv.y) : probe.data();
     for (int i = 0; i < 2; ++i) {
       const Regime r0 = settle(c, 0.0, y0, i, false);

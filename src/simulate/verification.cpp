@@ -19,7 +19,7 @@ Verification verify(const ReplayResult& r, Expectation expect, bool straight) {
       v.peak_time = s.t;
     }
     if (straight && s.regime[0] == Regime::stick && s.regime[1] == Regime::stick) {
-      const double drift = std::abs(s.state[0] - p.pitch_length * 0.5 * (s.state[3] + s.state[4]) / two_pi);
+      const double drift = std::abs(s.state[planar::x] - p.pitch_length * 0.5 * (s.state[planar::theta_l] + s.state[planar::theta_r]) / two_pi);
       v.max_drift = std::max(v.max_drift.value_or(0.0), drift);
     }
   }
@@ -33,8 +33,8 @@ Verification verify(const ReplayResult& r, Expectation expect, bool straight) {
     v.normal_force_closed = ss.normal_force;
     v.torque = 0.5 * (last.torque[0] + last.torque[1]);
     v.torque_closed = ss.motor_torque;
-    v.speed = last.state[5];
-    v.speed_no_slip = p.pitch_length * 0.5 * (last.state[8] + last.state[9]) / two_pi;
+    v.speed = last.state[planar::x_rate];
+    v.speed_no_slip = p.pitch_length * 0.5 * (last.state[planar::theta_l_rate] + last.state[planar::theta_r_rate]) / two_pi;
     v.normal_force_error = std::abs(*v.normal_force - ss.normal_force) / ss.normal_force;
     v.torque_error = std::abs(*v.torque - ss.motor_torque) / ss.motor_torque;
     v.speed_error = std::abs(*v.speed - *v.speed_no_slip) / std::max(std::abs(*v.speed_no_slip), 1e-300);

@@ -68,9 +68,9 @@ TEST(Replay, StraightStickMatchesTheClosedForm) {
   for (const auto& s : r.samples) {
     if (s.t == 0) continue;
     const double x_closed = v0 * s.t + 0.5 * p.pitch_length / (2 * std::numbers::pi) * cf.accel * s.t * s.t;
-    EXPECT_NEAR(s.state[0], x_closed, 1e-8 * x_closed) << "t = " << s.t;
+    EXPECT_NEAR(s.state[planar::x], x_closed, 1e-8 * x_closed) << "t = " << s.t;
     // The no-slip constraint x = P theta / 2 pi, to the integrator's accuracy.
-    EXPECT_NEAR(s.state[0], p.pitch_length * s.state[3] / (2 * std::numbers::pi), 1e-10);
+    EXPECT_NEAR(s.state[planar::x], p.pitch_length * s.state[planar::theta_l] / (2 * std::numbers::pi), 1e-10);
     EXPECT_NEAR(s.normal[0], cf.normal, 1e-8 * cf.normal);
     EXPECT_EQ(s.regime[0], Regime::stick);
   }
@@ -85,7 +85,7 @@ TEST(Replay, SpeedControlReachesTheSteadyStateOfEq51) {
   EXPECT_TRUE(v.passed) << (v.reasons.empty() ? "" : v.reasons[0]);
   EXPECT_LT(*v.normal_force_error, 1e-8);
   EXPECT_LT(*v.torque_error, 1e-8);
-  EXPECT_NEAR(r.samples.back().state[5], 0.15, 1e-8);
+  EXPECT_NEAR(r.samples.back().state[planar::x_rate], 0.15, 1e-8);
   EXPECT_LT(v.energy_residual, 1e-8);
 }
 
@@ -107,8 +107,8 @@ TEST(Replay, SymmetricCommandsKeepAStraightLine) {
   in.motors[0].torque = in.motors[1].torque = 2.5 * closed_form(p, 0).steady_torque;  // with slip, too
   const ReplayResult r = run_replay(in);
   for (const auto& s : r.samples) {
-    EXPECT_LT(std::abs(s.state[1]), 1e-9);
-    EXPECT_LT(std::abs(s.state[2]), 1e-9);
+    EXPECT_LT(std::abs(s.state[planar::y]), 1e-9);
+    EXPECT_LT(std::abs(s.state[planar::beta]), 1e-9);
   }
 }
 
@@ -122,14 +122,15 @@ TEST(Replay, LeftTurnMirrorsRightTurn) {
   std::swap(right.motors[0], right.motors[1]);
   const ReplayResult a = run_replay(left), b = run_replay(right);
   ASSERT_EQ(a.samples.size(), b.samples.size());
-  EXPECT_GT(std::abs(a.samples.back().state[2]), 1e-3);  // it does turn
+  EXPECT_GT(std::abs(a.samples.back().state[planar::beta]), 1e-3);  // it does turn
   for (std::size_t k = 0; k < a.samples.size(); ++k) {
     const auto& sa = a.samples[k].state;
     const auto& sb = b.samples[k].state;
-    EXPECT_NEAR(sa[0], sb[0], 1e-7 * std::max(1.0, std::abs(sa[0])));
-    EXPECT_NEAR(sa[1], -sb[1], 1e-7 * std::max(1.0, std::abs(sa[1])));
-    EXPECT_NEAR(sa[2], -sb[2], 1e-7 * std::max(1.0, std::abs(sa[2])));
-    EXPECT_NEAR(sa[3], sb[4], 1e-7 * std::max(1.0, std::abs(sa[3])));
+    using namespace planar;
+    EXPECT_NEAR(sa[x], sb[x], 1e-7 * std::max(1.0, std::abs(sa[x])));
+    EXPECT_NEAR(sa[y], -sb[y], 1e-7 * std::max(1.0, std::abs(sa[y])));
+    EXPECT_NEAR(sa[beta], -sb[beta], 1e-7 * std::max(1.0, std::abs(sa[beta])));
+    EXPECT_NEAR(sa[theta_l], sb[theta_r], 1e-7 * std::max(1.0, std::abs(sa[theta_l])));
   }
 }
 

@@ -33,6 +33,15 @@ struct PlanarParameters {
 
 using PlanarState = Eigen::Matrix<double, 10, 1>;  ///< x, y, beta, thL, thR, x', y', beta', thL', thR'
 
+/// Indices into PlanarState: the five coordinates (x, y in the inertial frame [m], heading beta [rad], the
+/// drives' spin angles in their forward senses [rad]), then their rates in the same order.
+namespace planar {
+enum Index : int { x, y, beta, theta_l, theta_r, x_rate, y_rate, beta_rate, theta_l_rate, theta_r_rate };
+inline constexpr int kCoordinates = 5;
+inline constexpr Index theta(int drive) { return drive == 0 ? theta_l : theta_r; }  ///< 0 left, 1 right
+inline constexpr Index theta_rate(int drive) { return drive == 0 ? theta_l_rate : theta_r_rate; }
+}  // namespace planar
+
 struct PlanarRates {
   PlanarState state_rate;        ///< d/dt of the ten states
   std::array<double, 2> normal;  ///< N_L, N_R [N]
