@@ -6,6 +6,7 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -49,20 +50,23 @@ std::array<double, 2> torques(const Integration& c, double t, const double* y, s
   return tau;
 }
 
+// The right-hand side of all kStates states: the planar model closed by the motor commands.
+void closed_loop(const Integration& c, double t, const double* y, double* yd) {
+  std::array<double, 2> irate{};
+  const auto tau = torques(c, t, y, &irate);
+  const PlanarRates r = planar_rates(c.p, mechanical(y), c.regime, tau);
+  for (int k = 0; k < PlanarState::RowsAtCompileTime; ++k) yd[k] = r.state_rate[k];
+  yd[kIntegrator + 0] = irate[0];
+  yd[kIntegrator + 1] = irate[1];
+  yd[kMotorWork] = tau[0] * y[planar::theta_l_rate] + tau[1] * y[planar::theta_r_rate];
+  yd[kFrictionWork] = r.friction_power;
+  yd[kBladeWork] = r.blade_power;
+}
+
 int rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* data) {
   auto& c = *static_cast<Integration*>(data);
   try {
-    const double* y = N_VGetArrayPointer(yv);
-    double* yd = N_VGetArrayPointer(ydot);
-    std::array<double, 2> irate{};
-    const auto tau = torques(c, t, y, &irate);
-    const PlanarRates r = planar_rates(c.p, mechanical(y), c.regime, tau);
-    for (int k = 0; k < PlanarState::RowsAtCompileTime; ++k) yd[k] = r.state_rate[k];
-    yd[kIntegrator + 0] = irate[0];
-    yd[kIntegrator + 1] = irate[1];
-    yd[kMotorWork] = tau[0] * y[planar::theta_l_rate] + tau[1] * y[planar::theta_r_rate];
-    yd[kFrictionWork] = r.friction_power;
-    yd[kBladeWork] = r.blade_power;
+    closed_loop(c, t, N_VGetArrayPointer(yv), N_VGetArrayPointer(ydot));
     return 0;
   } catch (...) {
     c.error = std::current_exception();
@@ -120,6 +124,15 @@ void set_directions(void* mem, const std::array<Regime, 2>& regime) {
   CVodeSetRootDirection(mem, dir);
 }
 
+// The motor commands of a replay with `feedforward: steady` resolved: the steady torque of spec §3 at this mass.
+std::array<MotorCommand, 2> resolved_motors(const ReplayInput& in, const PlanarParameters& p) {
+  const SteadyState ss = steady_state(p.mass, p.pitch_angle, p.radius, p.pitch_length, p.mu_drive);
+  std::array<MotorCommand, 2> motors = in.motors;
+  for (auto& m : motors)
+    if (m.mode == MotorCommand::Mode::speed && m.feedforward_steady) m.feedforward = ss.motor_torque;
+  return motors;
+}
+
 void check(int flag, const char* what) {
   if (flag < 0) throw std::runtime_error(fmt::format("CVODE: {} failed (flag {})", what, flag));
 }
@@ -166,10 +179,7 @@ ReplayResult run_replay(const ReplayInput& input) {
   if (!(st.duration > 0 && st.output_interval > 0 && st.relative_tolerance > 0 && st.absolute_tolerance > 0))
     throw std::invalid_argument("replay: duration, output interval and tolerances must be positive");
   Integration c{&in, planar_parameters(in.vehicle, in.substrate, st), {Regime::stick, Regime::stick}, nullptr};
-  // A speed controller may take its feedforward from the steady state of spec §3 at this mass.
-  const SteadyState ss = steady_state(c.p.mass, c.p.pitch_angle, c.p.radius, c.p.pitch_length, c.p.mu_drive);
-  for (auto& m : in.motors)
-    if (m.mode == MotorCommand::Mode::speed && m.feedforward_steady) m.feedforward = ss.motor_torque;
+  in.motors = resolved_motors(in, c.p);
   const Geometry geometry = valid_geometry(in.vehicle);
   ReplayResult out;
   out.parameters = c.p;
@@ -241,7 +251,7 @@ ReplayResult run_replay(const ReplayInput& input) {
   std::size_t next_break = 0;
   const long n_out = std::lround(st.duration / st.output_interval);
   for (long k = 1; k <= n_out; ++k) {
-    const double t_out = std::min(st.duration, k * st.output_interval);
+    const double t_out = std::min(st.duration, static_cast<double>(k) * st.output_interval);
     while (t < t_out * (1 - 1e-15)) {
       while (next_break < breaks.size() && breaks[next_break] <= t) ++next_break;
       const double stop = next_break < breaks.size() ? std::min(t_out, breaks[next_break]) : t_out;
@@ -285,6 +295,60 @@ ReplayResult run_replay(const ReplayInput& input) {
   out.steps = nst;
   out.rhs_evaluations = nfe;
   return out;
+}
+
+Linearization linearize_straight(const ReplayInput& input) {
+  ReplayInput in = input;
+  Integration c{&in, planar_parameters(in.vehicle, in.substrate, in.settings), {Regime::stick, Regime::stick}, nullptr};
+  in.motors = resolved_motors(in, c.p);
+  const MotorCommand& m = in.motors[0];
+  if (m.mode != MotorCommand::Mode::speed || !(in.motors[0] == in.motors[1]))
+    throw std::invalid_argument("linearize_straight: needs the same speed command on both drives");
+  // The steady state (spec §3): both drives stick, N and tau of eq 50-51 at the controller's steady speed.
+  const SteadyState ss = steady_state(c.p.mass, c.p.pitch_angle, c.p.radius, c.p.pitch_length, c.p.mu_drive);
+  const double two_pi = 2 * std::numbers::pi, omega_target = two_pi * m.target_speed / c.p.pitch_length;
+  double omega = omega_target, integrator = 0;
+  if (m.ki > 0)
+    integrator = (ss.motor_torque - m.feedforward) / m.ki;  // the integrator holds the torque the feedforward lacks
+  else if (m.kp > 0)
+    omega = omega_target - (ss.motor_torque - m.feedforward) / m.kp;  // a P controller's speed offset
+  else
+    throw std::invalid_argument("linearize_straight: the speed controller has no gain");
+  const double t = m.ramp_time;  // the end of the ramp: the target is the full speed from here on
+  const MotorOutput out = motor_torque(m, t, omega, integrator, c.p.pitch_length);
+  if (!(std::abs(out.torque - ss.motor_torque) <= 1e-9 * ss.motor_torque) || !(omega > 0))
+    throw std::invalid_argument("linearize_straight: the controller cannot hold the steady state (torque limit)");
+  std::array<double, kStates> y0{};
+  const double speed = c.p.pitch_length * omega / two_pi;
+  y0[planar::x_rate] = speed;
+  y0[planar::theta_l_rate] = y0[planar::theta_r_rate] = omega;
+  y0[kIntegrator + 0] = y0[kIntegrator + 1] = integrator;
+
+  // Central differences with one Richardson step: (4 D(h/2) - D(h)) / 3, error O(h^4).
+  Linearization lin;
+  constexpr int n = Linearization::kStates;
+  static_assert(n == kIntegrator + 2);
+  for (int k = 0; k < n; ++k) lin.state[k] = y0[k];
+  auto column = [&](int j, double h) {
+    std::array<double, kStates> yp = y0, ym = y0, fp{}, fm{};
+    yp[j] += h;
+    ym[j] -= h;
+    closed_loop(c, t, yp.data(), fp.data());
+    closed_loop(c, t, ym.data(), fm.data());
+    Eigen::Matrix<double, n, 1> d;
+    for (int k = 0; k < n; ++k) d[k] = (fp[k] - fm[k]) / (2 * h);
+    return d;
+  };
+  for (int j = 0; j < n; ++j) {
+    const double h = 1e-5 * std::max(1.0, std::abs(y0[j]));
+    lin.jacobian.col(j) = (4 * column(j, h / 2) - column(j, h)) / 3;
+  }
+  const Eigen::EigenSolver<Eigen::Matrix<double, n, n>> es(lin.jacobian, false);
+  if (es.info() != Eigen::Success) throw std::runtime_error("linearize_straight: the eigenvalue solver failed");
+  lin.eigenvalues = es.eigenvalues();
+  std::sort(lin.eigenvalues.begin(), lin.eigenvalues.end(),
+            [](const std::complex<double>& a, const std::complex<double>& b) { return a.real() > b.real(); });
+  return lin;
 }
 
 }  // namespace screwprop

@@ -2,10 +2,16 @@
 
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
+#include <Eigen/Eigenvalues>
 #include <cmath>
+#include <complex>
+#include <iostream>
 #include <numbers>
 
 #include "../test_support.hpp"
+#include "screwprop/config/replay_file.hpp"
 #include "screwprop/model/payload.hpp"
 #include "screwprop/model/steady_state.hpp"
 #include "screwprop/simulate/verification.hpp"
@@ -217,4 +223,141 @@ TEST(MotorCommand, DcLineAndTableAndAntiWindup) {
   EXPECT_DOUBLE_EQ(motor_torque(t, 1.0, 0, 0, P).torque, 2.0);
   EXPECT_DOUBLE_EQ(motor_torque(t, 5.0, 0, 0, P).torque, 3.0);
   EXPECT_EQ(command_breakpoints(t), (std::vector<double>{0, 2}));
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Yaw stability of the straight run: the linearisation of the closed loop about its steady state.
+
+namespace {
+ReplayFile verification_replay(const std::string& substrate, const std::vector<std::string>& sets = {}) {
+  return load_replay(std::string(SCREWPROP_SOURCE_DIR) + "/problems/replays/verify_" + substrate + "_optimum.yaml", sets);
+}
+
+const char* const kSubstrates[] = {"dry_sand", "sandy_loam", "clayey_soil", "snow"};
+
+// The straight run linearised by hand, independently of planar_rates. In stick each contact point slides along
+// its blade tangent, so the friction keeps its direction in the body frame and the contact forces change only
+// with the blade forces: with c = cos phi - mu1 sin phi and d = sin phi + mu1 cos phi, the body-frame force of
+// drive i is N_i (c, -/+ d) plus constants. The motion splits into
+//  * symmetric (both drives alike): J s^2 + kp s + ki = 0, J = I_x + m r^2 d tan(phi) / (2 c) (the effective
+//    inertia of ClosedForm above);
+//  * antisymmetric, in (beta, beta', dw, dz) with dw = (thL' - thR') / 2, dz = (z_L - z_R) / 2, dN = (N_R - N_L) / 2:
+//      I_z beta'' = 2 w c dN                          (yaw, eq 34)
+//      m (v' + V beta') = 2 d dN                      (lateral, body frame, eq 15-16)
+//      v = -w cot(phi) beta' - r dw                   (the difference of the two no-slip constraints)
+//      I_x dw' = dtau + r d dN                        (spin, eq 47-48)
+//      dtau = kp de + ki dz,  dz' = de,  de = (2 pi / P) dv - dw, dv = kh (beta - beta_ref) + kd beta'
+//    (dv: the heading controller's speed offset, left +dv, right -dv);
+//  * the Baumgarte modes of the two constraints, -k, and the four coordinates x, y, thL, thR (zero).
+std::vector<std::complex<double>> closed_form_eigenvalues(const PlanarParameters& p, const MotorCommand& m, double speed,
+                                                          double kh, double kd) {
+  const double c = std::cos(p.pitch_angle) - p.mu_drive * std::sin(p.pitch_angle);
+  const double d = std::sin(p.pitch_angle) + p.mu_drive * std::cos(p.pitch_angle);
+  const double w = p.half_track, r = p.radius, g = 2 * std::numbers::pi / p.pitch_length;
+  const double J = p.spin_inertia + p.mass * r * r * d * std::tan(p.pitch_angle) / (2 * c);
+  std::vector<std::complex<double>> out(4, 0.0);  // x, y, thL, thR
+  out.push_back(-p.baumgarte);
+  out.push_back(-p.baumgarte);
+  const std::complex<double> disc = std::sqrt(std::complex<double>(m.kp * m.kp - 4 * J * m.ki));
+  out.push_back((-m.kp + disc) / (2 * J));
+  out.push_back((-m.kp - disc) / (2 * J));
+  // Eliminate dN = I_z beta'' / (2 w c): M (beta'', dw')^T = (m V beta', dtau)^T.
+  Eigen::Matrix2d M;
+  M << p.mass * w / std::tan(p.pitch_angle) + d * p.yaw_inertia / (w * c), p.mass * r,  //
+      -r * d * p.yaw_inertia / (2 * w * c), p.spin_inertia;
+  const Eigen::Matrix2d Mi = M.inverse();
+  const Eigen::RowVector4d de(g * kh, g * kd, -1, 0);
+  Eigen::Matrix<double, 2, 4> forcing;
+  forcing.row(0) << 0, p.mass * speed, 0, 0;
+  forcing.row(1) = m.kp * de + m.ki * Eigen::RowVector4d(0, 0, 0, 1);
+  Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
+  A(0, 1) = 1;
+  A.middleRows<2>(1) = Mi * forcing;
+  A.row(3) = de;
+  const Eigen::Vector4cd ev = A.eigenvalues();
+  for (int k = 0; k < 4; ++k) out.push_back(ev[k]);
+  return out;
+}
+
+// Each expected eigenvalue has its own match among the computed ones.
+void expect_same_spectrum(const Linearization::Eigenvalues& got, std::vector<std::complex<double>> want, double tol,
+                          const std::string& what) {
+  ASSERT_EQ(static_cast<int>(want.size()), got.size()) << what;
+  std::vector<bool> used(want.size(), false);
+  for (int k = 0; k < got.size(); ++k) {
+    int best = -1;
+    for (std::size_t j = 0; j < want.size(); ++j)
+      if (!used[j] && (best < 0 || std::abs(want[j] - got[k]) < std::abs(want[best] - got[k]))) best = static_cast<int>(j);
+    used[best] = true;
+    EXPECT_NEAR(std::abs(want[best] - got[k]), 0.0, tol * std::max(1.0, std::abs(want[best])))
+        << what << ": eigenvalue " << got[k] << " against the closed form " << want[best];
+  }
+}
+
+std::string spectrum(const Linearization::Eigenvalues& ev) {
+  std::string out;
+  for (int k = 0; k < ev.size(); ++k)
+    out += std::abs(ev[k].imag()) > 1e-9 ? fmt::format(" {:.6g}{:+.6g}i", ev[k].real(), ev[k].imag())
+                                         : fmt::format(" {:.6g}", ev[k].real());
+  return out;
+}
+}  // namespace
+
+TEST(YawStability, JacobianEigenvaluesMatchTheClosedFormAtTheVerificationOptima) {
+  for (const char* sub : kSubstrates) {
+    const ReplayFile rf = verification_replay(sub);
+    const ReplayInput& in = rf.input;
+    const Linearization lin = linearize_straight(in);
+    const PlanarParameters p = planar_parameters(in.vehicle, in.substrate, in.settings);
+    const double speed = lin.state[planar::x_rate];
+    std::cout << fmt::format("{:12s} no heading control:{}\n", sub, spectrum(lin.eigenvalues));
+    expect_same_spectrum(lin.eigenvalues, closed_form_eigenvalues(p, in.motors[0], speed, 0, 0), 1e-7, sub);
+    // One unstable eigenvalue, the yaw mode: beta grows by exp(50 lambda) every 50 s.
+    EXPECT_GT(lin.eigenvalues[0].real(), 0.1) << sub;
+    EXPECT_EQ(lin.eigenvalues[0].imag(), 0.0) << sub;
+    EXPECT_LT(lin.eigenvalues[1].real(), 1e-7) << sub;
+    std::cout << fmt::format("{:12s} growth rate {:.6f} 1/s: x {:.0f} per 50 s\n", sub, lin.eigenvalues[0].real(),
+                             std::exp(50 * lin.eigenvalues[0].real()));
+  }
+}
+
+TEST(YawStability, TheUnstableModeIsPhysicalNotNumerical) {
+  // The growth rate does not move with the friction regularisation or the Baumgarte gain (numerical choices),
+  // and it is the Chaplygin-sleigh rate of docs/replay.md in the limit of stiff speed control:
+  // lambda = m V a / (m a^2 + I_z (1 + mu1 cot phi) / (1 - mu1 tan phi)), a = w cot phi.
+  for (const char* sub : kSubstrates) {
+    const double lambda = linearize_straight(verification_replay(sub).input).eigenvalues[0].real();
+    for (const auto& set : {std::vector<std::string>{"friction_speed=1e-5 m/s", "baumgarte=3"},
+                            std::vector<std::string>{"friction_speed=1e-9 m/s", "baumgarte=300"}})
+      EXPECT_NEAR(linearize_straight(verification_replay(sub, set).input).eigenvalues[0].real(), lambda, 1e-7 * lambda)
+          << sub << " " << set[0];
+    ReplayInput stiff = verification_replay(sub).input;
+    const PlanarParameters p = planar_parameters(stiff.vehicle, stiff.substrate, stiff.settings);
+    const double phi = p.pitch_angle, mu = p.mu_drive, a = p.half_track / std::tan(phi), V = stiff.motors[0].target_speed;
+    const double sleigh = p.mass * V * a / (p.mass * a * a + p.yaw_inertia * (1 + mu / std::tan(phi)) / (1 - mu * std::tan(phi)));
+    EXPECT_NEAR(lambda, sleigh, 1e-3 * sleigh) << sub;  // at the replays' kp = 0.5 N m s already
+    double last = std::abs(lambda - sleigh);
+    for (double kp : {50.0, 500.0, 5000.0}) {
+      stiff.motors[0].kp = stiff.motors[1].kp = kp;
+      const double err = std::abs(linearize_straight(stiff).eigenvalues[0].real() - sleigh);
+      EXPECT_LT(err, 0.5 * last) << sub << " kp " << kp;
+      last = err;
+    }
+    EXPECT_LT(last, 1e-6 * sleigh) << sub;  // at kp = 5000 N m s
+  }
+}
+
+TEST(YawStability, TheReplayGrowsAtTheLinearRate) {
+  // The nonlinear replay of the snow optimum, seeded with a 1e-9 relative speed difference, against the eigenvalue.
+  ReplayFile rf = verification_replay("snow", {"duration=100 s", "output_interval=10 s"});
+  const double lambda = linearize_straight(rf.input).eigenvalues[0].real();
+  rf.input.motors[0].target_speed *= 1 + 1e-9;
+  const ReplayResult r = run_replay(rf.input);
+  ASSERT_EQ(r.samples.size(), 11u);
+  for (int k = 7; k < 10; ++k) {
+    const double ratio = r.samples[k + 1].state[planar::beta] / r.samples[k].state[planar::beta];
+    std::cout << fmt::format("t = {:.0f} s: beta = {:.6g} rad, growth over 10 s {:.6f} (exp(10 lambda) = {:.6f})\n",
+                             r.samples[k + 1].t, r.samples[k + 1].state[planar::beta], ratio, std::exp(10 * lambda));
+    EXPECT_NEAR(ratio, std::exp(10 * lambda), 1e-3 * std::exp(10 * lambda));
+  }
 }

@@ -2,6 +2,7 @@
 // A replay: the planar model integrated by SUNDIALS CVODE (BDF, error-controlled), with its root finding
 // locating every stick/slip switch.
 #include <array>
+#include <complex>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,20 @@ struct ReplayResult {
 
 /// Planar-model parameters of a vehicle on a substrate (N_fail from the failure check, spec §4).
 PlanarParameters planar_parameters(const Vehicle& v, const Substrate& s, const ReplaySettings& settings);
+
+/// The closed loop of a straight run under speed control, linearised about its steady state: the replay's
+/// right-hand side (the planar model in stick, both drives, closed by the motor commands after their ramp) and
+/// its Jacobian at beta = 0, both drives at the controller's steady speed with the steady N and tau of spec §3.
+struct Linearization {
+  static constexpr int kStates = PlanarState::RowsAtCompileTime + 2;  ///< planar::Index, then the PI integrators
+  Eigen::Matrix<double, kStates, 1> state;              ///< the steady state (coordinates 0)
+  Eigen::Matrix<double, kStates, kStates> jacobian;     ///< d(rate)/d(state), central differences (Richardson)
+  using Eigenvalues = Eigen::Matrix<std::complex<double>, kStates, 1>;
+  Eigenvalues eigenvalues;  ///< largest real part first
+};
+/// Needs the same speed command on both drives; throws std::invalid_argument otherwise, or when the torque
+/// limit keeps the controller from the steady state.
+Linearization linearize_straight(const ReplayInput& in);
 
 /// Integrates from rest (both drives sticking) for settings.duration. Throws std::runtime_error on a
 /// CVODE failure and DesignError for a vehicle outside the model's domain.
