@@ -18,7 +18,7 @@ std::vector<std::string> replay_keys() {
   std::vector<std::string> k{"name", "description", "problem", "substrate", "payload", "payload.factor",
                              "design.from_optimize", "design.result", "duration", "output_interval",
                              "tolerances.relative", "tolerances.absolute", "friction_speed", "baumgarte", "expect",
-                             "initial_speed"};
+                             "initial_speed", "heading.kp", "heading.kd", "heading.reference"};
   for (const char* side : {"left", "right", "both"})
     for (const auto& leaf : kMotorLeaves) k.push_back(std::string("motors.") + side + "." + leaf);
   return k;
@@ -29,6 +29,24 @@ double quantity(const YAML::Node& sec, const std::string& leaf, const std::strin
   const YAML::Node n = sec[leaf];
   if (!n) o.fail(key, sec, "missing key");
   return read_quantity(KeySpec{key, d, "", true, range}, n, o, key);
+}
+
+// The heading controller (docs/replay.md): `heading: {kp: 0.5 m/s, kd: 0.1 m, reference: 0 deg}`, gains per rad.
+HeadingControl read_heading(const YAML::Node& h, const Origin& o) {
+  if (!h.IsMap()) o.fail("heading", h, "must be a map: {kp: SPEED, kd: LENGTH, reference: ANGLE}");
+  HeadingControl c;
+  c.enabled = true;
+  c.kp = quantity(h, "kp", "heading.kp", dim::speed, Range::non_negative, o);  // m/s per rad
+  if (h["kd"]) c.kd = quantity(h, "kd", "heading.kd", dim::length, Range::non_negative, o);  // m/s per rad/s
+  if (const YAML::Node r = h["reference"]) {  // any sign, so not through read_quantity's ranges
+    if (!r.IsScalar()) o.fail("heading.reference", r, "must be an angle ('0 deg')");
+    try {
+      c.reference = parse_quantity(r.Scalar(), dim::angle);
+    } catch (const std::invalid_argument& e) {
+      o.fail("heading.reference", r, e.what());
+    }
+  }
+  return c;
 }
 
 MotorCommand read_motor(const YAML::Node& m, const std::string& prefix, const Origin& o) {
@@ -193,6 +211,12 @@ ReplayFile load_replay(const std::string& path, const std::vector<std::string>& 
     if (!motors["left"] || !motors["right"]) o.fail("motors", motors, "needs motors.left and motors.right (or motors.both)");
     rf.input.motors[0] = read_motor(motors["left"], "motors.left", o);
     rf.input.motors[1] = read_motor(motors["right"], "motors.right", o);
+  }
+  if (const YAML::Node h = root["heading"]) {
+    rf.input.heading = read_heading(h, o);
+    for (const auto& m : rf.input.motors)
+      if (m.mode != MotorCommand::Mode::speed)
+        o.fail("heading", h, "heading control shifts the speed controllers' targets: both motors need mode: speed");
   }
   ReplaySettings& st = rf.input.settings;
   st.duration = quantity(root, "duration", "duration", dim::time, Range::positive, o);

@@ -5,7 +5,8 @@
 
 namespace screwprop {
 
-MotorOutput motor_torque(const MotorCommand& c, double t, double omega, double integrator, double pitch_length) {
+MotorOutput motor_torque(const MotorCommand& c, double t, double omega, double integrator, double pitch_length,
+                         double speed_offset) {
   switch (c.mode) {
     case MotorCommand::Mode::constant:
       return {c.torque, 0};
@@ -23,7 +24,7 @@ MotorOutput motor_torque(const MotorCommand& c, double t, double omega, double i
     }
     case MotorCommand::Mode::speed: {
       const double ramp = c.ramp_time > 0 ? std::min(1.0, t / c.ramp_time) : 1.0;
-      const double omega_target = ramp * 2 * std::numbers::pi * c.target_speed / pitch_length;
+      const double omega_target = ramp * 2 * std::numbers::pi * (c.target_speed + speed_offset) / pitch_length;
       const double e = omega_target - omega;
       double limit = c.torque_limit;
       if (c.stall_torque && c.no_load_speed)  // DC motor: tau <= tau_stall (1 - omega / omega_0)

@@ -42,8 +42,10 @@ PlanarState mechanical(const double* y) { return Eigen::Map<const PlanarState>(y
 
 std::array<double, 2> torques(const Integration& c, double t, const double* y, std::array<double, 2>* rates) {
   std::array<double, 2> tau{};
+  const double dv = heading_speed_offset(c.in->heading, y[planar::beta], y[planar::beta_rate]);
   for (int i = 0; i < 2; ++i) {
-    const MotorOutput m = motor_torque(c.in->motors[i], t, y[planar::theta_rate(i)], y[kIntegrator + i], c.p.pitch_length);
+    const MotorOutput m = motor_torque(c.in->motors[i], t, y[planar::theta_rate(i)], y[kIntegrator + i],
+                                       c.p.pitch_length, i == 0 ? dv : -dv);
     tau[i] = m.torque;
     if (rates) (*rates)[i] = m.integrator_rate;
   }
@@ -153,6 +155,10 @@ struct Cvode {
 };
 }  // namespace
 
+double heading_speed_offset(const HeadingControl& h, double beta, double beta_rate) {
+  return h.enabled ? h.kp * (beta - h.reference) + h.kd * beta_rate : 0.0;
+}
+
 PlanarParameters planar_parameters(const Vehicle& v, const Substrate& s, const ReplaySettings& settings) {
   const Geometry g = valid_geometry(v);
   if (!(v.rover.half_track > 0) || !(v.rover.yaw_inertia > 0) || !(v.drive.inertia > 0))
@@ -178,6 +184,8 @@ ReplayResult run_replay(const ReplayInput& input) {
   const ReplaySettings& st = in.settings;
   if (!(st.duration > 0 && st.output_interval > 0 && st.relative_tolerance > 0 && st.absolute_tolerance > 0))
     throw std::invalid_argument("replay: duration, output interval and tolerances must be positive");
+  if (in.heading.enabled && (in.motors[0].mode != MotorCommand::Mode::speed || in.motors[1].mode != MotorCommand::Mode::speed))
+    throw std::invalid_argument("replay: heading control needs both drives under speed control");
   Integration c{&in, planar_parameters(in.vehicle, in.substrate, st), {Regime::stick, Regime::stick}, nullptr};
   in.motors = resolved_motors(in, c.p);
   const Geometry geometry = valid_geometry(in.vehicle);
@@ -320,7 +328,9 @@ Linearization linearize_straight(const ReplayInput& input) {
     throw std::invalid_argument("linearize_straight: the controller cannot hold the steady state (torque limit)");
   std::array<double, kStates> y0{};
   const double speed = c.p.pitch_length * omega / two_pi;
-  y0[planar::x_rate] = speed;
+  y0[planar::beta] = in.heading.enabled ? in.heading.reference : 0.0;
+  y0[planar::x_rate] = speed * std::cos(y0[planar::beta]);
+  y0[planar::y_rate] = speed * std::sin(y0[planar::beta]);
   y0[planar::theta_l_rate] = y0[planar::theta_r_rate] = omega;
   y0[kIntegrator + 0] = y0[kIntegrator + 1] = integrator;
 

@@ -33,7 +33,9 @@ Verification verify(const ReplayResult& r, Expectation expect, bool straight) {
     v.normal_force_closed = ss.normal_force;
     v.torque = 0.5 * (last.torque[0] + last.torque[1]);
     v.torque_closed = ss.motor_torque;
-    v.speed = last.state[planar::x_rate];
+    // The forward speed of the centre in the body frame (= x' on a straight run at beta = 0).
+    const double beta = last.state[planar::beta];
+    v.speed = last.state[planar::x_rate] * std::cos(beta) + last.state[planar::y_rate] * std::sin(beta);
     v.speed_no_slip = p.pitch_length * 0.5 * (last.state[planar::theta_l_rate] + last.state[planar::theta_r_rate]) / two_pi;
     v.normal_force_error = std::abs(*v.normal_force - ss.normal_force) / ss.normal_force;
     v.torque_error = std::abs(*v.torque - ss.motor_torque) / ss.motor_torque;

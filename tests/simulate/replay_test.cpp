@@ -217,6 +217,13 @@ TEST(MotorCommand, DcLineAndTableAndAntiWindup) {
   const MotorOutput near = motor_torque(c, 1.0, omega_target - 0.01, 0.0, P);
   EXPECT_NEAR(near.torque, 10 * 0.01, 1e-12);
   EXPECT_NEAR(near.integrator_rate, 0.01, 1e-12);
+  // The heading controller's speed offset moves the target, and ramps up with it: halfway up a 2 s ramp the
+  // target is 0.5 x 2 pi (0.1 + 0.002) / P.
+  c.ramp_time = 2;
+  const double half = 0.5 * 2 * std::numbers::pi * (0.1 + 0.002) / P;
+  const MotorOutput offset = motor_torque(c, 1.0, half - 0.01, 0.0, P, 0.002);
+  EXPECT_NEAR(offset.torque, 10 * 0.01, 1e-12);
+  EXPECT_NEAR(offset.integrator_rate, 0.01, 1e-12);
   MotorCommand t;
   t.mode = MotorCommand::Mode::table;
   t.table = {{0, 1}, {2, 3}};
@@ -234,6 +241,13 @@ ReplayFile verification_replay(const std::string& substrate, const std::vector<s
 }
 
 const char* const kSubstrates[] = {"dry_sand", "sandy_loam", "clayey_soil", "snow"};
+
+// Without heading control: the straight run as the replays had it before (equal speed commands, nothing else).
+ReplayInput open_loop(const ReplayFile& rf) {
+  ReplayInput in = rf.input;
+  in.heading = {};
+  return in;
+}
 
 // The straight run linearised by hand, independently of planar_rates. In stick each contact point slides along
 // its blade tangent, so the friction keeps its direction in the body frame and the contact forces change only
@@ -305,8 +319,7 @@ std::string spectrum(const Linearization::Eigenvalues& ev) {
 
 TEST(YawStability, JacobianEigenvaluesMatchTheClosedFormAtTheVerificationOptima) {
   for (const char* sub : kSubstrates) {
-    const ReplayFile rf = verification_replay(sub);
-    const ReplayInput& in = rf.input;
+    const ReplayInput in = open_loop(verification_replay(sub));
     const Linearization lin = linearize_straight(in);
     const PlanarParameters p = planar_parameters(in.vehicle, in.substrate, in.settings);
     const double speed = lin.state[planar::x_rate];
@@ -326,12 +339,12 @@ TEST(YawStability, TheUnstableModeIsPhysicalNotNumerical) {
   // and it is the Chaplygin-sleigh rate of docs/replay.md in the limit of stiff speed control:
   // lambda = m V a / (m a^2 + I_z (1 + mu1 cot phi) / (1 - mu1 tan phi)), a = w cot phi.
   for (const char* sub : kSubstrates) {
-    const double lambda = linearize_straight(verification_replay(sub).input).eigenvalues[0].real();
+    const double lambda = linearize_straight(open_loop(verification_replay(sub))).eigenvalues[0].real();
     for (const auto& set : {std::vector<std::string>{"friction_speed=1e-5 m/s", "baumgarte=3"},
                             std::vector<std::string>{"friction_speed=1e-9 m/s", "baumgarte=300"}})
-      EXPECT_NEAR(linearize_straight(verification_replay(sub, set).input).eigenvalues[0].real(), lambda, 1e-7 * lambda)
+      EXPECT_NEAR(linearize_straight(open_loop(verification_replay(sub, set))).eigenvalues[0].real(), lambda, 1e-7 * lambda)
           << sub << " " << set[0];
-    ReplayInput stiff = verification_replay(sub).input;
+    ReplayInput stiff = open_loop(verification_replay(sub));
     const PlanarParameters p = planar_parameters(stiff.vehicle, stiff.substrate, stiff.settings);
     const double phi = p.pitch_angle, mu = p.mu_drive, a = p.half_track / std::tan(phi), V = stiff.motors[0].target_speed;
     const double sleigh = p.mass * V * a / (p.mass * a * a + p.yaw_inertia * (1 + mu / std::tan(phi)) / (1 - mu * std::tan(phi)));
@@ -349,10 +362,10 @@ TEST(YawStability, TheUnstableModeIsPhysicalNotNumerical) {
 
 TEST(YawStability, TheReplayGrowsAtTheLinearRate) {
   // The nonlinear replay of the snow optimum, seeded with a 1e-9 relative speed difference, against the eigenvalue.
-  ReplayFile rf = verification_replay("snow", {"duration=100 s", "output_interval=10 s"});
-  const double lambda = linearize_straight(rf.input).eigenvalues[0].real();
-  rf.input.motors[0].target_speed *= 1 + 1e-9;
-  const ReplayResult r = run_replay(rf.input);
+  ReplayInput in = open_loop(verification_replay("snow", {"duration=100 s", "output_interval=10 s"}));
+  const double lambda = linearize_straight(in).eigenvalues[0].real();
+  in.motors[0].target_speed *= 1 + 1e-9;
+  const ReplayResult r = run_replay(in);
   ASSERT_EQ(r.samples.size(), 11u);
   for (int k = 7; k < 10; ++k) {
     const double ratio = r.samples[k + 1].state[planar::beta] / r.samples[k].state[planar::beta];
@@ -360,4 +373,82 @@ TEST(YawStability, TheReplayGrowsAtTheLinearRate) {
                              r.samples[k + 1].t, r.samples[k + 1].state[planar::beta], ratio, std::exp(10 * lambda));
     EXPECT_NEAR(ratio, std::exp(10 * lambda), 1e-3 * std::exp(10 * lambda));
   }
+}
+
+TEST(YawStability, HeadingControlMakesTheStraightRunStable) {
+  // The verification optima hold beta = 0 with heading: {kp: 0.5 m/s, kd: 0.1 m}. Every eigenvalue but the five
+  // zeros (x, y, thL, thR and the lateral-momentum integral of docs/replay.md) is then negative.
+  for (const char* sub : kSubstrates) {
+    const ReplayInput in = verification_replay(sub).input;
+    ASSERT_TRUE(in.heading.enabled) << sub;
+    const Linearization lin = linearize_straight(in);
+    const PlanarParameters p = planar_parameters(in.vehicle, in.substrate, in.settings);
+    std::cout << fmt::format("{:12s} heading kp {} m/s, kd {} m:{}\n", sub, in.heading.kp, in.heading.kd, spectrum(lin.eigenvalues));
+    expect_same_spectrum(lin.eigenvalues,
+                         closed_form_eigenvalues(p, in.motors[0], lin.state[planar::x_rate], in.heading.kp, in.heading.kd),
+                         1e-7, sub);
+    int zeros = 0;
+    for (int k = 0; k < lin.eigenvalues.size(); ++k) {
+      if (std::abs(lin.eigenvalues[k]) < 1e-7)
+        ++zeros;
+      else
+        EXPECT_LT(lin.eigenvalues[k].real(), -1.0) << sub << ": " << lin.eigenvalues[k];
+    }
+    EXPECT_EQ(zeros, 5) << sub;
+  }
+}
+
+TEST(YawStability, ThousandSecondsStraightStayInStickAtBetaZero) {
+  // The verification optima on all four substrates for 1000 s, sampled every 10 s.
+  for (const char* sub : kSubstrates) {
+    const ReplayFile rf = verification_replay(sub, {"duration=1000 s", "output_interval=10 s"});
+    const ReplayResult r = run_replay(rf.input);
+    ASSERT_EQ(r.samples.size(), 101u) << sub;
+    EXPECT_TRUE(r.events.empty()) << sub;
+    double worst = 0;
+    for (const auto& s : r.samples) {
+      EXPECT_EQ(s.regime[0], Regime::stick) << sub << " t = " << s.t;
+      EXPECT_EQ(s.regime[1], Regime::stick) << sub << " t = " << s.t;
+      worst = std::max(worst, std::abs(s.state[planar::beta]));
+    }
+    EXPECT_LT(worst, 1e-6) << sub;
+    const Verification v = verify(r, rf.expect, true);
+    EXPECT_TRUE(v.passed) << sub << ": " << (v.reasons.empty() ? "" : v.reasons[0]);
+    std::cout << fmt::format("{:12s} 1000 s: max |beta| {:.3g} rad, {} steps\n", sub, worst, r.steps);
+  }
+}
+
+TEST(YawStability, HeadingControlTurnsToItsReference) {
+  // A 5 deg reference from rest: the rover settles on a constant heading in stick. Under a PD law the speed
+  // integrators settle at zero error, so the drives keep the speed difference the heading error commands,
+  // w_L - w_R = 2 (2 pi / P) kp (beta - beta_ref), and the rover crabs sideways at v = -r (w_L - w_R) / 2 (the
+  // difference of the no-slip constraints at beta' = 0): the offset of a PD law that docs/replay.md explains.
+  ReplayFile rf = verification_replay("snow", {"duration=60 s", "output_interval=5 s", "heading.reference=5 deg"});
+  const ReplayResult r = run_replay(rf.input);
+  const PlanarParameters& p = r.parameters;
+  const HeadingControl& h = rf.input.heading;
+  EXPECT_TRUE(r.events.empty());
+  const PlanarState& s = r.samples.back().state;
+  const double beta = s[planar::beta], wl = s[planar::theta_l_rate], wr = s[planar::theta_r_rate];
+  EXPECT_NEAR(beta, h.reference, 0.05 * h.reference);
+  EXPECT_LT(std::abs(s[planar::beta_rate]), 1e-10);
+  EXPECT_NEAR(wl - wr, 2 * (2 * std::numbers::pi / p.pitch_length) * h.kp * (beta - h.reference), 1e-9);
+  const double v = -s[planar::x_rate] * std::sin(beta) + s[planar::y_rate] * std::cos(beta);
+  EXPECT_NEAR(v, -p.radius * (wl - wr) / 2, 1e-9);
+  const Verification ver = verify(r, Expectation::stick, true);
+  EXPECT_TRUE(ver.passed) << (ver.reasons.empty() ? "" : ver.reasons[0]);
+}
+
+TEST(YawStability, HeadingKeysOfTheReplayFile) {
+  const HeadingControl h = verification_replay("snow", {"heading.reference=-2 deg", "heading.kd=0.3 m"}).input.heading;
+  EXPECT_TRUE(h.enabled);
+  EXPECT_DOUBLE_EQ(h.kp, 0.5);
+  EXPECT_DOUBLE_EQ(h.kd, 0.3);
+  EXPECT_NEAR(h.reference, -2 * std::numbers::pi / 180, 1e-15);
+  EXPECT_DOUBLE_EQ(heading_speed_offset(h, 0.01, 0.002), 0.5 * (0.01 - h.reference) + 0.3 * 0.002);
+  EXPECT_EQ(heading_speed_offset(HeadingControl{}, 0.01, 0.002), 0.0);  // off
+  EXPECT_FALSE(load_replay(std::string(SCREWPROP_SOURCE_DIR) + "/problems/replays/verify_snow_turn.yaml").input.heading.enabled);
+  EXPECT_THROW(verification_replay("snow", {"heading.kp=1 N m"}), ConfigError);  // not a speed
+  EXPECT_THROW(verification_replay("snow", {"heading.gain=1 m/s"}), ConfigError);  // no such key
+  EXPECT_THROW(verification_replay("snow", {"motors.both.mode=constant", "motors.both.torque=4 N m"}), ConfigError);
 }

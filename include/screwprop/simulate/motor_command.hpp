@@ -24,12 +24,15 @@ struct MotorCommand {
 };
 
 /// Torque now, and the derivative of the PI integrator state z (speed mode; 0 otherwise).
-/// omega: the drive's spin rate in its forward sense [rad/s]; omega_target from target_speed and P.
+/// omega: the drive's spin rate in its forward sense [rad/s]; omega_target = ramp 2 pi (target_speed +
+/// speed_offset) / P, speed_offset [m/s] being the heading controller's correction, which ramps up with the
+/// target (so that the drives start alike from rest).
 struct MotorOutput {
   double torque;
   double integrator_rate;
 };
-MotorOutput motor_torque(const MotorCommand& c, double t, double omega, double integrator, double pitch_length);
+MotorOutput motor_torque(const MotorCommand& c, double t, double omega, double integrator, double pitch_length,
+                         double speed_offset = 0);
 
 /// Times where the command has a kink (table rows): the integrator stops and restarts there.
 std::vector<double> command_breakpoints(const MotorCommand& c);

@@ -23,10 +23,27 @@ struct ReplaySettings {
   double initial_speed = 0;  ///< start in straight no-slip motion at this speed instead of at rest [m/s]
 };
 
+/// Heading control (off unless enabled): a PD law on the heading error shifts the two speed controllers'
+/// targets in opposite senses, v_L = v + dv and v_R = v - dv with dv = kp (beta - reference) + kd beta'. A rover
+/// yawed left of its reference (beta > reference) speeds its left drive up and its right drive down, which turns it
+/// back to the right. Both drives must be under speed control. Without it a straight run is unstable in yaw
+/// (docs/replay.md).
+struct HeadingControl {
+  bool enabled = false;
+  double kp = 0;         ///< [m/s per rad]
+  double kd = 0;         ///< [m/s per rad/s]
+  double reference = 0;  ///< beta_ref [rad]
+  friend bool operator==(const HeadingControl&, const HeadingControl&) = default;
+};
+
+/// The heading controller's speed offset dv [m/s]: added to the left drive's target, taken from the right's.
+double heading_speed_offset(const HeadingControl& h, double beta, double beta_rate);
+
 struct ReplayInput {
   Vehicle vehicle;      ///< payload included
   Substrate substrate;
   std::array<MotorCommand, 2> motors;  ///< left, right
+  HeadingControl heading;
   ReplaySettings settings;
 };
 
@@ -57,11 +74,12 @@ struct ReplayResult {
 PlanarParameters planar_parameters(const Vehicle& v, const Substrate& s, const ReplaySettings& settings);
 
 /// The closed loop of a straight run under speed control, linearised about its steady state: the replay's
-/// right-hand side (the planar model in stick, both drives, closed by the motor commands after their ramp) and
-/// its Jacobian at beta = 0, both drives at the controller's steady speed with the steady N and tau of spec §3.
+/// right-hand side (the planar model in stick, both drives, closed by the motor commands after their ramp and by
+/// the heading controller if enabled) and its Jacobian at beta = heading reference, both drives at the
+/// controller's steady speed with the steady N and tau of spec §3.
 struct Linearization {
   static constexpr int kStates = PlanarState::RowsAtCompileTime + 2;  ///< planar::Index, then the PI integrators
-  Eigen::Matrix<double, kStates, 1> state;              ///< the steady state (coordinates 0)
+  Eigen::Matrix<double, kStates, 1> state;              ///< the steady state (coordinates 0 but beta)
   Eigen::Matrix<double, kStates, kStates> jacobian;     ///< d(rate)/d(state), central differences (Richardson)
   using Eigenvalues = Eigen::Matrix<std::complex<double>, kStates, 1>;
   Eigenvalues eigenvalues;  ///< largest real part first
