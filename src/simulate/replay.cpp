@@ -40,6 +40,15 @@ struct Integration {
 
 PlanarState mechanical(const double* y) { return Eigen::Map<const PlanarState>(y); }
 
+std::array<double, 2> torques(const Integration& c, double t, const double* y, std::array<double, 2>* rates);
+
+// The planar model at state y under `regime`, with the motor torques of y. `motion`, when given, stands in for
+// y's mechanical state in the contact forces: the start from rest (see run_replay).
+PlanarRates evaluate(const Integration& c, double t, const double* y, const std::array<Regime, 2>& regime,
+                     const PlanarState* motion = nullptr) {
+  return planar_rates(c.p, motion ? *motion : mechanical(y), regime, torques(c, t, y, nullptr));
+}
+
 std::array<double, 2> torques(const Integration& c, double t, const double* y, std::array<double, 2>* rates) {
   std::array<double, 2> tau{};
   const double dv = heading_speed_offset(c.in->heading, y[planar::beta], y[planar::beta_rate]);
@@ -82,7 +91,7 @@ int roots(sunrealtype t, N_Vector yv, sunrealtype* g, void* data) {
   auto& c = *static_cast<Integration*>(data);
   try {
     const double* y = N_VGetArrayPointer(yv);
-    const PlanarRates r = planar_rates(c.p, mechanical(y), c.regime, torques(c, t, y, nullptr));
+    const PlanarRates r = evaluate(c, t, y, c.regime);
     for (int i = 0; i < 2; ++i) {
       if (c.regime[i] == Regime::stick) {
         g[2 * i] = r.normal[i] - c.p.blade_capacity;
@@ -100,10 +109,10 @@ int roots(sunrealtype t, N_Vector yv, sunrealtype* g, void* data) {
 }
 
 // The regime a drive takes at a switch, checked so that a new regime is consistent (no immediate re-switch).
-Regime settle(Integration& c, double t, const double* y, int i, bool at_root) {
+Regime settle(Integration& c, double t, const double* y, int i, bool at_root, const PlanarState* motion = nullptr) {
   std::array<Regime, 2> trial = c.regime;
   trial[i] = Regime::stick;
-  const PlanarRates r = planar_rates(c.p, mechanical(y), trial, torques(c, t, y, nullptr));
+  const PlanarRates r = evaluate(c, t, y, trial, motion);
   // At a root the crossing is located to the root tolerance, so compare with a relative margin.
   const double margin = at_root ? 1e-9 * std::max(1.0, c.p.blade_capacity) : 0.0;
   if (r.normal[i] >= c.p.blade_capacity - (c.regime[i] == Regime::stick ? margin : -margin)) return Regime::slip_thrust;
@@ -219,11 +228,11 @@ ReplayResult run_replay(const ReplayInput& input) {
       if (b > 0 && b < st.duration) breaks.push_back(b);
   std::sort(breaks.begin(), breaks.end());
 
-  auto sample = [&](double t) {
+  auto sample = [&](double t, const PlanarState* motion = nullptr) {
     const double* y = N_VGetArrayPointer(cv.y);
     const auto tau = torques(c, t, y, nullptr);
     const PlanarState s = mechanical(y);
-    const PlanarRates r = planar_rates(c.p, s, c.regime, tau);
+    const PlanarRates r = evaluate(c, t, y, c.regime, motion);
     ReplaySample smp{t, s, r.normal, {}, tau, {}, c.regime, y[kMotorWork], y[kFrictionWork], y[kBladeWork], kinetic_energy(c.p, s)};
     const double u = s[planar::x_rate] * std::cos(s[planar::beta]) + s[planar::y_rate] * std::sin(s[planar::beta]);
     for (int i = 0; i < 2; ++i) {
@@ -237,25 +246,27 @@ ReplayResult run_replay(const ReplayInput& input) {
   };
 
   // Both drives start sticking unless the torque at rest already asks for more than the substrate holds.
-  // At rest the direction of kinetic friction is undefined (the regularised friction vanishes), so the
-  // question is asked of the motion about to start: a forward creep of 1000 friction_speed along the screw.
+  // At rest the direction of kinetic friction is undefined (the regularised friction vanishes, and with it the
+  // friction the blades must overcome), so the question is asked of the motion about to start: a forward creep
+  // of 1000 friction_speed along the screw, under the motors' torques at rest. The t = 0 sample shows the same
+  // contact forces, so that it shows the start the regimes were decided on, not the frictionless rest.
   double t = 0;
-  {
-    std::array<double, kStates> probe{};  // (from rest only)
+  const bool from_rest = !(st.initial_speed > 0);
+  PlanarState start = mechanical(N_VGetArrayPointer(cv.y));
+  if (from_rest) {
     const double creep = 1e3 * c.p.friction_speed / c.p.radius;  // spin rate of the creep [rad/s]
-    probe[planar::x_rate] = c.p.pitch_length * creep / (2 * std::numbers::pi);
-    probe[planar::theta_l_rate] = probe[planar::theta_r_rate] = creep;
-    const double* y0 = st.initial_speed > 0 ? N_VGetArrayPointer(cv.y) : probe.data();
-    for (int i = 0; i < 2; ++i) {
-      const Regime r0 = settle(c, 0.0, y0, i, false);
-      if (r0 != Regime::stick) {
-        out.events.push_back({0.0, i, Regime::stick, r0, st.initial_speed > 0 ? "at the start the motion needs more blade force than N_fail(W)" : "the command at rest needs more blade force than N_fail(W)"});
-        c.regime[i] = r0;
-      }
-    }
-    set_directions(cv.mem, c.regime);
+    start[planar::x_rate] = c.p.pitch_length * creep / (2 * std::numbers::pi);
+    start[planar::theta_l_rate] = start[planar::theta_r_rate] = creep;
   }
-  sample(0.0);
+  for (int i = 0; i < 2; ++i) {
+    const Regime r0 = settle(c, 0.0, N_VGetArrayPointer(cv.y), i, false, &start);
+    if (r0 != Regime::stick) {
+      out.events.push_back({0.0, i, Regime::stick, r0, from_rest ? "the command at rest needs more blade force than N_fail(W)" : "at the start the motion needs more blade force than N_fail(W)"});
+      c.regime[i] = r0;
+    }
+  }
+  set_directions(cv.mem, c.regime);
+  sample(0.0, &start);
   std::size_t next_break = 0;
   const long n_out = std::lround(st.duration / st.output_interval);
   for (long k = 1; k <= n_out; ++k) {

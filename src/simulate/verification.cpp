@@ -14,7 +14,7 @@ Verification verify(const ReplayResult& r, Expectation expect, bool straight) {
   const PlanarParameters& p = r.parameters;
   const double two_pi = 2 * std::numbers::pi;
   for (const auto& s : r.samples) {
-    if (s.t > 0 && std::max(s.utilization[0], s.utilization[1]) > v.peak_utilization) {
+    if (std::max(s.utilization[0], s.utilization[1]) > v.peak_utilization) {
       v.peak_utilization = std::max(s.utilization[0], s.utilization[1]);
       v.peak_time = s.t;
     }

@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <complex>
+#include <filesystem>
 #include <iostream>
 #include <numbers>
 
@@ -451,4 +452,53 @@ TEST(YawStability, HeadingKeysOfTheReplayFile) {
   EXPECT_THROW(verification_replay("snow", {"heading.kp=1 N m"}), ConfigError);  // not a speed
   EXPECT_THROW(verification_replay("snow", {"heading.gain=1 m/s"}), ConfigError);  // no such key
   EXPECT_THROW(verification_replay("snow", {"motors.both.mode=constant", "motors.both.torque=4 N m"}), ConfigError);
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// The first sample: the start from rest, computed as the start-up decision sees it.
+
+TEST(Replay, TheFirstSampleShowsTheStartNotTheFrictionlessRest) {
+  // The snow optimum starts from rest under its steady feedforward torque. The t = 0 sample takes the contact
+  // forces of the motion about to start (a creep of 1000 friction_speed along the screw): kinetic friction scaled
+  // by the regularisation c / sqrt(c^2 + eps^2) at the creep's contact speed c = 1000 eps / cos(phi), so that
+  // ClosedForm at that friction and the torque tau = r mu1 W / (cos phi - mu1 sin phi) gives N (a hair above
+  // spec §3's steady N, as the regularised friction is a hair weaker than Coulomb's).
+  const ReplayFile rf = verification_replay("snow");  // 30 s: steady at the end
+  const ReplayResult r = run_replay(rf.input);
+  const ReplaySample& s0 = r.samples.front();
+  ASSERT_EQ(s0.t, 0.0);
+  PlanarParameters p = r.parameters;
+  const double tau = closed_form(p, 0).steady_torque;
+  EXPECT_NEAR(s0.torque[0], tau, 1e-12 * tau);
+  const double creep = 1e3 * p.friction_speed / std::cos(p.pitch_angle);
+  p.mu_drive *= creep / std::sqrt(creep * creep + p.friction_speed * p.friction_speed);
+  const double normal = closed_form(p, tau).normal;
+  const SteadyState ss = steady_state(p.mass, p.pitch_angle, p.radius, p.pitch_length, rf.input.vehicle.contact.mu_drive);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(s0.regime[i], Regime::stick);
+    EXPECT_NEAR(s0.normal[i], normal, 1e-9 * normal);
+    EXPECT_NEAR(s0.normal[i], ss.normal_force, 1e-5 * ss.normal_force);
+    EXPECT_LT(s0.utilization[i], 1.0);
+    EXPECT_NEAR(s0.utilization[i], r.samples.back().utilization[i], 1e-5);  // = the steady U at the end
+  }
+}
+
+TEST(Replay, UtilisationIsAtMostOneInEveryStickSampleOfTheReplays) {
+  // Every problems/replays/verify_*.yaml, t = 0 included: a drive the substrate does not hold is not in stick.
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(SCREWPROP_SOURCE_DIR) + "/problems/replays")) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("verify_", 0) != 0 || entry.path().extension() != ".yaml") continue;
+    ++files;
+    const ReplayResult r = run_replay(load_replay(entry.path().string()).input);
+    int stick = 0;
+    for (const auto& s : r.samples)
+      for (int i = 0; i < 2; ++i)
+        if (s.regime[i] == Regime::stick) {
+          ++stick;
+          EXPECT_LE(s.utilization[i], 1.0) << name << " t = " << s.t << " drive " << i;
+        }
+    if (name.find("optimum") != std::string::npos) EXPECT_EQ(stick, 2 * static_cast<int>(r.samples.size())) << name;
+  }
+  EXPECT_EQ(files, 16);
 }

@@ -17,7 +17,7 @@ struct Verification {
   std::optional<double> normal_force_error, torque_error, speed_error;  ///< relative
   std::optional<double> max_drift;  ///< max |x - P theta/2pi| while both drives stick, straight line [m]
   double final_slip = 0;            ///< 1 - forward speed / screw speed at the end, worse drive
-  double peak_utilization = 0, peak_time = 0;  ///< over t > 0 (at t = 0 the rover is at rest)
+  double peak_utilization = 0, peak_time = 0;  ///< over every sample (t = 0: the start, see docs/replay.md)
   double energy_residual = 0;       ///< |motor work - friction - blade - kinetic| / motor work
   bool passed = true;
   std::vector<std::string> reasons;  ///< why not, when not
