@@ -6,6 +6,7 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -19,8 +20,15 @@
 namespace screwprop {
 
 namespace {
-// State vector: 10 mechanical states, 2 PI integrators, then motor work, friction work and blade work.
-constexpr int kStates = 15;
+// CVODE's state vector: the ten mechanical states (planar::Index), the PI integrators of the two speed
+// controllers (kIntegrator + drive), then the cumulative motor work, friction work and blade work.
+enum StateIndex : int {
+  kIntegrator = PlanarState::RowsAtCompileTime,
+  kMotorWork = kIntegrator + 2,
+  kFrictionWork,
+  kBladeWork,
+  kStates
+};
 constexpr int kRoots = 4;  // two per drive
 
 struct Integration {
@@ -32,30 +40,44 @@ struct Integration {
 
 PlanarState mechanical(const double* y) { return Eigen::Map<const PlanarState>(y); }
 
+std::array<double, 2> torques(const Integration& c, double t, const double* y, std::array<double, 2>* rates);
+
+// The planar model at state y under `regime`, with the motor torques of y. `motion`, when given, stands in for
+// y's mechanical state in the contact forces: the start from rest (see run_replay).
+PlanarRates evaluate(const Integration& c, double t, const double* y, const std::array<Regime, 2>& regime,
+                     const PlanarState* motion = nullptr) {
+  return planar_rates(c.p, motion ? *motion : mechanical(y), regime, torques(c, t, y, nullptr));
+}
+
 std::array<double, 2> torques(const Integration& c, double t, const double* y, std::array<double, 2>* rates) {
   std::array<double, 2> tau{};
+  const double dv = heading_speed_offset(c.in->heading, y[planar::beta], y[planar::beta_rate]);
   for (int i = 0; i < 2; ++i) {
-    const MotorOutput m = motor_torque(c.in->motors[i], t, y[8 + i], y[10 + i], c.p.pitch_length);
+    const MotorOutput m = motor_torque(c.in->motors[i], t, y[planar::theta_rate(i)], y[kIntegrator + i],
+                                       c.p.pitch_length, i == 0 ? dv : -dv);
     tau[i] = m.torque;
     if (rates) (*rates)[i] = m.integrator_rate;
   }
   return tau;
 }
 
+// The right-hand side of all kStates states: the planar model closed by the motor commands.
+void closed_loop(const Integration& c, double t, const double* y, double* yd) {
+  std::array<double, 2> irate{};
+  const auto tau = torques(c, t, y, &irate);
+  const PlanarRates r = planar_rates(c.p, mechanical(y), c.regime, tau);
+  for (int k = 0; k < PlanarState::RowsAtCompileTime; ++k) yd[k] = r.state_rate[k];
+  yd[kIntegrator + 0] = irate[0];
+  yd[kIntegrator + 1] = irate[1];
+  yd[kMotorWork] = tau[0] * y[planar::theta_l_rate] + tau[1] * y[planar::theta_r_rate];
+  yd[kFrictionWork] = r.friction_power;
+  yd[kBladeWork] = r.blade_power;
+}
+
 int rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* data) {
   auto& c = *static_cast<Integration*>(data);
   try {
-    const double* y = N_VGetArrayPointer(yv);
-    double* yd = N_VGetArrayPointer(ydot);
-    std::array<double, 2> irate{};
-    const auto tau = torques(c, t, y, &irate);
-    const PlanarRates r = planar_rates(c.p, mechanical(y), c.regime, tau);
-    for (int k = 0; k < 10; ++k) yd[k] = r.state_rate[k];
-    yd[10] = irate[0];
-    yd[11] = irate[1];
-    yd[12] = tau[0] * y[8] + tau[1] * y[9];
-    yd[13] = r.friction_power;
-    yd[14] = r.blade_power;
+    closed_loop(c, t, N_VGetArrayPointer(yv), N_VGetArrayPointer(ydot));
     return 0;
   } catch (...) {
     c.error = std::current_exception();
@@ -69,7 +91,7 @@ int roots(sunrealtype t, N_Vector yv, sunrealtype* g, void* data) {
   auto& c = *static_cast<Integration*>(data);
   try {
     const double* y = N_VGetArrayPointer(yv);
-    const PlanarRates r = planar_rates(c.p, mechanical(y), c.regime, torques(c, t, y, nullptr));
+    const PlanarRates r = evaluate(c, t, y, c.regime);
     for (int i = 0; i < 2; ++i) {
       if (c.regime[i] == Regime::stick) {
         g[2 * i] = r.normal[i] - c.p.blade_capacity;
@@ -87,10 +109,10 @@ int roots(sunrealtype t, N_Vector yv, sunrealtype* g, void* data) {
 }
 
 // The regime a drive takes at a switch, checked so that a new regime is consistent (no immediate re-switch).
-Regime settle(Integration& c, double t, const double* y, int i, bool at_root) {
+Regime settle(Integration& c, double t, const double* y, int i, bool at_root, const PlanarState* motion = nullptr) {
   std::array<Regime, 2> trial = c.regime;
   trial[i] = Regime::stick;
-  const PlanarRates r = planar_rates(c.p, mechanical(y), trial, torques(c, t, y, nullptr));
+  const PlanarRates r = evaluate(c, t, y, trial, motion);
   // At a root the crossing is located to the root tolerance, so compare with a relative margin.
   const double margin = at_root ? 1e-9 * std::max(1.0, c.p.blade_capacity) : 0.0;
   if (r.normal[i] >= c.p.blade_capacity - (c.regime[i] == Regime::stick ? margin : -margin)) return Regime::slip_thrust;
@@ -113,6 +135,16 @@ void set_directions(void* mem, const std::array<Regime, 2>& regime) {
   CVodeSetRootDirection(mem, dir);
 }
 
+// The motor commands of a replay with `feedforward: steady` resolved: the steady torque of spec §3 at this mass.
+// A speed controller may take its feedforward from the steady state of docs/model.md §3 at this mass.
+std::array<MotorCommand, 2> resolved_motors(const ReplayInput& in, const PlanarParameters& p) {
+  const SteadyState ss = steady_state(p.mass, p.pitch_angle, p.radius, p.pitch_length, p.mu_drive);
+  std::array<MotorCommand, 2> motors = in.motors;
+  for (auto& m : motors)
+    if (m.mode == MotorCommand::Mode::speed && m.feedforward_steady) m.feedforward = ss.motor_torque;
+  return motors;
+}
+
 void check(int flag, const char* what) {
   if (flag < 0) throw std::runtime_error(fmt::format("CVODE: {} failed (flag {})", what, flag));
 }
@@ -132,6 +164,10 @@ struct Cvode {
   }
 };
 }  // namespace
+
+double heading_speed_offset(const HeadingControl& h, double beta, double beta_rate) {
+  return h.enabled ? h.kp * (beta - h.reference) + h.kd * beta_rate : 0.0;
+}
 
 PlanarParameters planar_parameters(const Vehicle& v, const Substrate& s, const ReplaySettings& settings) {
   const Geometry g = valid_geometry(v);
@@ -158,11 +194,10 @@ ReplayResult run_replay(const ReplayInput& input) {
   const ReplaySettings& st = in.settings;
   if (!(st.duration > 0 && st.output_interval > 0 && st.relative_tolerance > 0 && st.absolute_tolerance > 0))
     throw std::invalid_argument("replay: duration, output interval and tolerances must be positive");
+  if (in.heading.enabled && (in.motors[0].mode != MotorCommand::Mode::speed || in.motors[1].mode != MotorCommand::Mode::speed))
+    throw std::invalid_argument("replay: heading control needs both drives under speed control");
   Integration c{&in, planar_parameters(in.vehicle, in.substrate, st), {Regime::stick, Regime::stick}, nullptr};
-  // A speed controller may take its feedforward from the steady state of docs/model.md §3 at this mass.
-  const SteadyState ss = steady_state(c.p.mass, c.p.pitch_angle, c.p.radius, c.p.pitch_length, c.p.mu_drive);
-  for (auto& m : in.motors)
-    if (m.mode == MotorCommand::Mode::speed && m.feedforward_steady) m.feedforward = ss.motor_torque;
+  in.motors = resolved_motors(in, c.p);
   const Geometry geometry = valid_geometry(in.vehicle);
   ReplayResult out;
   out.parameters = c.p;
@@ -173,8 +208,8 @@ ReplayResult run_replay(const ReplayInput& input) {
   N_VConst(0.0, cv.y);
   if (st.initial_speed > 0) {  // straight no-slip motion: x' = P theta' / 2 pi
     double* y = N_VGetArrayPointer(cv.y);
-    y[5] = st.initial_speed;
-    y[8] = y[9] = 2 * std::numbers::pi * st.initial_speed / c.p.pitch_length;
+    y[planar::x_rate] = st.initial_speed;
+    y[planar::theta_l_rate] = y[planar::theta_r_rate] = 2 * std::numbers::pi * st.initial_speed / c.p.pitch_length;
   }
   cv.mem = CVodeCreate(CV_BDF, cv.ctx);
   if (!cv.mem) throw std::runtime_error("CVODE: CVodeCreate failed");
@@ -194,47 +229,49 @@ ReplayResult run_replay(const ReplayInput& input) {
       if (b > 0 && b < st.duration) breaks.push_back(b);
   std::sort(breaks.begin(), breaks.end());
 
-  auto sample = [&](double t) {
+  auto sample = [&](double t, const PlanarState* motion = nullptr) {
     const double* y = N_VGetArrayPointer(cv.y);
     const auto tau = torques(c, t, y, nullptr);
     const PlanarState s = mechanical(y);
-    const PlanarRates r = planar_rates(c.p, s, c.regime, tau);
-    ReplaySample smp{t, s, r.normal, {}, tau, {}, c.regime, y[12], y[13], y[14], kinetic_energy(c.p, s)};
-    const double u = s[5] * std::cos(s[2]) + s[6] * std::sin(s[2]);
+    const PlanarRates r = evaluate(c, t, y, c.regime, motion);
+    ReplaySample smp{t, s, r.normal, {}, tau, {}, c.regime, y[kMotorWork], y[kFrictionWork], y[kBladeWork], kinetic_energy(c.p, s)};
+    const double u = s[planar::x_rate] * std::cos(s[planar::beta]) + s[planar::y_rate] * std::sin(s[planar::beta]);
     for (int i = 0; i < 2; ++i) {
       const auto e = element_stresses(geometry, c.p.drive_load, r.normal[i], in.vehicle.contact, in.substrate.density);
       smp.utilization[i] = utilization(principal_values(e.tensor), in.substrate, in.vehicle.options.failure_criterion);
-      const double forward = u + (i == 0 ? -1 : 1) * c.p.half_track * s[7];
-      const double screw = c.p.pitch_length * s[8 + i] / (2 * std::numbers::pi);
+      const double forward = u + (i == 0 ? -1 : 1) * c.p.half_track * s[planar::beta_rate];
+      const double screw = c.p.pitch_length * s[planar::theta_rate(i)] / (2 * std::numbers::pi);
       smp.slip[i] = std::abs(screw) > 1e-12 ? 1 - forward / screw : 0.0;
     }
     out.samples.push_back(smp);
   };
 
   // Both drives start sticking unless the torque at rest already asks for more than the substrate holds.
-  // At rest the direction of kinetic friction is undefined (the regularised friction vanishes), so the
-  // question is asked of the motion about to start: a forward creep of 1000 friction_speed along the screw.
+  // At rest the direction of kinetic friction is undefined (the regularised friction vanishes, and with it the
+  // friction the blades must overcome), so the question is asked of the motion about to start: a forward creep
+  // of 1000 friction_speed along the screw, under the motors' torques at rest. The t = 0 sample shows the same
+  // contact forces, so that it shows the start the regimes were decided on, not the frictionless rest.
   double t = 0;
-  {
-    std::array<double, kStates> probe{};  // (from rest only)
+  const bool from_rest = !(st.initial_speed > 0);
+  PlanarState start = mechanical(N_VGetArrayPointer(cv.y));
+  if (from_rest) {
     const double creep = 1e3 * c.p.friction_speed / c.p.radius;  // spin rate of the creep [rad/s]
-    probe[5] = c.p.pitch_length * creep / (2 * std::numbers::pi);
-    probe[8] = probe[9] = creep;
-    const double* y0 = st.initial_speed > 0 ? N_VGetArrayPointer(cv.y) : probe.data();
-    for (int i = 0; i < 2; ++i) {
-      const Regime r0 = settle(c, 0.0, y0, i, false);
-      if (r0 != Regime::stick) {
-        out.events.push_back({0.0, i, Regime::stick, r0, st.initial_speed > 0 ? "at the start the motion needs more blade force than N_fail(W)" : "the command at rest needs more blade force than N_fail(W)"});
-        c.regime[i] = r0;
-      }
-    }
-    set_directions(cv.mem, c.regime);
+    start[planar::x_rate] = c.p.pitch_length * creep / (2 * std::numbers::pi);
+    start[planar::theta_l_rate] = start[planar::theta_r_rate] = creep;
   }
-  sample(0.0);
+  for (int i = 0; i < 2; ++i) {
+    const Regime r0 = settle(c, 0.0, N_VGetArrayPointer(cv.y), i, false, &start);
+    if (r0 != Regime::stick) {
+      out.events.push_back({0.0, i, Regime::stick, r0, from_rest ? "the command at rest needs more blade force than N_fail(W)" : "at the start the motion needs more blade force than N_fail(W)"});
+      c.regime[i] = r0;
+    }
+  }
+  set_directions(cv.mem, c.regime);
+  sample(0.0, &start);
   std::size_t next_break = 0;
   const long n_out = std::lround(st.duration / st.output_interval);
   for (long k = 1; k <= n_out; ++k) {
-    const double t_out = std::min(st.duration, k * st.output_interval);
+    const double t_out = std::min(st.duration, static_cast<double>(k) * st.output_interval);
     while (t < t_out * (1 - 1e-15)) {
       while (next_break < breaks.size() && breaks[next_break] <= t) ++next_break;
       const double stop = next_break < breaks.size() ? std::min(t_out, breaks[next_break]) : t_out;
@@ -278,6 +315,62 @@ ReplayResult run_replay(const ReplayInput& input) {
   out.steps = nst;
   out.rhs_evaluations = nfe;
   return out;
+}
+
+Linearization linearize_straight(const ReplayInput& input) {
+  ReplayInput in = input;
+  Integration c{&in, planar_parameters(in.vehicle, in.substrate, in.settings), {Regime::stick, Regime::stick}, nullptr};
+  in.motors = resolved_motors(in, c.p);
+  const MotorCommand& m = in.motors[0];
+  if (m.mode != MotorCommand::Mode::speed || !(in.motors[0] == in.motors[1]))
+    throw std::invalid_argument("linearize_straight: needs the same speed command on both drives");
+  // The steady state (spec §3): both drives stick, N and tau of eq 50-51 at the controller's steady speed.
+  const SteadyState ss = steady_state(c.p.mass, c.p.pitch_angle, c.p.radius, c.p.pitch_length, c.p.mu_drive);
+  const double two_pi = 2 * std::numbers::pi, omega_target = two_pi * m.target_speed / c.p.pitch_length;
+  double omega = omega_target, integrator = 0;
+  if (m.ki > 0)
+    integrator = (ss.motor_torque - m.feedforward) / m.ki;  // the integrator holds the torque the feedforward lacks
+  else if (m.kp > 0)
+    omega = omega_target - (ss.motor_torque - m.feedforward) / m.kp;  // a P controller's speed offset
+  else
+    throw std::invalid_argument("linearize_straight: the speed controller has no gain");
+  const double t = m.ramp_time;  // the end of the ramp: the target is the full speed from here on
+  const MotorOutput out = motor_torque(m, t, omega, integrator, c.p.pitch_length);
+  if (!(std::abs(out.torque - ss.motor_torque) <= 1e-9 * ss.motor_torque) || !(omega > 0))
+    throw std::invalid_argument("linearize_straight: the controller cannot hold the steady state (torque limit)");
+  std::array<double, kStates> y0{};
+  const double speed = c.p.pitch_length * omega / two_pi;
+  y0[planar::beta] = in.heading.enabled ? in.heading.reference : 0.0;
+  y0[planar::x_rate] = speed * std::cos(y0[planar::beta]);
+  y0[planar::y_rate] = speed * std::sin(y0[planar::beta]);
+  y0[planar::theta_l_rate] = y0[planar::theta_r_rate] = omega;
+  y0[kIntegrator + 0] = y0[kIntegrator + 1] = integrator;
+
+  // Central differences with one Richardson step: (4 D(h/2) - D(h)) / 3, error O(h^4).
+  Linearization lin;
+  constexpr int n = Linearization::kStates;
+  static_assert(n == kIntegrator + 2);
+  for (int k = 0; k < n; ++k) lin.state[k] = y0[k];
+  auto column = [&](int j, double h) {
+    std::array<double, kStates> yp = y0, ym = y0, fp{}, fm{};
+    yp[j] += h;
+    ym[j] -= h;
+    closed_loop(c, t, yp.data(), fp.data());
+    closed_loop(c, t, ym.data(), fm.data());
+    Eigen::Matrix<double, n, 1> d;
+    for (int k = 0; k < n; ++k) d[k] = (fp[k] - fm[k]) / (2 * h);
+    return d;
+  };
+  for (int j = 0; j < n; ++j) {
+    const double h = 1e-5 * std::max(1.0, std::abs(y0[j]));
+    lin.jacobian.col(j) = (4 * column(j, h / 2) - column(j, h)) / 3;
+  }
+  const Eigen::EigenSolver<Eigen::Matrix<double, n, n>> es(lin.jacobian, false);
+  if (es.info() != Eigen::Success) throw std::runtime_error("linearize_straight: the eigenvalue solver failed");
+  lin.eigenvalues = es.eigenvalues();
+  std::sort(lin.eigenvalues.begin(), lin.eigenvalues.end(),
+            [](const std::complex<double>& a, const std::complex<double>& b) { return a.real() > b.real(); });
+  return lin;
 }
 
 }  // namespace screwprop

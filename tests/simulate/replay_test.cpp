@@ -2,10 +2,17 @@
 
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
+#include <Eigen/Eigenvalues>
 #include <cmath>
+#include <complex>
+#include <filesystem>
+#include <iostream>
 #include <numbers>
 
 #include "../test_support.hpp"
+#include "screwprop/config/replay_file.hpp"
 #include "screwprop/model/payload.hpp"
 #include "screwprop/model/steady_state.hpp"
 #include "screwprop/simulate/verification.hpp"
@@ -68,9 +75,9 @@ TEST(Replay, StraightStickMatchesTheClosedForm) {
   for (const auto& s : r.samples) {
     if (s.t == 0) continue;
     const double x_closed = v0 * s.t + 0.5 * p.pitch_length / (2 * std::numbers::pi) * cf.accel * s.t * s.t;
-    EXPECT_NEAR(s.state[0], x_closed, 1e-8 * x_closed) << "t = " << s.t;
+    EXPECT_NEAR(s.state[planar::x], x_closed, 1e-8 * x_closed) << "t = " << s.t;
     // The no-slip constraint x = P theta / 2 pi, to the integrator's accuracy.
-    EXPECT_NEAR(s.state[0], p.pitch_length * s.state[3] / (2 * std::numbers::pi), 1e-10);
+    EXPECT_NEAR(s.state[planar::x], p.pitch_length * s.state[planar::theta_l] / (2 * std::numbers::pi), 1e-10);
     EXPECT_NEAR(s.normal[0], cf.normal, 1e-8 * cf.normal);
     EXPECT_EQ(s.regime[0], Regime::stick);
   }
@@ -85,7 +92,7 @@ TEST(Replay, SpeedControlReachesTheSteadyStateOfEq51) {
   EXPECT_TRUE(v.passed) << (v.reasons.empty() ? "" : v.reasons[0]);
   EXPECT_LT(*v.normal_force_error, 1e-8);
   EXPECT_LT(*v.torque_error, 1e-8);
-  EXPECT_NEAR(r.samples.back().state[5], 0.15, 1e-8);
+  EXPECT_NEAR(r.samples.back().state[planar::x_rate], 0.15, 1e-8);
   EXPECT_LT(v.energy_residual, 1e-8);
 }
 
@@ -107,8 +114,8 @@ TEST(Replay, SymmetricCommandsKeepAStraightLine) {
   in.motors[0].torque = in.motors[1].torque = 2.5 * closed_form(p, 0).steady_torque;  // with slip, too
   const ReplayResult r = run_replay(in);
   for (const auto& s : r.samples) {
-    EXPECT_LT(std::abs(s.state[1]), 1e-9);
-    EXPECT_LT(std::abs(s.state[2]), 1e-9);
+    EXPECT_LT(std::abs(s.state[planar::y]), 1e-9);
+    EXPECT_LT(std::abs(s.state[planar::beta]), 1e-9);
   }
 }
 
@@ -122,14 +129,15 @@ TEST(Replay, LeftTurnMirrorsRightTurn) {
   std::swap(right.motors[0], right.motors[1]);
   const ReplayResult a = run_replay(left), b = run_replay(right);
   ASSERT_EQ(a.samples.size(), b.samples.size());
-  EXPECT_GT(std::abs(a.samples.back().state[2]), 1e-3);  // it does turn
+  EXPECT_GT(std::abs(a.samples.back().state[planar::beta]), 1e-3);  // it does turn
   for (std::size_t k = 0; k < a.samples.size(); ++k) {
     const auto& sa = a.samples[k].state;
     const auto& sb = b.samples[k].state;
-    EXPECT_NEAR(sa[0], sb[0], 1e-7 * std::max(1.0, std::abs(sa[0])));
-    EXPECT_NEAR(sa[1], -sb[1], 1e-7 * std::max(1.0, std::abs(sa[1])));
-    EXPECT_NEAR(sa[2], -sb[2], 1e-7 * std::max(1.0, std::abs(sa[2])));
-    EXPECT_NEAR(sa[3], sb[4], 1e-7 * std::max(1.0, std::abs(sa[3])));
+    using namespace planar;
+    EXPECT_NEAR(sa[x], sb[x], 1e-7 * std::max(1.0, std::abs(sa[x])));
+    EXPECT_NEAR(sa[y], -sb[y], 1e-7 * std::max(1.0, std::abs(sa[y])));
+    EXPECT_NEAR(sa[beta], -sb[beta], 1e-7 * std::max(1.0, std::abs(sa[beta])));
+    EXPECT_NEAR(sa[theta_l], sb[theta_r], 1e-7 * std::max(1.0, std::abs(sa[theta_l])));
   }
 }
 
@@ -210,10 +218,287 @@ TEST(MotorCommand, DcLineAndTableAndAntiWindup) {
   const MotorOutput near = motor_torque(c, 1.0, omega_target - 0.01, 0.0, P);
   EXPECT_NEAR(near.torque, 10 * 0.01, 1e-12);
   EXPECT_NEAR(near.integrator_rate, 0.01, 1e-12);
+  // The heading controller's speed offset moves the target, and ramps up with it: halfway up a 2 s ramp the
+  // target is 0.5 x 2 pi (0.1 + 0.002) / P.
+  c.ramp_time = 2;
+  const double half = 0.5 * 2 * std::numbers::pi * (0.1 + 0.002) / P;
+  const MotorOutput offset = motor_torque(c, 1.0, half - 0.01, 0.0, P, 0.002);
+  EXPECT_NEAR(offset.torque, 10 * 0.01, 1e-12);
+  EXPECT_NEAR(offset.integrator_rate, 0.01, 1e-12);
   MotorCommand t;
   t.mode = MotorCommand::Mode::table;
   t.table = {{0, 1}, {2, 3}};
   EXPECT_DOUBLE_EQ(motor_torque(t, 1.0, 0, 0, P).torque, 2.0);
   EXPECT_DOUBLE_EQ(motor_torque(t, 5.0, 0, 0, P).torque, 3.0);
   EXPECT_EQ(command_breakpoints(t), (std::vector<double>{0, 2}));
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Yaw stability of the straight run: the linearisation of the closed loop about its steady state.
+
+namespace {
+ReplayFile verification_replay(const std::string& substrate, const std::vector<std::string>& sets = {}) {
+  return load_replay(std::string(SCREWPROP_SOURCE_DIR) + "/problems/replays/verify_" + substrate + "_optimum.yaml", sets);
+}
+
+const char* const kSubstrates[] = {"dry_sand", "sandy_loam", "clayey_soil", "snow"};
+
+// Without heading control: the straight run as the replays had it before (equal speed commands, nothing else).
+ReplayInput open_loop(const ReplayFile& rf) {
+  ReplayInput in = rf.input;
+  in.heading = {};
+  return in;
+}
+
+// The straight run linearised by hand, independently of planar_rates. In stick each contact point slides along
+// its blade tangent, so the friction keeps its direction in the body frame and the contact forces change only
+// with the blade forces: with c = cos phi - mu1 sin phi and d = sin phi + mu1 cos phi, the body-frame force of
+// drive i is N_i (c, -/+ d) plus constants. The motion splits into
+//  * symmetric (both drives alike): J s^2 + kp s + ki = 0, J = I_x + m r^2 d tan(phi) / (2 c) (the effective
+//    inertia of ClosedForm above);
+//  * antisymmetric, in (beta, beta', dw, dz) with dw = (thL' - thR') / 2, dz = (z_L - z_R) / 2, dN = (N_R - N_L) / 2:
+//      I_z beta'' = 2 w c dN                          (yaw, eq 34)
+//      m (v' + V beta') = 2 d dN                      (lateral, body frame, eq 15-16)
+//      v = -w cot(phi) beta' - r dw                   (the difference of the two no-slip constraints)
+//      I_x dw' = dtau + r d dN                        (spin, eq 47-48)
+//      dtau = kp de + ki dz,  dz' = de,  de = (2 pi / P) dv - dw, dv = kh (beta - beta_ref) + kd beta'
+//    (dv: the heading controller's speed offset, left +dv, right -dv);
+//  * the Baumgarte modes of the two constraints, -k, and the four coordinates x, y, thL, thR (zero).
+std::vector<std::complex<double>> closed_form_eigenvalues(const PlanarParameters& p, const MotorCommand& m, double speed,
+                                                          double kh, double kd) {
+  const double c = std::cos(p.pitch_angle) - p.mu_drive * std::sin(p.pitch_angle);
+  const double d = std::sin(p.pitch_angle) + p.mu_drive * std::cos(p.pitch_angle);
+  const double w = p.half_track, r = p.radius, g = 2 * std::numbers::pi / p.pitch_length;
+  const double J = p.spin_inertia + p.mass * r * r * d * std::tan(p.pitch_angle) / (2 * c);
+  std::vector<std::complex<double>> out(4, 0.0);  // x, y, thL, thR
+  out.push_back(-p.baumgarte);
+  out.push_back(-p.baumgarte);
+  const std::complex<double> disc = std::sqrt(std::complex<double>(m.kp * m.kp - 4 * J * m.ki));
+  out.push_back((-m.kp + disc) / (2 * J));
+  out.push_back((-m.kp - disc) / (2 * J));
+  // Eliminate dN = I_z beta'' / (2 w c): M (beta'', dw')^T = (m V beta', dtau)^T.
+  Eigen::Matrix2d M;
+  M << p.mass * w / std::tan(p.pitch_angle) + d * p.yaw_inertia / (w * c), p.mass * r,  //
+      -r * d * p.yaw_inertia / (2 * w * c), p.spin_inertia;
+  const Eigen::Matrix2d Mi = M.inverse();
+  const Eigen::RowVector4d de(g * kh, g * kd, -1, 0);
+  Eigen::Matrix<double, 2, 4> forcing;
+  forcing.row(0) << 0, p.mass * speed, 0, 0;
+  forcing.row(1) = m.kp * de + m.ki * Eigen::RowVector4d(0, 0, 0, 1);
+  Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
+  A(0, 1) = 1;
+  A.middleRows<2>(1) = Mi * forcing;
+  A.row(3) = de;
+  const Eigen::Vector4cd ev = A.eigenvalues();
+  for (int k = 0; k < 4; ++k) out.push_back(ev[k]);
+  return out;
+}
+
+// Each expected eigenvalue has its own match among the computed ones.
+void expect_same_spectrum(const Linearization::Eigenvalues& got, std::vector<std::complex<double>> want, double tol,
+                          const std::string& what) {
+  ASSERT_EQ(static_cast<int>(want.size()), got.size()) << what;
+  std::vector<bool> used(want.size(), false);
+  for (int k = 0; k < got.size(); ++k) {
+    int best = -1;
+    for (std::size_t j = 0; j < want.size(); ++j)
+      if (!used[j] && (best < 0 || std::abs(want[j] - got[k]) < std::abs(want[best] - got[k]))) best = static_cast<int>(j);
+    used[best] = true;
+    EXPECT_NEAR(std::abs(want[best] - got[k]), 0.0, tol * std::max(1.0, std::abs(want[best])))
+        << what << ": eigenvalue " << got[k] << " against the closed form " << want[best];
+  }
+}
+
+std::string spectrum(const Linearization::Eigenvalues& ev) {
+  std::string out;
+  for (int k = 0; k < ev.size(); ++k)
+    out += std::abs(ev[k].imag()) > 1e-9 ? fmt::format(" {:.6g}{:+.6g}i", ev[k].real(), ev[k].imag())
+                                         : fmt::format(" {:.6g}", ev[k].real());
+  return out;
+}
+}  // namespace
+
+TEST(YawStability, JacobianEigenvaluesMatchTheClosedFormAtTheVerificationOptima) {
+  for (const char* sub : kSubstrates) {
+    const ReplayInput in = open_loop(verification_replay(sub));
+    const Linearization lin = linearize_straight(in);
+    const PlanarParameters p = planar_parameters(in.vehicle, in.substrate, in.settings);
+    const double speed = lin.state[planar::x_rate];
+    std::cout << fmt::format("{:12s} no heading control:{}\n", sub, spectrum(lin.eigenvalues));
+    expect_same_spectrum(lin.eigenvalues, closed_form_eigenvalues(p, in.motors[0], speed, 0, 0), 1e-7, sub);
+    // One unstable eigenvalue, the yaw mode: beta grows by exp(50 lambda) every 50 s.
+    EXPECT_GT(lin.eigenvalues[0].real(), 0.1) << sub;
+    EXPECT_EQ(lin.eigenvalues[0].imag(), 0.0) << sub;
+    EXPECT_LT(lin.eigenvalues[1].real(), 1e-7) << sub;
+    std::cout << fmt::format("{:12s} growth rate {:.6f} 1/s: x {:.0f} per 50 s\n", sub, lin.eigenvalues[0].real(),
+                             std::exp(50 * lin.eigenvalues[0].real()));
+  }
+}
+
+TEST(YawStability, TheUnstableModeIsPhysicalNotNumerical) {
+  // The growth rate does not move with the friction regularisation or the Baumgarte gain (numerical choices),
+  // and it is the Chaplygin-sleigh rate of docs/replay.md in the limit of stiff speed control:
+  // lambda = m V a / (m a^2 + I_z (1 + mu1 cot phi) / (1 - mu1 tan phi)), a = w cot phi.
+  for (const char* sub : kSubstrates) {
+    const double lambda = linearize_straight(open_loop(verification_replay(sub))).eigenvalues[0].real();
+    for (const auto& set : {std::vector<std::string>{"friction_speed=1e-5 m/s", "baumgarte=3"},
+                            std::vector<std::string>{"friction_speed=1e-9 m/s", "baumgarte=300"}})
+      EXPECT_NEAR(linearize_straight(open_loop(verification_replay(sub, set))).eigenvalues[0].real(), lambda, 1e-7 * lambda)
+          << sub << " " << set[0];
+    ReplayInput stiff = open_loop(verification_replay(sub));
+    const PlanarParameters p = planar_parameters(stiff.vehicle, stiff.substrate, stiff.settings);
+    const double phi = p.pitch_angle, mu = p.mu_drive, a = p.half_track / std::tan(phi), V = stiff.motors[0].target_speed;
+    const double sleigh = p.mass * V * a / (p.mass * a * a + p.yaw_inertia * (1 + mu / std::tan(phi)) / (1 - mu * std::tan(phi)));
+    EXPECT_NEAR(lambda, sleigh, 1e-3 * sleigh) << sub;  // at the replays' kp = 0.5 N m s already
+    double last = std::abs(lambda - sleigh);
+    for (double kp : {50.0, 500.0, 5000.0}) {
+      stiff.motors[0].kp = stiff.motors[1].kp = kp;
+      const double err = std::abs(linearize_straight(stiff).eigenvalues[0].real() - sleigh);
+      EXPECT_LT(err, 0.5 * last) << sub << " kp " << kp;
+      last = err;
+    }
+    EXPECT_LT(last, 1e-6 * sleigh) << sub;  // at kp = 5000 N m s
+  }
+}
+
+TEST(YawStability, TheReplayGrowsAtTheLinearRate) {
+  // The nonlinear replay of the snow optimum, seeded with a 1e-9 relative speed difference, against the eigenvalue.
+  ReplayInput in = open_loop(verification_replay("snow", {"duration=100 s", "output_interval=10 s"}));
+  const double lambda = linearize_straight(in).eigenvalues[0].real();
+  in.motors[0].target_speed *= 1 + 1e-9;
+  const ReplayResult r = run_replay(in);
+  ASSERT_EQ(r.samples.size(), 11u);
+  for (int k = 7; k < 10; ++k) {
+    const double ratio = r.samples[k + 1].state[planar::beta] / r.samples[k].state[planar::beta];
+    std::cout << fmt::format("t = {:.0f} s: beta = {:.6g} rad, growth over 10 s {:.6f} (exp(10 lambda) = {:.6f})\n",
+                             r.samples[k + 1].t, r.samples[k + 1].state[planar::beta], ratio, std::exp(10 * lambda));
+    EXPECT_NEAR(ratio, std::exp(10 * lambda), 1e-3 * std::exp(10 * lambda));
+  }
+}
+
+TEST(YawStability, HeadingControlMakesTheStraightRunStable) {
+  // The verification optima hold beta = 0 with heading: {kp: 0.5 m/s, kd: 0.1 m}. Every eigenvalue but the five
+  // zeros (x, y, thL, thR and the lateral-momentum integral of docs/replay.md) is then negative.
+  for (const char* sub : kSubstrates) {
+    const ReplayInput in = verification_replay(sub).input;
+    ASSERT_TRUE(in.heading.enabled) << sub;
+    const Linearization lin = linearize_straight(in);
+    const PlanarParameters p = planar_parameters(in.vehicle, in.substrate, in.settings);
+    std::cout << fmt::format("{:12s} heading kp {} m/s, kd {} m:{}\n", sub, in.heading.kp, in.heading.kd, spectrum(lin.eigenvalues));
+    expect_same_spectrum(lin.eigenvalues,
+                         closed_form_eigenvalues(p, in.motors[0], lin.state[planar::x_rate], in.heading.kp, in.heading.kd),
+                         1e-7, sub);
+    int zeros = 0;
+    for (int k = 0; k < lin.eigenvalues.size(); ++k) {
+      if (std::abs(lin.eigenvalues[k]) < 1e-7)
+        ++zeros;
+      else
+        EXPECT_LT(lin.eigenvalues[k].real(), -1.0) << sub << ": " << lin.eigenvalues[k];
+    }
+    EXPECT_EQ(zeros, 5) << sub;
+  }
+}
+
+TEST(YawStability, ThousandSecondsStraightStayInStickAtBetaZero) {
+  // The verification optima on all four substrates for 1000 s, sampled every 10 s.
+  for (const char* sub : kSubstrates) {
+    const ReplayFile rf = verification_replay(sub, {"duration=1000 s", "output_interval=10 s"});
+    const ReplayResult r = run_replay(rf.input);
+    ASSERT_EQ(r.samples.size(), 101u) << sub;
+    EXPECT_TRUE(r.events.empty()) << sub;
+    double worst = 0;
+    for (const auto& s : r.samples) {
+      EXPECT_EQ(s.regime[0], Regime::stick) << sub << " t = " << s.t;
+      EXPECT_EQ(s.regime[1], Regime::stick) << sub << " t = " << s.t;
+      worst = std::max(worst, std::abs(s.state[planar::beta]));
+    }
+    EXPECT_LT(worst, 1e-6) << sub;
+    const Verification v = verify(r, rf.expect, true);
+    EXPECT_TRUE(v.passed) << sub << ": " << (v.reasons.empty() ? "" : v.reasons[0]);
+    std::cout << fmt::format("{:12s} 1000 s: max |beta| {:.3g} rad, {} steps\n", sub, worst, r.steps);
+  }
+}
+
+TEST(YawStability, HeadingControlTurnsToItsReference) {
+  // A 5 deg reference from rest: the rover settles on a constant heading in stick. Under a PD law the speed
+  // integrators settle at zero error, so the drives keep the speed difference the heading error commands,
+  // w_L - w_R = 2 (2 pi / P) kp (beta - beta_ref), and the rover crabs sideways at v = -r (w_L - w_R) / 2 (the
+  // difference of the no-slip constraints at beta' = 0): the offset of a PD law that docs/replay.md explains.
+  ReplayFile rf = verification_replay("snow", {"duration=60 s", "output_interval=5 s", "heading.reference=5 deg"});
+  const ReplayResult r = run_replay(rf.input);
+  const PlanarParameters& p = r.parameters;
+  const HeadingControl& h = rf.input.heading;
+  EXPECT_TRUE(r.events.empty());
+  const PlanarState& s = r.samples.back().state;
+  const double beta = s[planar::beta], wl = s[planar::theta_l_rate], wr = s[planar::theta_r_rate];
+  EXPECT_NEAR(beta, h.reference, 0.05 * h.reference);
+  EXPECT_LT(std::abs(s[planar::beta_rate]), 1e-10);
+  EXPECT_NEAR(wl - wr, 2 * (2 * std::numbers::pi / p.pitch_length) * h.kp * (beta - h.reference), 1e-9);
+  const double v = -s[planar::x_rate] * std::sin(beta) + s[planar::y_rate] * std::cos(beta);
+  EXPECT_NEAR(v, -p.radius * (wl - wr) / 2, 1e-9);
+  const Verification ver = verify(r, Expectation::stick, true);
+  EXPECT_TRUE(ver.passed) << (ver.reasons.empty() ? "" : ver.reasons[0]);
+}
+
+TEST(YawStability, HeadingKeysOfTheReplayFile) {
+  const HeadingControl h = verification_replay("snow", {"heading.reference=-2 deg", "heading.kd=0.3 m"}).input.heading;
+  EXPECT_TRUE(h.enabled);
+  EXPECT_DOUBLE_EQ(h.kp, 0.5);
+  EXPECT_DOUBLE_EQ(h.kd, 0.3);
+  EXPECT_NEAR(h.reference, -2 * std::numbers::pi / 180, 1e-15);
+  EXPECT_DOUBLE_EQ(heading_speed_offset(h, 0.01, 0.002), 0.5 * (0.01 - h.reference) + 0.3 * 0.002);
+  EXPECT_EQ(heading_speed_offset(HeadingControl{}, 0.01, 0.002), 0.0);  // off
+  EXPECT_FALSE(load_replay(std::string(SCREWPROP_SOURCE_DIR) + "/problems/replays/verify_snow_turn.yaml").input.heading.enabled);
+  EXPECT_THROW(verification_replay("snow", {"heading.kp=1 N m"}), ConfigError);  // not a speed
+  EXPECT_THROW(verification_replay("snow", {"heading.gain=1 m/s"}), ConfigError);  // no such key
+  EXPECT_THROW(verification_replay("snow", {"motors.both.mode=constant", "motors.both.torque=4 N m"}), ConfigError);
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// The first sample: the start from rest, computed as the start-up decision sees it.
+
+TEST(Replay, TheFirstSampleShowsTheStartNotTheFrictionlessRest) {
+  // The snow optimum starts from rest under its steady feedforward torque. The t = 0 sample takes the contact
+  // forces of the motion about to start (a creep of 1000 friction_speed along the screw): kinetic friction scaled
+  // by the regularisation c / sqrt(c^2 + eps^2) at the creep's contact speed c = 1000 eps / cos(phi), so that
+  // ClosedForm at that friction and the torque tau = r mu1 W / (cos phi - mu1 sin phi) gives N (a hair above
+  // spec §3's steady N, as the regularised friction is a hair weaker than Coulomb's).
+  const ReplayFile rf = verification_replay("snow");  // 30 s: steady at the end
+  const ReplayResult r = run_replay(rf.input);
+  const ReplaySample& s0 = r.samples.front();
+  ASSERT_EQ(s0.t, 0.0);
+  PlanarParameters p = r.parameters;
+  const double tau = closed_form(p, 0).steady_torque;
+  EXPECT_NEAR(s0.torque[0], tau, 1e-12 * tau);
+  const double creep = 1e3 * p.friction_speed / std::cos(p.pitch_angle);
+  p.mu_drive *= creep / std::sqrt(creep * creep + p.friction_speed * p.friction_speed);
+  const double normal = closed_form(p, tau).normal;
+  const SteadyState ss = steady_state(p.mass, p.pitch_angle, p.radius, p.pitch_length, rf.input.vehicle.contact.mu_drive);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(s0.regime[i], Regime::stick);
+    EXPECT_NEAR(s0.normal[i], normal, 1e-9 * normal);
+    EXPECT_NEAR(s0.normal[i], ss.normal_force, 1e-5 * ss.normal_force);
+    EXPECT_LT(s0.utilization[i], 1.0);
+    EXPECT_NEAR(s0.utilization[i], r.samples.back().utilization[i], 1e-5);  // = the steady U at the end
+  }
+}
+
+TEST(Replay, UtilisationIsAtMostOneInEveryStickSampleOfTheReplays) {
+  // Every problems/replays/verify_*.yaml, t = 0 included: a drive the substrate does not hold is not in stick.
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(SCREWPROP_SOURCE_DIR) + "/problems/replays")) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("verify_", 0) != 0 || entry.path().extension() != ".yaml") continue;
+    ++files;
+    const ReplayResult r = run_replay(load_replay(entry.path().string()).input);
+    int stick = 0;
+    for (const auto& s : r.samples)
+      for (int i = 0; i < 2; ++i)
+        if (s.regime[i] == Regime::stick) {
+          ++stick;
+          EXPECT_LE(s.utilization[i], 1.0) << name << " t = " << s.t << " drive " << i;
+        }
+    if (name.find("optimum") != std::string::npos) EXPECT_EQ(stick, 2 * static_cast<int>(r.samples.size())) << name;
+  }
+  EXPECT_EQ(files, 16);
 }
