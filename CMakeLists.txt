@@ -11,6 +11,7 @@ endif()
 
 option(SCREWPROP_BUILD_TESTS "Build the unit tests" ON)
 option(SCREWPROP_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(SCREWPROP_FUZZ "Build the libFuzzer target over the input readers (clang; see docs/fuzzing.md)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)
@@ -41,6 +42,9 @@ add_subdirectory(src)
 if(SCREWPROP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(SCREWPROP_BUILD_TESTS OR SCREWPROP_FUZZ)
+  add_subdirectory(tests/fuzz)  # the fuzz harness: its regression test, and the libFuzzer target
 endif()
 if(SCREWPROP_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
