@@ -157,7 +157,9 @@ BladeForceWindow blade_force_window(const Geometry& g, double drive_load, const 
   }
   hi *= 2;
   std::uintmax_t brent_iterations = kSearchIterations;
-  const auto [n_min, m_min] = boost::math::tools::brent_find_minima(margin, 0.0, hi, 24, brent_iterations);
+  // (a pair, not a structured binding: the lambdas below capture n_min, which clang 14 cannot do with a binding)
+  const std::pair<double, double> minimum = boost::math::tools::brent_find_minima(margin, 0.0, hi, 24, brent_iterations);
+  const double n_min = minimum.first, m_min = minimum.second;
   if (brent_iterations >= static_cast<std::uintmax_t>(kSearchIterations))
     throw DesignError("", fmt::format("blade-force window: Brent's minimiser did not converge in {} iterations",
                                       kSearchIterations));

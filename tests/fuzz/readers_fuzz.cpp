@@ -233,7 +233,7 @@ void check_loaded(const Problem& p) {
   for (const auto& k : problem_keys()) check_finite(get_value(p.vehicle, std::string(k.key)), std::string(k.key));
   if (p.substrates.empty()) throw Broken("load_problem returned no substrates");
   for (const auto& s : p.substrates) check_loaded(s);
-  if (p.root["optimize"]) (void)read_optimize_section(p);
+  (void)read_optimize_section(p);  // a file without the section is a clean ConfigError
 }
 
 void check_loaded(const ReplayFile& rf) {
