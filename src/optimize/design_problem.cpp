@@ -114,23 +114,27 @@ void DesignProblem::check_domain() const {
 }
 
 // The payload column, starting from half the maximum payload of the start design on the weakest substrate;
-// returns that design with its steady state.
+// returns that design with its steady state. The column is scaled by a reference mass of the start design
+// (that payload, or twice the drive mass, at least 1 kg), never by the payload bound: a bound of 1e12 kg would
+// otherwise shrink every payload step, and the flotation row with it, below the solvers' tolerances.
 DesignProblem::StartDesign DesignProblem::add_payload_column() {
   StartDesign s{base_, {}};
   for (const auto& c : columns_) set_value(s.vehicle, c.name, c.start * c.scale);
-  double m0 = spec_.payload_upper;
-  for (const auto& sub : substrates_) {
-    const PayloadResult r = max_payload(s.vehicle, sub);
-    if (r.status == PayloadStatus::ok) m0 = std::min(m0, r.max_payload);
-    if (r.status == PayloadStatus::infeasible) m0 = spec_.payload_lower;
-  }
-  payload_index_ = static_cast<int>(columns_.size());
-  const double start = std::clamp(0.5 * m0, spec_.payload_lower, spec_.payload_upper) / spec_.payload_upper;
-  columns_.push_back({VariableKind::payload, "rover.payload", ShapeField::ballast_diameter, spec_.payload_upper,
-                      spec_.payload_lower / spec_.payload_upper, 1.0, start});
   s.geometry = compute_geometry(s.vehicle.drive, s.vehicle.options);
   s.drive_mass = drive_mass(s.geometry, s.vehicle.drive.length, s.vehicle.drive);
-  s.drive_load = drive_load(rover_mass(start * spec_.payload_upper, s.drive_mass));
+  double m0 = spec_.payload_upper, found = 0;
+  for (const auto& sub : substrates_) {
+    const PayloadResult r = max_payload(s.vehicle, sub);
+    if (r.status == PayloadStatus::ok) m0 = std::min(m0, r.max_payload), found = std::max(found, r.max_payload);
+    if (r.status == PayloadStatus::infeasible) m0 = spec_.payload_lower;
+  }
+  payload_reference_ = std::max({1.0, 2 * s.drive_mass, std::min(found, spec_.payload_upper)});
+  const double scale = payload_reference_;
+  payload_index_ = static_cast<int>(columns_.size());
+  const double start = std::clamp(0.5 * m0, spec_.payload_lower, spec_.payload_upper) / scale;
+  columns_.push_back({VariableKind::payload, "rover.payload", ShapeField::ballast_diameter, scale,
+                      spec_.payload_lower / scale, spec_.payload_upper / scale, start});
+  s.drive_load = drive_load(rover_mass(start * scale, s.drive_mass));
   s.normal_force = steady_normal_force(s.drive_load, s.geometry.pitch_angle, base_.contact.mu_drive);
   s.motor_torque = steady_motor_torque(s.normal_force, s.geometry.pitch_angle, s.geometry.effective_radius);
   return s;
@@ -159,7 +163,7 @@ void DesignProblem::add_rows(const StartDesign& s) {
   if (spec_.motor_torque_max) rows_.push_back({ConstraintKind::motor_torque_max, -1, "motor_torque_max", *spec_.motor_torque_max});
   if (spec_.motor_power_max) rows_.push_back({ConstraintKind::motor_power_max, -1, "motor_power_max", *spec_.motor_power_max});
   if (spec_.flotation_reserve)
-    rows_.push_back({ConstraintKind::flotation, -1, "flotation", *spec_.flotation_reserve * spec_.payload_upper});
+    rows_.push_back({ConstraintKind::flotation, -1, "flotation", *spec_.flotation_reserve * (payload_reference_ + 2 * s.drive_mass)});
   if (spec_.envelope_max) rows_.push_back({ConstraintKind::envelope_max, -1, "envelope_max", *spec_.envelope_max});
 }
 

@@ -65,6 +65,15 @@ TEST(OptimizeHardening, MmaStuckAtACornerIsNotCalledConverged) {
 }
 
 TEST(OptimizeHardening, AHugePayloadBoundCannotHideAFlotationViolation) {
+  // Ipopt found the true optimum once the payload and flotation scaling stopped depending on the bound.
+  {
+    const nlohmann::json ref = first_result(run("optimize " + kDesign + " --substrate snow --solver ipopt --json"));
+    const CmdResult r = run("optimize " + kDesign + " --substrate snow --solver ipopt --set \"optimize.payload=[0 kg, 1e12 kg]\" --json");
+    const nlohmann::json j = first_result(r);
+    EXPECT_EQ(j.at("status"), "converged") << j.at("message");
+    EXPECT_NEAR(j.at("max_payload_kg").get<double>(), ref.at("max_payload_kg").get<double>(),
+                1e-6 * ref.at("max_payload_kg").get<double>());
+  }
   for (const std::string solver : {"ipopt", "mma", "slsqp"}) {
     const CmdResult r = run("optimize " + kDesign + " --substrate snow --solver " + solver +
                             " --set \"optimize.payload=[0 kg, 1e12 kg]\" --json");

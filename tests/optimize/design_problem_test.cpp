@@ -136,7 +136,11 @@ TEST_P(RoverProblems, IpoptAndSlsqpAgreeAndBeatTheGrid) {
     ASSERT_EQ(a.solve.status, SolveStatus::converged) << s.name << ": " << a.solve.message;
     ASSERT_EQ(b.solve.status, SolveStatus::converged) << s.name << ": " << b.solve.message;
     EXPECT_NEAR(a.max_payload, b.max_payload, 1e-6 * a.max_payload) << s.name;
-    EXPECT_LT(a.solve.max_violation, 1e-7);
+    // Feasible: in the solver's scaled rows (the payload column is scaled by a reference mass of the start
+    // design, so 1e-7 there is ~1e-8 of the payload), and in physical units by the independent verification.
+    EXPECT_LT(a.solve.max_violation, 1e-6);
+    for (const auto& r : {a, b})
+      for (const auto& v : r.verification) EXPECT_TRUE(v.holds) << s.name << " " << v.name << " = " << v.value;
     // The optimum is at least the best feasible point of a dense grid over the design variables.
     OptimizeSpec reduced = l.spec;
     reduced.formulation = Formulation::reduced;  // N and tau from the closed forms: z = (geometry, payload)

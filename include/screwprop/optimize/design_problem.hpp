@@ -196,6 +196,7 @@ class DesignProblem : public NlpProblem {
   std::vector<VariableColumn> columns_;
   std::vector<ConstraintRow> rows_;
   int payload_index_ = -1, normal_index_ = -1, torque_index_ = -1;
+  double payload_reference_ = 1;  // [kg] scale of the payload column and the flotation row
   Eigen::VectorXd start_;
 };
 
