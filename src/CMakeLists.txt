@@ -2,9 +2,9 @@
 #
 #   model                      geometry, steady state, stress, payload, the key table
 #   optimize  simulate         the design NLP and its solvers; the transient replay       (on model)
-#   config                     problem, substrate, optimize-section and replay files      (on optimize, simulate)
+#   config                     problem, substrate, optimize-section, replay and manifest files (on optimize, simulate)
 #   study  report  io          sweeps; JSON writers and text tables; atomic files         (on config)
-#   batch                      manifests, the runner, uncertainty studies                 (on all of the above)
+#   batch                      the runner of manifests, uncertainty studies               (on all of the above)
 #   cli                        the screwprop program
 #
 # Each area sees only its own headers and those of the areas it links: the include root of an area is a
@@ -44,7 +44,7 @@ screwprop_area(simulate
   PRIVATE fmt::fmt SUNDIALS::cvode)
 screwprop_area(config
   SOURCES config/errors.cpp config/quantity.cpp config/problem_file.cpp config/optimize_section.cpp
-          config/replay_file.cpp
+          config/replay_file.cpp config/manifest_file.cpp config/yaml_reading.cpp
   PUBLIC screwprop_optimize screwprop_simulate
   PRIVATE fmt::fmt yaml-cpp)
 screwprop_area(io SOURCES io/atomic_file.cpp)
@@ -58,7 +58,7 @@ screwprop_area(report
   PRIVATE fmt::fmt
   VERSION)
 screwprop_area(batch
-  SOURCES batch/manifest.cpp batch/uncertainty.cpp batch/batch_runner.cpp
+  SOURCES batch/uncertainty.cpp batch/batch_runner.cpp
   PUBLIC screwprop_config
   PRIVATE screwprop_study screwprop_report screwprop_io fmt::fmt yaml-cpp nlohmann_json::nlohmann_json Boost::headers
           Threads::Threads

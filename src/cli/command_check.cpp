@@ -23,8 +23,8 @@ void add_common_options(CLI::App& cmd, CommonArgs& args) {
 namespace {
 template <class E>
 void option_rows(Table& t) {
-  for (const auto& c : OptionTable<E>::choices)
-    t.add({std::string(OptionTable<E>::key), std::string(c.name) + (c.value == OptionTable<E>::fallback ? " (default)" : ""),
+  for (const auto& c : EnumTable<E>::choices)
+    t.add({std::string(EnumTable<E>::key), std::string(c.name) + (c.value == EnumTable<E>::fallback ? " (default)" : ""),
            std::string(c.meaning)});
 }
 std::string unit_hint(const Dimension& d) { return d == dim::none ? "-" : si_unit_name(d); }

@@ -48,4 +48,10 @@ std::string closest_match(const std::string& word, const std::vector<std::string
   return best;
 }
 
+std::string unknown_message(const std::string& what, const std::string& word,
+                            const std::vector<std::string>& candidates, const std::string& prefix) {
+  const std::string guess = closest_match(word, candidates);
+  return guess.empty() ? what : fmt::format("{}; did you mean '{}{}'?", what, prefix, guess);
+}
+
 }  // namespace screwprop

@@ -1,5 +1,8 @@
 #include "screwprop/config/optimize_section.hpp"
 
+#include <limits>
+
+#include "screwprop/config/choices.hpp"
 #include "screwprop/model/check.hpp"
 
 #include "yaml_reading.hpp"
@@ -8,6 +11,8 @@ namespace screwprop {
 using namespace config_detail;
 
 namespace {
+constexpr std::uint64_t kMaxStarts = 100000;  // a cap on the multi-start loop
+
 const std::vector<std::string> kOptimizeKeys{
     "optimize.variables",        "optimize.payload",         "optimize.safety_factor", "optimize.formulation",
     "optimize.motor_torque_max", "optimize.motor_power_max", "optimize.target_speed",  "optimize.flotation_reserve",
@@ -29,43 +34,30 @@ std::optional<double> read_optional(const YAML::Node& sec, const std::string& le
   const std::string key = "optimize." + leaf;
   return read_quantity(KeySpec{key, d, "", false, range}, n, o, key);
 }
-}  // namespace
 
-OptimizeSection read_optimize_section(const Problem& p) {
-  const Origin o{p.path, {}};
-  const YAML::Node sec = p.document->root["optimize"];
-  if (!sec) o.fail("optimize", p.document->root, "the problem file has no optimize: section");
-  if (!sec.IsMap()) o.fail("optimize", sec, "must be a map of keys");
-  reject_unknown(sec, "optimize", kOptimizeKeys, o);
-  OptimizeSection out;
-  OptimizeSpec& s = out.spec;
-
+void read_variables(const YAML::Node& sec, OptimizeSpec& s, const Origin& o) {
   const YAML::Node vars = sec["variables"];
   if (!vars || !vars.IsMap() || vars.size() == 0)
     o.fail("optimize.variables", vars ? vars : sec, "must map design keys to [lower, upper], e.g. drive.blade_height: [4 mm, 30 mm]");
   for (const auto& kv : vars) {
-    const std::string key = kv.first.as<std::string>();
-    if (std::find(kDesignVariableKeys.begin(), kDesignVariableKeys.end(), key) == kDesignVariableKeys.end()) {
-      const std::string guess = closest_match(key, kDesignVariableKeys);
-      o.fail("optimize.variables." + key, kv.first,
-             guess.empty() ? "not a design variable" : fmt::format("not a design variable; did you mean '{}'?", guess));
-    }
+    const std::string key = read_text(kv.first, o, "optimize.variables");
+    if (std::find(kDesignVariableKeys.begin(), kDesignVariableKeys.end(), key) == kDesignVariableKeys.end())
+      o.fail("optimize.variables." + key, kv.first, unknown_message("not a design variable", key, kDesignVariableKeys));
     const auto [lo, hi] = read_interval(kv.second, find_problem_key(key)->dimension, o, "optimize.variables." + key);
     if (!(lo > 0)) o.fail("optimize.variables." + key, kv.second, "the lower bound must be positive");
     s.variables.push_back({key, lo, hi});
   }
+}
+
+// Payload bounds, safety factor, formulation and the motor, flotation and envelope limits.
+void read_limits(const YAML::Node& sec, OptimizeSpec& s, const Origin& o) {
   if (const YAML::Node n = sec["payload"]) std::tie(s.payload_lower, s.payload_upper) = read_interval(n, dim::mass, o, "optimize.payload");
   if (!(s.payload_upper > s.payload_lower)) o.fail("optimize.payload", sec["payload"], "needs lower < upper");
   if (auto v = read_optional(sec, "safety_factor", dim::none, Range::positive, o)) {
     if (*v < 1) o.fail("optimize.safety_factor", sec["safety_factor"], fmt::format("must be at least 1 (got {})", *v));
     s.safety_factor = *v;
   }
-  if (const YAML::Node n = sec["formulation"]) {
-    const std::string f = n.as<std::string>();
-    if (f == "simultaneous") s.formulation = Formulation::simultaneous;
-    else if (f == "reduced") s.formulation = Formulation::reduced;
-    else o.fail("optimize.formulation", n, fmt::format("'{}' is not one of simultaneous | reduced", f));
-  }
+  s.formulation = read_enum_or_default<Formulation>(sec["formulation"], o, "optimize.formulation");
   s.motor_torque_max = read_optional(sec, "motor_torque_max", dim::torque, Range::positive, o);
   s.motor_power_max = read_optional(sec, "motor_power_max", dim::power, Range::positive, o);
   if (auto v = read_optional(sec, "target_speed", dim::speed, Range::positive, o)) s.target_speed = *v;
@@ -74,23 +66,24 @@ OptimizeSection read_optimize_section(const Problem& p) {
   s.flotation_reserve = read_optional(sec, "flotation_reserve", dim::none, Range::positive, o);
   if (auto v = read_optional(sec, "water_density", dim::density, Range::positive, o)) s.water_density = *v;
   s.envelope_max = read_optional(sec, "envelope_max", dim::length, Range::positive, o);
+}
+
+// The file's defaults of the command-line options: solver, starts, seed, hessian.
+void read_solver_defaults(const YAML::Node& sec, OptimizeSection& out, const Origin& o) {
   if (const YAML::Node n = sec["solver"]) {
-    out.solver = parse_solver(n.as<std::string>());
-    if (!out.solver) o.fail("optimize.solver", n, fmt::format("'{}' is not one of {}", n.as<std::string>(), solver_names()));
+    const std::string name = read_text(n, o, "optimize.solver");
+    out.solver = parse_solver(name);
+    if (!out.solver) o.fail("optimize.solver", n, fmt::format("'{}' is not one of {}", name, solver_names()));
   }
-  if (const YAML::Node n = sec["starts"]) {
-    const int v = n.as<int>(0);
-    if (v < 1) o.fail("optimize.starts", n, "must be a whole number >= 1");
-    out.starts = v;
-  }
-  if (const YAML::Node n = sec["seed"]) out.seed = n.as<unsigned>(0u);
-  if (const YAML::Node n = sec["hessian"]) {
-    const std::string h = n.as<std::string>();
-    if (h != "exact" && h != "lbfgs") o.fail("optimize.hessian", n, fmt::format("'{}' is not one of exact | lbfgs", h));
-    out.exact_hessian = h == "exact";
-  }
-  // The optimiser's own checks of the spec (bounds inside the model's domain at every corner of the box, ...)
-  // run here once, so that their DesignError gets the file and the line of the key at fault.
+  if (const YAML::Node n = sec["starts"]) out.starts = static_cast<int>(read_unsigned(n, o, "optimize.starts", 1, kMaxStarts));
+  if (const YAML::Node n = sec["seed"])
+    out.seed = static_cast<unsigned>(read_unsigned(n, o, "optimize.seed", 0, std::numeric_limits<unsigned>::max()));
+  if (const YAML::Node n = sec["hessian"]) out.exact_hessian = read_enum<HessianChoice>(n, o, "optimize.hessian") == HessianChoice::exact;
+}
+
+// The optimiser's own checks of the spec (bounds inside the model's domain at every corner of the box, ...)
+// run here once, so that their DesignError gets the file and the line of the key at fault.
+void check_spec(const Problem& p, const YAML::Node& sec, const OptimizeSpec& s, const Origin& o) {
   try {
     DesignProblem(p.vehicle, p.substrates, s);
   } catch (const DesignError& e) {
@@ -101,7 +94,23 @@ OptimizeSection read_optimize_section(const Problem& p) {
     }
     o.fail(e.key(), at, e.detail());
   }
-  return out;
+}
+}  // namespace
+
+OptimizeSection read_optimize_section(const Problem& p) {
+  return guard_yaml(p.path, [&] {
+    const Origin o{p.path, {}};
+    const YAML::Node sec = p.document->root["optimize"];
+    if (!sec) o.fail("optimize", p.document->root, "the problem file has no optimize: section");
+    if (!sec.IsMap()) o.fail("optimize", sec, "must be a map of keys");
+    reject_unknown(sec, "optimize", kOptimizeKeys, o);
+    OptimizeSection out;
+    read_variables(sec, out.spec, o);
+    read_limits(sec, out.spec, o);
+    read_solver_defaults(sec, out, o);
+    check_spec(p, sec, out.spec, o);
+    return out;
+  });
 }
 
 }  // namespace screwprop

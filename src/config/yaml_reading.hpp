@@ -1,18 +1,19 @@
 #pragma once
-// Helpers shared by the readers of the sections of a problem file (internal to src/config).
+// The reading kit of every YAML file (problem, substrate, replay and manifest files; internal to src/config):
+// one loader, one dotted-path setter, typed scalar readers and the unknown-key check. Every way a value can
+// be wrong ends as a ConfigError with the file, the key and the line.
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
-#include <algorithm>
-#include <numbers>
+#include <cstdint>
 #include <set>
-#include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "screwprop/config/errors.hpp"
 #include "screwprop/config/problem_file.hpp"
-#include "screwprop/model/units.hpp"
+#include "screwprop/model/options.hpp"
 
 namespace screwprop {
 
@@ -27,80 +28,83 @@ namespace screwprop::config_detail {
 
 using Range = KeySpec::Range;
 
-/// A --set value as YAML: "[4 mm, 30 mm]" is a list, anything else a plain string scalar ("12 mm", "0.35").
-inline YAML::Node override_value(const std::string& text) {
-  if (!text.empty() && (text.front() == '[' || text.front() == '{')) {
-    try {
-      return YAML::Load(text);
-    } catch (const YAML::Exception&) {
-      // not YAML after all: keep the text, the reader of the key says what is wrong with it
-    }
-  }
-  return YAML::Node(text);
-}
-
-// Where a value came from: a file line, or the command line.
+/// Where a value came from: a file line, or the command line.
 struct Origin {
   std::string file;
   std::set<std::string> overridden;  // dotted keys set by --set
-  int line(const std::string& key, const YAML::Node& node) const {
-    if (overridden.count(key)) return 0;
-    return node && node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
-  }
-  std::string source(const std::string& key) const {
-    return overridden.count(key) ? fmt::format("{} (--set {})", file, key) : file;
-  }
-  [[noreturn]] void fail(const std::string& key, const YAML::Node& node, const std::string& msg) const {
-    throw ConfigError(source(key), key, line(key, node), msg);
-  }
+  int line(const std::string& key, const YAML::Node& node) const;
+  std::string source(const std::string& key) const;
+  [[noreturn]] void fail(const std::string& key, const YAML::Node& node, const std::string& msg) const;
 };
 
-inline void check_range(const KeySpec& spec, double value, const Origin& o, const std::string& key, const YAML::Node& n) {
-  switch (spec.range) {
-    case Range::positive:
-      if (!(value > 0)) o.fail(key, n, fmt::format("must be positive (got {})", value));
-      break;
-    case Range::non_negative:
-      if (!(value >= 0)) o.fail(key, n, fmt::format("must not be negative (got {})", value));
-      break;
-    case Range::angle_open_90:
-      if (!(value > 0 && value < std::numbers::pi / 2))
-        o.fail(key, n, fmt::format("must lie strictly between 0 deg and 90 deg (got {:.6g} deg)",
-                                   value * kDegreesPerRadian));
-      break;
-  }
+/// The text of a regular, readable file; a missing file, a directory, a FIFO, a symlink loop or a read
+/// error is a ConfigError naming `path` as what it is.
+std::string read_file_text(const std::string& path);
+
+/// One YAML file: a regular readable file of one document without duplicate keys. Throws ConfigError.
+YAML::Node load_yaml(const std::string& path);
+
+/// "key=value" of a --set, split; `file` names the file it overrides.
+std::pair<std::string, std::string> split_override(const std::string& text, const std::string& file);
+
+/// A --set value as YAML: "[4 mm, 30 mm]" is a list, anything else a plain string scalar ("12 mm", "0.35").
+YAML::Node override_value(const std::string& text);
+
+/// Writes `value` at the dotted `key` of `root` (a --set), making the maps on the way; a section that is not
+/// a map (`drive: 5`, then --set drive.x) is a ConfigError.
+void set_dotted(YAML::Node root, const std::string& key, const YAML::Node& value, const Origin& o);
+
+/// `map[leaf]` when `map` is a map, else an undefined node (no exception on scalars).
+YAML::Node child(const YAML::Node& map, const std::string& leaf);
+
+/// A scalar as text (`name: {a: 1}` is an error).
+std::string read_text(const YAML::Node& n, const Origin& o, const std::string& key);
+/// A name that becomes a file name in an output folder (a replay's, a substrate's): text without a path
+/// separator, and not "." or "..", so that no output escapes its folder.
+std::string read_output_name(const YAML::Node& n, const Origin& o, const std::string& key);
+/// true | false (YAML's spellings).
+bool read_bool(const YAML::Node& n, const Origin& o, const std::string& key);
+/// A whole number in [lo, hi] (`-1`, `1e30` and `4294967296` for a 32-bit seed are errors).
+std::uint64_t read_unsigned(const YAML::Node& n, const Origin& o, const std::string& key, std::uint64_t lo,
+                            std::uint64_t hi);
+/// A list of names, or one name.
+std::vector<std::string> read_names(const YAML::Node& n, const Origin& o, const std::string& key);
+
+/// A quantity of the key's dimension and range (parse_quantity, then KeySpec::Range).
+double read_quantity(const KeySpec& spec, const YAML::Node& n, const Origin& o, const std::string& key);
+
+/// Unknown keys of a map, with a did-you-mean over the dotted names allowed there.
+void reject_unknown(const YAML::Node& map, const std::string& prefix, const std::vector<std::string>& allowed,
+                    const Origin& o);
+
+/// One of the names of EnumTable<E>.
+template <class E>
+E read_enum(const YAML::Node& n, const Origin& o, const std::string& key) {
+  if (!n.IsScalar()) o.fail(key, n, fmt::format("must be one of {}", enum_names<E>()));
+  if (auto e = parse_enum<E>(n.Scalar())) return *e;
+  std::vector<std::string> names;
+  for (const auto& c : EnumTable<E>::choices) names.emplace_back(c.name);
+  const std::string guess = closest_match(n.Scalar(), names);
+  o.fail(key, n, fmt::format("'{}' is not one of {}{}", n.Scalar(), enum_names<E>(),
+                             guess.empty() ? "" : fmt::format(" (did you mean '{}'?)", guess)));
 }
 
-inline double read_quantity(const KeySpec& spec, const YAML::Node& n, const Origin& o, const std::string& key) {
-  if (!n.IsScalar()) o.fail(key, n, "must be a number or a string 'value unit'");
+/// EnumTable<E>'s default when the key is absent or null, else read_enum.
+template <class E>
+E read_enum_or_default(const YAML::Node& n, const Origin& o, const std::string& key) {
+  if (!n || n.IsNull()) return EnumTable<E>::fallback;
+  return read_enum<E>(n, o, key);
+}
+
+/// Runs a reader of `file`; a YAML exception that escapes it (a bug: every value has a typed reader) still
+/// becomes a ConfigError with the file and the line, not an internal error.
+template <class F>
+auto guard_yaml(const std::string& file, F&& read) -> decltype(read()) {
   try {
-    const double v = parse_quantity(n.Scalar(), spec.dimension);
-    check_range(spec, v, o, key, n);
-    return v;
-  } catch (const std::invalid_argument& e) {
-    o.fail(key, n, e.what());
+    return read();
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(file, "", e.mark.line >= 0 ? e.mark.line + 1 : 0, e.msg);
   }
 }
-
-// Unknown keys of a map, with a did-you-mean over the names allowed there.
-inline void reject_unknown(const YAML::Node& map, const std::string& prefix, const std::vector<std::string>& allowed,
-                    const Origin& o) {
-  for (const auto& kv : map) {
-    const std::string name = kv.first.as<std::string>();
-    const std::string full = prefix.empty() ? name : prefix + "." + name;
-    if (std::find(allowed.begin(), allowed.end(), full) != allowed.end()) continue;
-    bool is_section = false;
-    for (const auto& a : allowed)
-      if (a.rfind(full + ".", 0) == 0) is_section = true;
-    if (is_section) {
-      if (!kv.second.IsMap()) o.fail(full, kv.second, "must be a map of keys");
-      reject_unknown(kv.second, full, allowed, o);
-      continue;
-    }
-    const std::string guess = closest_match(full, allowed);
-    o.fail(full, kv.first, guess.empty() ? "unknown key" : fmt::format("unknown key; did you mean '{}'?", guess));
-  }
-}
-
 
 }  // namespace screwprop::config_detail

@@ -1,6 +1,8 @@
 // Runs the screwprop program as a user would: exit codes, error messages, JSON round trips.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +11,8 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <tuple>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -239,3 +243,104 @@ TEST(Cli, ReplayWritesCsvAndVerification) {
   EXPECT_NE(bad.err.find("motors.both.mode"), std::string::npos) << bad.err;
   fs::remove_all(out);
 }
+
+// --- One error path for every reader (issue 10): bad input is exit 2 with the file, the key and the line. ---
+
+namespace {
+// Exit 2, and the message names each of `parts`.
+void expect_bad_input(const CmdResult& r, const std::vector<std::string>& parts, const std::string& what) {
+  EXPECT_EQ(r.code, 2) << what << ": " << r.err;
+  EXPECT_EQ(r.err.find("internal error"), std::string::npos) << what << ": " << r.err;
+  for (const auto& p : parts) EXPECT_NE(r.err.find(p), std::string::npos) << what << ": '" << p << "' not in " << r.err;
+}
+}  // namespace
+
+TEST_F(CliFile, WrongYamlTypesExitTwoNamingFileKeyAndLine) {
+  const std::string text = paper_text();
+  const std::vector<std::tuple<std::string, std::string, std::string>> cases{
+      {"name: paper_maarco", "name: {a: 1}", "name"},
+      {"description: \"MAARCO", "description: [1, 2]  #\"MAARCO", "description"},
+      {"substrates: [dry_sand, sandy_loam, clayey_soil, snow]", "substrates: [{a: 1}]", "substrates"},
+      {"  pitch_mode: fixed_angle", "  pitch_mode: [fixed_angle]", "model.pitch_mode"},
+      {"model:\n", "model: 5\nmodelx:\n", "model"},
+      {"  safety_factor: 1", "  safety_factor: 1\n  seed: -1", "optimize.seed"},
+      {"  safety_factor: 1", "  safety_factor: 1\n  seed: 1e30", "optimize.seed"},
+      {"  safety_factor: 1", "  safety_factor: 1\n  seed: 4294967296", "optimize.seed"},
+      {"  safety_factor: 1", "  safety_factor: 1\n  starts: {a: 1}", "optimize.starts"},
+      {"  safety_factor: 1", "  safety_factor: 1\n  solver: [ipopt]", "optimize.solver"},
+      {"  safety_factor: 1", "  safety_factor: 1\n  hessian: exactly", "optimize.hessian"},
+  };
+  for (const auto& [from, to, key] : cases) {
+    const std::string path = file(replace(text, from, to));
+    const CmdResult r = run("optimize " + path + " --substrate snow --solver slsqp");
+    expect_bad_input(r, {path + ":", key}, to);
+    EXPECT_TRUE(std::regex_search(r.err, std::regex("\\.yaml:[0-9]+: "))) << to << ": " << r.err;
+  }
+}
+
+TEST_F(CliFile, SetIntoAScalarSectionExitsTwo) {
+  const std::string path = file(replace(paper_text(), "drive:\n", "drive: 5\ndrive_was:\n"));
+  expect_bad_input(run("check " + path + " --set drive.blade_height=12mm"), {path, "drive"}, "file drive: 5");
+  expect_bad_input(run("check " + kPaper + " --set drive=5"), {kPaper, "drive"}, "--set drive=5");
+  const std::string replay = kSource + "/problems/replays/verify_snow_optimum.yaml";
+  expect_bad_input(run("replay " + replay + " --set motors.both.speed.x=1"), {replay, "motors.both.speed.x"}, "replay");
+}
+
+TEST_F(CliFile, DuplicateKeysAndSeveralDocumentsAreRefused) {
+  const std::string dup = file(replace(paper_text(), "  mu_drive: 0.35", "  mu_drive: 0.35\n  mu_drive: 0.4"));
+  const CmdResult d = run("check " + dup);
+  expect_bad_input(d, {dup + ":", "contact.mu_drive", "duplicate key"}, "duplicate");
+  const std::string two = file(paper_text() + "---\nname: second\n");
+  expect_bad_input(run("check " + two), {two, "2 YAML documents"}, "two documents");
+}
+
+TEST(Cli, NonFilesExitTwoSayingWhatTheyAre) {
+  const fs::path dir = fs::temp_directory_path() / ("screwprop_nonfiles_" + std::to_string(::getpid()));
+  fs::create_directories(dir / "problem.yaml");
+  expect_bad_input(run("check " + (dir / "problem.yaml").string()), {"problem.yaml", "is a directory"}, "directory");
+  const fs::path fifo = dir / "fifo.yaml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  expect_bad_input(run("check " + fifo.string()), {"fifo.yaml", "not a regular file"}, "FIFO");  // used to hang
+  const fs::path loop = dir / "loop.yaml";
+  fs::create_symlink(loop, loop);
+  expect_bad_input(run("check " + loop.string()), {"loop.yaml", "symbolic links"}, "symlink loop");
+  expect_bad_input(run("replay " + (dir / "problem.yaml").string()), {"is a directory"}, "replay directory");
+  expect_bad_input(run("batch " + fifo.string() + " --out " + (dir / "out").string()), {"not a regular file"}, "batch FIFO");
+  fs::remove_all(dir);
+}
+
+TEST_F(CliFile, ReplayDesignJsonOfTheWrongShapeExitsTwo) {
+  const std::vector<std::string> shapes{
+      "[1, 2]",
+      "{\"results\": 5}",
+      "{\"results\": [{\"substrate\": \"snow\", \"status\": \"converged\", \"design\": {\"ballast_diameter_m\": \"x\"}}]}",
+      "{\"results\": [{\"substrate\": \"snow\", \"status\": \"converged\"}]}",
+      "not json",
+  };
+  for (const auto& shape : shapes) {
+    const std::string json = file("");
+    std::ofstream(json) << shape;
+    const std::string replay = file("problem: paper_maarco.yaml\nsubstrate: snow\ndesign: {from_optimize: " + json +
+                                    "}\npayload: optimum\nmotors: {both: {mode: constant, torque: 1 N m}}\nduration: 1 s\n");
+    expect_bad_input(run("replay " + replay), {replay + ":", "design.from_optimize"}, shape);
+  }
+}
+
+TEST_F(CliFile, ManifestTypesExitTwoNamingStudyAndKey) {
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {"all_terrain: maybe", "studies.a.all_terrain"},
+      {"samples: {count: 2, seed: -1}", "studies.a.samples.seed"},
+      {"samples: {count: 2, keys: {drive.blade_height: [5 mm, 8 zz]}}", "studies.a.samples.keys.drive.blade_height"},
+      {"samples: {count: 2, keys: {drive.blade_height: 5 mm}}", "studies.a.samples.keys.drive.blade_height"},
+      {"samples: {count: many}", "studies.a.samples.count"},
+      {"parameters: {drive.blade_height: {range: [4 mm, 9 mm, {n: 3}]}}", "studies.a.parameters.drive.blade_height"},
+      {"substrates: [{a: 1}]", "studies.a.substrates"},
+  };
+  for (const auto& [extra, key] : cases) {
+    const std::string m = file("studies:\n  - {name: a, kind: payload, problems: [" + kPaper + "], " + extra + "}\n");
+    const fs::path out = fs::temp_directory_path() / ("screwprop_manifest_types_" + std::to_string(::getpid()));
+    expect_bad_input(run("batch " + m + " --quiet --out " + out.string()), {m + ":", key}, extra);
+    fs::remove_all(out);
+  }
+}
+

@@ -21,4 +21,9 @@ class ConfigError : public std::runtime_error {
 /// The closest of `candidates` to `word`, or "" when none is close (for "did you mean ...?").
 std::string closest_match(const std::string& word, const std::vector<std::string>& candidates);
 
+/// `what` ("unknown key"), and "; did you mean '<prefix><closest>'?" when one of `candidates` is close: the
+/// one message of every unknown name.
+std::string unknown_message(const std::string& what, const std::string& word,
+                            const std::vector<std::string>& candidates, const std::string& prefix = "");
+
 }  // namespace screwprop

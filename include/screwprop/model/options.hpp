@@ -1,6 +1,8 @@
 #pragma once
-// The model's enumerated choices (docs/model.md §2–4), each in one table: name, meaning, default.
-// The config parser, the CLI help and docs/model.md all read these tables.
+// Every string-to-enum choice of the files, each in one table (EnumTable<E>): name, meaning, default. The
+// model's options (docs/model.md §2–4) are here; the tables of the optimiser's, the replay's and the
+// manifest's choices live in include/screwprop/config/choices.hpp. The config parser, its messages, the CLI
+// help and the docs all read these tables.
 #include <array>
 #include <optional>
 #include <string>
@@ -20,93 +22,103 @@ enum class FailureCriterion { paper, mohr_coulomb };
 enum class DriveMassModel { fixed, shell };
 
 template <class E>
-struct OptionChoice {
+struct EnumChoice {
   E value;
   std::string_view name;
   std::string_view meaning;
 };
 
+/// One specialisation per enum: `key` (the config key it is read from), `choices` ({value, name, meaning})
+/// and, when the key may be left out, `fallback` (the default).
 template <class E>
-struct OptionTable;
+struct EnumTable;
 
 template <>
-struct OptionTable<PitchMode> {
+struct EnumTable<PitchMode> {
   static constexpr std::string_view key = "model.pitch_mode";
   static constexpr PitchMode fallback = PitchMode::fixed_angle;
-  static constexpr std::array<OptionChoice<PitchMode>, 2> choices{{
+  static constexpr std::array<EnumChoice<PitchMode>, 2> choices{{
       {PitchMode::fixed_angle, "fixed_angle", "helix angle at the blade tip holds; P = 2 pi r tan(phi)"},
       {PitchMode::fixed_length, "fixed_length", "pitch length holds; phi = atan(P / (2 pi r))"},
   }};
 };
 template <>
-struct OptionTable<SinkageReference> {
+struct EnumTable<SinkageReference> {
   static constexpr std::string_view key = "model.sinkage_reference";
   static constexpr SinkageReference fallback = SinkageReference::ballast;
-  static constexpr std::array<OptionChoice<SinkageReference>, 2> choices{{
+  static constexpr std::array<EnumChoice<SinkageReference>, 2> choices{{
       {SinkageReference::ballast, "ballast", "the ballast's lowest point is s below the surface"},
       {SinkageReference::blade_tip, "blade_tip", "the blade tip is s below the surface (needs h < s)"},
   }};
 };
 template <>
-struct OptionTable<LoadSharing> {
+struct EnumTable<LoadSharing> {
   static constexpr std::string_view key = "model.load_sharing";
   static constexpr LoadSharing fallback = LoadSharing::distributed;
-  static constexpr std::array<OptionChoice<LoadSharing>, 2> choices{{
+  static constexpr std::array<EnumChoice<LoadSharing>, 2> choices{{
       {LoadSharing::distributed, "distributed", "the L/P elements of a drive share its load evenly"},
       {LoadSharing::single, "single", "one element carries the whole drive load (eq 53 literally)"},
   }};
 };
 template <>
-struct OptionTable<FailureCriterion> {
+struct EnumTable<FailureCriterion> {
   static constexpr std::string_view key = "model.failure_criterion";
   static constexpr FailureCriterion fallback = FailureCriterion::paper;
-  static constexpr std::array<OptionChoice<FailureCriterion>, 2> choices{{
+  static constexpr std::array<EnumChoice<FailureCriterion>, 2> choices{{
       {FailureCriterion::paper, "paper", "tau_sub = c - sigma_ms tan(phi_F) (eq 65, sign corrected: compression strengthens)"},
       {FailureCriterion::mohr_coulomb, "mohr_coulomb", "tangent to Mohr's circle: c cos(phi_F) - sigma_ms sin(phi_F)"},
   }};
 };
 
 template <>
-struct OptionTable<DriveMassModel> {
+struct EnumTable<DriveMassModel> {
   static constexpr std::string_view key = "drive.mass_model";
   static constexpr DriveMassModel fallback = DriveMassModel::fixed;
-  static constexpr std::array<OptionChoice<DriveMassModel>, 2> choices{{
+  static constexpr std::array<EnumChoice<DriveMassModel>, 2> choices{{
       {DriveMassModel::fixed, "fixed", "drive.mass whatever the geometry (the paper's 2.25 kg)"},
       {DriveMassModel::shell, "shell", "fittings + shell, end caps and blade of the given thicknesses and material"},
   }};
 };
 
+/// The name of a value, as the files spell it.
 template <class E>
-std::string_view option_name(E value) {
-  for (const auto& c : OptionTable<E>::choices)
+std::string_view enum_name(E value) {
+  for (const auto& c : EnumTable<E>::choices)
     if (c.value == value) return c.name;
   return "?";
 }
 
+/// The value a file's name stands for, or nullopt.
 template <class E>
-std::optional<E> parse_option(std::string_view name) {
-  for (const auto& c : OptionTable<E>::choices)
+std::optional<E> parse_enum(std::string_view name) {
+  for (const auto& c : EnumTable<E>::choices)
     if (c.name == name) return c.value;
   return std::nullopt;
 }
 
 /// "a | b | c": the allowed names, for error messages and help.
 template <class E>
-std::string option_names() {
+std::string enum_names() {
   std::string out;
-  for (const auto& c : OptionTable<E>::choices) {
+  for (const auto& c : EnumTable<E>::choices) {
     if (!out.empty()) out += " | ";
     out += c.name;
   }
   return out;
 }
 
+/// The model options' spellings of these (kept for the call sites that read model options).
+template <class E>
+std::string_view option_name(E value) {
+  return enum_name(value);
+}
+
 /// The model choices of one evaluation (defaults are the spec's).
 struct ModelOptions {
-  PitchMode pitch_mode = OptionTable<PitchMode>::fallback;
-  SinkageReference sinkage_reference = OptionTable<SinkageReference>::fallback;
-  LoadSharing load_sharing = OptionTable<LoadSharing>::fallback;
-  FailureCriterion failure_criterion = OptionTable<FailureCriterion>::fallback;
+  PitchMode pitch_mode = EnumTable<PitchMode>::fallback;
+  SinkageReference sinkage_reference = EnumTable<SinkageReference>::fallback;
+  LoadSharing load_sharing = EnumTable<LoadSharing>::fallback;
+  FailureCriterion failure_criterion = EnumTable<FailureCriterion>::fallback;
 };
 
 }  // namespace screwprop

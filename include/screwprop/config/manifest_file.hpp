@@ -1,0 +1,87 @@
+#pragma once
+// Batch manifests (YAML, docs/batch.md): studies over problems x substrates x solvers x parameter sets,
+// expanded into a deterministic list of cases. Read by the config layer beside the other file readers; the
+// batch layer runs the cases.
+#include <array>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "screwprop/model/options.hpp"
+
+namespace screwprop {
+
+enum class StudyKind { check, payload, sweep, optimize, replay, uncertainty };
+std::string_view study_kind_name(StudyKind k);
+
+/// No default: a study must say its kind.
+template <>
+struct EnumTable<StudyKind> {
+  static constexpr std::string_view key = "kind";
+  static constexpr std::array<EnumChoice<StudyKind>, 6> choices{{
+      {StudyKind::check, "check", "stresses and U at each case's payload"},
+      {StudyKind::payload, "payload", "maximum payload per case"},
+      {StudyKind::sweep, "sweep", "a payload map over two keys (x, y)"},
+      {StudyKind::optimize, "optimize", "the optimum design per case (solvers, all_terrain)"},
+      {StudyKind::replay, "replay", "a transient replay and its verification (replays)"},
+      {StudyKind::uncertainty, "uncertainty", "reliability of a design under uncertain properties"},
+  }};
+};
+
+/// A distribution of one uncertain property, around its nominal value.
+struct Distribution {
+  enum class Shape { normal, lognormal, uniform } shape = Shape::normal;
+  double cv = 0;        ///< relative spread: sd / nominal (normal, lognormal), half width / nominal (uniform)
+  double sd = 0;        ///< absolute sd (normal) in SI, used instead of cv when > 0
+};
+
+template <>
+struct EnumTable<Distribution::Shape> {
+  static constexpr std::string_view key = "dist";
+  static constexpr Distribution::Shape fallback = Distribution::Shape::normal;
+  static constexpr std::array<EnumChoice<Distribution::Shape>, 3> choices{{
+      {Distribution::Shape::normal, "normal", "normal around the nominal value, sd = cv x nominal (or sd)"},
+      {Distribution::Shape::lognormal, "lognormal", "lognormal with mean the nominal value and cv"},
+      {Distribution::Shape::uniform, "uniform", "uniform on nominal +- cv x nominal"},
+  }};
+};
+
+struct UncertaintySpec {
+  int samples = 1000;
+  std::uint64_t seed = 1;
+  double reliability = 0.95;
+  std::map<std::string, Distribution> distributions;  ///< cohesion, friction_angle, density, mu_drive, mu_substrate
+};
+
+/// One unit of work: everything needed to run it, nothing that depends on how the batch runs.
+struct BatchCase {
+  int index = 0;
+  std::string id;        ///< "000042-<hash>": index and a hash of the inputs
+  std::string study;
+  StudyKind kind = StudyKind::payload;
+  std::string file;      ///< problem file (replay file for replay studies), as a path from the working folder
+  std::string substrate;  ///< empty: not applicable (replay: the file's)
+  std::string solver;     ///< optimize only
+  bool all_terrain = false;
+  std::vector<std::pair<std::string, std::string>> sets;  ///< parameter set, as --set key=value pairs
+  std::string sweep_x, sweep_y;                           ///< sweep only
+  UncertaintySpec uncertainty;                            ///< uncertainty only
+  std::string label() const;  ///< "key=value;key=value"
+};
+
+struct Manifest {
+  std::string path, name;
+  std::vector<std::string> inputs;  ///< every file the cases read, for provenance
+  std::vector<BatchCase> cases;
+};
+
+/// Loads and expands a manifest. Paths inside it are relative to the manifest. Throws ConfigError naming the
+/// study and key.
+Manifest load_manifest(const std::string& path);
+
+/// FNV-1a 64-bit, for case ids and input hashes.
+std::uint64_t fnv1a(const std::string& text);
+
+}  // namespace screwprop

@@ -1,0 +1,315 @@
+#include "screwprop/config/manifest_file.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <filesystem>
+#include <random>
+#include <set>
+
+#include "screwprop/config/errors.hpp"
+#include "screwprop/config/problem_file.hpp"
+#include "screwprop/config/quantity.hpp"
+#include "screwprop/optimize/solver.hpp"
+#include "yaml_reading.hpp"
+
+namespace screwprop {
+namespace fs = std::filesystem;
+
+std::string_view study_kind_name(StudyKind k) { return enum_name(k); }
+
+std::uint64_t fnv1a(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::string BatchCase::label() const {
+  std::string out;
+  for (const auto& [k, v] : sets) out += (out.empty() ? "" : ";") + k + "=" + v;
+  return out;
+}
+
+namespace {
+using namespace config_detail;
+using ParameterSet = std::vector<std::pair<std::string, std::string>>;
+
+const std::vector<std::string> kStudyKeys{"name", "kind", "problems", "replays", "substrates", "solvers", "all_terrain",
+                                          "parameters", "samples", "x", "y", "uncertainty"};
+const std::vector<std::string> kUncertainKeys{"cohesion", "friction_angle", "density", "mu_drive", "mu_substrate"};
+constexpr std::uint64_t kMaxCount = 1000000;  // a cap on every count of a manifest (ranges, samples)
+
+// A value of a parameter as --set text (angles in radians, so that the text needs no unit guessing).
+std::string set_text(const KeySpec& spec, double v) {
+  return spec.dimension == dim::angle ? fmt::format("{:.17g} rad", v) : fmt::format("{:.17g}", v);
+}
+
+// One study as read, before it is expanded into cases.
+struct Study {
+  std::string name, where, kind_text;
+  StudyKind kind = StudyKind::payload;
+  std::vector<std::string> files, substrates, solvers;
+  bool all_terrain = false;
+  std::vector<ParameterSet> sets{{}};
+  UncertaintySpec uncertainty;
+  std::string sweep_x, sweep_y;
+};
+
+// A value of `dimension`, as parse_quantity reads it (no range: the reader of the key checks that).
+double read_value(const Dimension& dimension, const YAML::Node& n, const Origin& o, const std::string& key) {
+  if (!n.IsScalar()) o.fail(key, n, "must be a number or a string 'value unit'");
+  try {
+    return parse_quantity(n.Scalar(), dimension);
+  } catch (const std::invalid_argument& e) {
+    o.fail(key, n, e.what());
+  }
+}
+
+// {range: [lo, hi, n]}: n values from lo to hi.
+std::vector<std::string> range_values(const KeySpec* spec, const YAML::Node& n, const std::string& where,
+                                      const Origin& o) {
+  const YAML::Node r = n["range"];
+  if (!spec) o.fail(where, n, "a range needs a numeric problem key");
+  if (!r.IsSequence() || r.size() != 3) o.fail(where, r, "range is [lo, hi, n]");
+  const double lo = read_value(spec->dimension, r[0], o, where), hi = read_value(spec->dimension, r[1], o, where);
+  const auto count = static_cast<int>(read_unsigned(r[2], o, where, 1, kMaxCount));
+  if ((count == 1 && lo != hi) || !(lo <= hi))
+    o.fail(where, r, fmt::format("bad range [{}, {}, {}]: need lo <= hi and n >= 1", lo, hi, r[2].Scalar()));
+  std::vector<std::string> out;
+  for (int i = 0; i < count; ++i) out.push_back(set_text(*spec, count == 1 ? lo : lo + (hi - lo) * i / (count - 1)));
+  return out;
+}
+
+// One parameter axis: a value, a list, {list: [...]} or {range: [lo, hi, n]}; values kept as text for --set.
+std::vector<std::string> axis_values(const std::string& key, const YAML::Node& n, const std::string& where,
+                                     const Origin& o) {
+  std::vector<std::string> out;
+  if (n.IsSequence() || (n.IsMap() && n["list"])) {
+    for (const auto& v : n.IsSequence() ? n : n["list"]) out.push_back(read_text(v, o, where));
+    return out;
+  }
+  if (n.IsMap() && n["range"]) return range_values(find_problem_key(key), n, where, o);
+  if (n.IsScalar()) return {n.Scalar()};
+  o.fail(where, n, "must be a value, a list, {list: [...]} or {range: [lo, hi, n]}");
+}
+
+Distribution read_distribution(const YAML::Node& n, const std::string& where, const Origin& o) {
+  if (!n.IsMap()) o.fail(where, n, "must be a map: {dist: normal | lognormal | uniform, cv: C} or sd: SD");
+  Distribution d;
+  d.shape = read_enum_or_default<Distribution::Shape>(n["dist"], o, where + ".dist");
+  if (n["cv"]) d.cv = read_quantity({"cv", dim::none, "", false, Range::non_negative}, n["cv"], o, where + ".cv");
+  if (n["sd"])
+    d.sd = read_value(where.ends_with("friction_angle") ? dim::angle : dim::none, n["sd"], o, where + ".sd");
+  if (!(d.cv > 0 || d.sd > 0)) o.fail(where, n, "needs cv > 0 (relative) or sd > 0");
+  return d;
+}
+
+// name, the known keys, kind.
+void read_study_header(const YAML::Node& st, Study& s, std::set<std::string>& names, const Origin& o) {
+  if (!st.IsMap()) o.fail("studies", st, "each study is a map of keys (name, kind, problems, ...)");
+  s.name = st["name"] ? read_text(st["name"], o, "studies.name") : fmt::format("study{}", names.size() + 1);
+  s.where = "studies." + s.name;
+  if (!names.insert(s.name).second) o.fail(s.where, st, "duplicate study name");
+  for (const auto& kv : st) {
+    const std::string k = read_text(kv.first, o, s.where);
+    if (std::find(kStudyKeys.begin(), kStudyKeys.end(), k) == kStudyKeys.end())
+      o.fail(s.where + "." + k, kv.first, unknown_message("unknown key", k, kStudyKeys));
+  }
+  if (!st["kind"]) o.fail(s.where + ".kind", st, fmt::format("missing key: one of {}", enum_names<StudyKind>()));
+  s.kind_text = read_text(st["kind"], o, s.where + ".kind");
+  const auto kind = parse_enum<StudyKind>(s.kind_text);
+  if (!kind) {
+    std::vector<std::string> kinds;
+    for (const auto& c : EnumTable<StudyKind>::choices) kinds.emplace_back(c.name);
+    o.fail(s.where + ".kind", st["kind"],
+           fmt::format("{}; one of {}", unknown_message(fmt::format("unknown study kind '{}'", s.kind_text), s.kind_text, kinds),
+                       enum_names<StudyKind>()));
+  }
+  s.kind = *kind;
+}
+
+// Files (problems, or replays for replay studies; each must exist), substrates, solvers, all_terrain.
+void read_study_inputs(const YAML::Node& st, Study& s, std::set<std::string>& inputs, const Origin& o) {
+  const std::string file_key = s.kind == StudyKind::replay ? "replays" : "problems";
+  const fs::path dir = fs::path(o.file).parent_path();
+  for (const auto& f : read_names(st[file_key], o, s.where + "." + file_key)) {
+    const std::string p = (dir / f).lexically_normal().string();
+    std::error_code ec;
+    if (!fs::is_regular_file(p, ec))
+      o.fail(s.where + "." + file_key, st[file_key],
+             fs::exists(p, ec) ? fmt::format("not a regular file: {}", p) : fmt::format("no such file: {}", p));
+    s.files.push_back(p);
+    inputs.insert(p);
+  }
+  if (s.files.empty()) o.fail(s.where + "." + file_key, st, "missing key: a list of files");
+  s.substrates = read_names(st["substrates"], o, s.where + ".substrates");
+  s.solvers = read_names(st["solvers"], o, s.where + ".solvers");
+  for (const auto& name : s.solvers)
+    if (!parse_solver(name)) o.fail(s.where + ".solvers", st["solvers"], fmt::format("'{}' is not one of {}", name, solver_names()));
+  if (s.solvers.empty()) s.solvers.push_back(s.kind == StudyKind::optimize ? "ipopt" : "");
+  s.all_terrain = st["all_terrain"] && read_bool(st["all_terrain"], o, s.where + ".all_terrain");
+}
+
+// Parameter sets: the cartesian product of the axes.
+void read_parameters(const YAML::Node& st, Study& s, const Origin& o) {
+  const YAML::Node params = st["parameters"];
+  if (!params) return;
+  if (!params.IsMap()) o.fail(s.where + ".parameters", params, "must map keys to values, lists or ranges");
+  for (const auto& kv : params) {
+    const std::string key = read_text(kv.first, o, s.where + ".parameters");
+    const auto values = axis_values(key, kv.second, s.where + ".parameters." + key, o);
+    std::vector<ParameterSet> next;
+    for (const auto& set : s.sets)
+      for (const auto& v : values) {
+        auto t = set;
+        t.emplace_back(key, v);
+        next.push_back(std::move(t));
+      }
+    s.sets = std::move(next);
+  }
+}
+
+// samples.keys: each a numeric problem key and its [lo, hi].
+std::vector<std::pair<const KeySpec*, std::pair<double, double>>> read_sample_keys(const YAML::Node& keys,
+                                                                                   const std::string& where,
+                                                                                   const Origin& o) {
+  std::vector<std::pair<const KeySpec*, std::pair<double, double>>> out;
+  if (keys && !keys.IsMap()) o.fail(where, keys, "must map numeric problem keys to [lo, hi]");
+  for (const auto& kv : keys) {
+    const std::string key = read_text(kv.first, o, where);
+    const KeySpec* spec = find_problem_key(key);
+    if (!spec || !kv.second.IsSequence() || kv.second.size() != 2)
+      o.fail(where + "." + key, kv.second, "needs a numeric problem key and [lo, hi]");
+    out.push_back({spec, {read_value(spec->dimension, kv.second[0], o, where + "." + key),
+                          read_value(spec->dimension, kv.second[1], o, where + "." + key)}});
+  }
+  return out;
+}
+
+// Seeded uniform samples, `count` of them for each parameter set.
+void read_samples(const YAML::Node& st, Study& s, const Origin& o) {
+  const YAML::Node smp = st["samples"];
+  if (!smp) return;
+  if (!smp.IsMap()) o.fail(s.where + ".samples", smp, "must be a map: {count: N, seed: S, keys: {...}}");
+  if (!smp["count"]) o.fail(s.where + ".samples.count", smp, "must be a whole number >= 1");
+  const auto count = static_cast<int>(read_unsigned(smp["count"], o, s.where + ".samples.count", 1, kMaxCount));
+  std::mt19937_64 rng(smp["seed"] ? read_unsigned(smp["seed"], o, s.where + ".samples.seed", 0, UINT64_MAX) : 1);
+  const auto keys = read_sample_keys(smp["keys"], s.where + ".samples.keys", o);
+  std::vector<ParameterSet> next;
+  for (const auto& set : s.sets)
+    for (int i = 0; i < count; ++i) {
+      auto t = set;
+      for (const auto& [spec, bounds] : keys) {
+        // u in [0, 1) from 53 random bits: the same on every platform, unlike std::uniform_real_distribution.
+        const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+        t.emplace_back(std::string(spec->key), set_text(*spec, bounds.first + (bounds.second - bounds.first) * u));
+      }
+      next.push_back(std::move(t));
+    }
+  s.sets = std::move(next);
+}
+
+void read_uncertainty(const YAML::Node& st, Study& s, const Origin& o) {
+  const std::string where = s.where + ".uncertainty";
+  const YAML::Node u = st["uncertainty"];
+  if (!u) o.fail(where, st, "missing key: samples, seed, reliability, distributions");
+  if (!u.IsMap()) o.fail(where, u, "must be a map: samples, seed, reliability, distributions");
+  UncertaintySpec& unc = s.uncertainty;
+  if (u["samples"]) unc.samples = static_cast<int>(read_unsigned(u["samples"], o, where + ".samples", 0, kMaxCount));
+  if (unc.samples < 10) o.fail(where + ".samples", u["samples"], "needs at least 10 samples");
+  if (u["seed"]) unc.seed = read_unsigned(u["seed"], o, where + ".seed", 0, UINT64_MAX);
+  if (u["reliability"]) unc.reliability = read_value(dim::none, u["reliability"], o, where + ".reliability");
+  if (!(unc.reliability > 0 && unc.reliability < 1)) o.fail(where + ".reliability", u["reliability"], "must lie in (0, 1)");
+  const YAML::Node dists = u["distributions"];
+  if (!dists || !dists.IsMap()) o.fail(where + ".distributions", u, "missing key");
+  for (const auto& kv : dists) {
+    const std::string key = read_text(kv.first, o, where + ".distributions");
+    if (std::find(kUncertainKeys.begin(), kUncertainKeys.end(), key) == kUncertainKeys.end())
+      o.fail(where + ".distributions." + key, kv.first, fmt::format("not one of {}", fmt::join(kUncertainKeys, " | ")));
+    unc.distributions[key] = read_distribution(kv.second, where + ".distributions." + key, o);
+  }
+}
+
+Study read_study(const YAML::Node& st, std::set<std::string>& names, std::set<std::string>& inputs, const Origin& o) {
+  Study s;
+  read_study_header(st, s, names, o);
+  read_study_inputs(st, s, inputs, o);
+  read_parameters(st, s, o);
+  read_samples(st, s, o);
+  if (s.kind == StudyKind::uncertainty) read_uncertainty(st, s, o);
+  if (s.kind == StudyKind::sweep) {
+    if (!st["x"] || !st["y"]) o.fail(s.where + (st["x"] ? ".y" : ".x"), st, "missing key: KEY=LO:HI:N");
+    s.sweep_x = read_text(st["x"], o, s.where + ".x");
+    s.sweep_y = read_text(st["y"], o, s.where + ".y");
+  }
+  return s;
+}
+
+// The substrates of one file's cases: the named ones, or each one the problem lists (all at once for
+// all-terrain; none for replays, which name their own).
+std::vector<std::string> case_substrates(const Study& s, const std::string& file, const YAML::Node& st, const Origin& o) {
+  std::vector<std::string> subs = s.substrates;
+  if (s.kind != StudyKind::replay && subs.empty()) {
+    try {
+      for (const auto& sub : load_problem(file).substrates) subs.push_back(sub.name);
+    } catch (const ConfigError& e) {
+      o.fail(s.where + ".problems", st["problems"], e.what());
+    }
+  }
+  if (s.kind == StudyKind::replay) return {""};
+  if (s.kind == StudyKind::optimize && s.all_terrain) return {fmt::format("{}", fmt::join(subs, "+"))};
+  return subs;
+}
+
+// Expand: file, substrate, solver, parameter set, in this order; each case gets its index and id.
+void expand(const Study& s, const YAML::Node& st, const Origin& o, Manifest& m) {
+  for (const auto& file : s.files)
+    for (const auto& sub : case_substrates(s, file, st, o))
+      for (const auto& solver : s.solvers)
+        for (const auto& set : s.sets) {
+          BatchCase c;
+          c.index = static_cast<int>(m.cases.size());
+          c.study = s.name;
+          c.kind = s.kind;
+          c.file = file;
+          c.substrate = sub;
+          c.solver = solver;
+          c.all_terrain = s.all_terrain;
+          c.sets = set;
+          c.sweep_x = s.sweep_x;
+          c.sweep_y = s.sweep_y;
+          c.uncertainty = s.uncertainty;
+          const std::string canon = fmt::format("{}|{}|{}|{}|{}|{}|{}|{}|{}", s.name, s.kind_text, fs::path(file).filename().string(),
+                                                sub, solver, s.all_terrain, c.label(), s.sweep_x, s.sweep_y);
+          c.id = fmt::format("{:06d}-{:016x}", c.index, fnv1a(canon));
+          m.cases.push_back(std::move(c));
+        }
+}
+
+Manifest read_manifest(const std::string& path) {
+  Manifest m;
+  m.path = path;
+  const YAML::Node root = load_yaml(path);
+  const Origin o{path, {}};
+  if (!root.IsMap()) o.fail("", root, "a manifest is a map: name, studies");
+  reject_unknown(root, "", {"name", "studies"}, o);
+  m.name = root["name"] ? read_text(root["name"], o, "name") : fs::path(path).stem().string();
+  const YAML::Node studies = root["studies"];
+  if (!studies || !studies.IsSequence() || studies.size() == 0) o.fail("studies", studies ? studies : root, "needs a list of studies");
+  std::set<std::string> inputs, names;
+  for (const auto& st : studies) expand(read_study(st, names, inputs, o), st, o, m);
+  m.inputs.assign(inputs.begin(), inputs.end());
+  return m;
+}
+}  // namespace
+
+Manifest load_manifest(const std::string& path) {
+  return guard_yaml(path, [&] { return read_manifest(path); });
+}
+
+}  // namespace screwprop

@@ -1,0 +1,216 @@
+#include "yaml_reading.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include "screwprop/config/quantity.hpp"
+#include "screwprop/model/units.hpp"
+
+namespace screwprop::config_detail {
+namespace fs = std::filesystem;
+
+int Origin::line(const std::string& key, const YAML::Node& node) const {
+  if (overridden.count(key)) return 0;
+  return node && node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
+}
+
+std::string Origin::source(const std::string& key) const {
+  return overridden.count(key) ? fmt::format("{} (--set {})", file, key) : file;
+}
+
+void Origin::fail(const std::string& key, const YAML::Node& node, const std::string& msg) const {
+  throw ConfigError(source(key), key, line(key, node), msg);
+}
+
+std::string read_file_text(const std::string& path) {
+  auto fail = [&](const std::string& what) -> std::string { throw ConfigError(path, "", 0, what); };
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory) return fail(fmt::format("cannot open: {}", ec.message()));
+  if (!fs::exists(st)) {
+    const bool dangling = fs::is_symlink(fs::symlink_status(path, ec));
+    return fail(dangling ? "no such file (a symbolic link to nothing)" : "no such file");
+  }
+  if (fs::is_directory(st)) return fail("is a directory, not a file");
+  if (!fs::is_regular_file(st)) return fail("is not a regular file (a FIFO, socket or device)");
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return fail(fmt::format("cannot read: {}", std::strerror(errno)));
+  std::ostringstream text;
+  text << f.rdbuf();
+  if (f.bad()) return fail("cannot read: a read error");
+  return text.str();
+}
+
+namespace {
+// A key seen twice in one map: yaml-cpp keeps both and `map[key]` finds the first, so the second would be
+// silently ignored.
+void reject_duplicates(const YAML::Node& n, const std::string& path, const std::string& prefix) {
+  if (n.IsSequence()) {
+    for (const auto& e : n) reject_duplicates(e, path, prefix);
+    return;
+  }
+  if (!n.IsMap()) return;
+  std::map<std::string, int> seen;
+  for (const auto& kv : n) {
+    const std::string name = kv.first.IsScalar() ? kv.first.Scalar() : "";
+    const std::string full = prefix.empty() ? name : prefix + "." + name;
+    const int line = kv.first.Mark().line + 1;
+    if (kv.first.IsScalar()) {
+      if (const auto [it, fresh] = seen.emplace(name, line); !fresh)
+        throw ConfigError(path, full, line, fmt::format("duplicate key (first given at line {})", it->second));
+    } else {
+      throw ConfigError(path, prefix, line, "a key must be a plain name, not a list or a map");
+    }
+    reject_duplicates(kv.second, path, full);
+  }
+}
+}  // namespace
+
+YAML::Node load_yaml(const std::string& path) {
+  const std::string text = read_file_text(path);
+  std::vector<YAML::Node> docs;
+  try {
+    docs = YAML::LoadAll(text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(path, "", e.mark.line >= 0 ? e.mark.line + 1 : 0, fmt::format("not valid YAML: {}", e.msg));
+  }
+  if (docs.size() > 1)
+    throw ConfigError(path, "", docs[1].Mark().line >= 0 ? docs[1].Mark().line + 1 : 0,
+                      fmt::format("holds {} YAML documents; a screwprop file is one document", docs.size()));
+  if (docs.empty()) return YAML::Node();
+  reject_duplicates(docs.front(), path, "");
+  return docs.front();
+}
+
+std::pair<std::string, std::string> split_override(const std::string& text, const std::string& file) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw ConfigError(file, text, 0, "--set takes key=value (for example drive.blade_height=12mm)");
+  return {text.substr(0, eq), text.substr(eq + 1)};
+}
+
+YAML::Node override_value(const std::string& text) {
+  if (!text.empty() && (text.front() == '[' || text.front() == '{')) {
+    try {
+      return YAML::Load(text);
+    } catch (const YAML::Exception&) {
+      // not YAML after all: keep the text, the reader of the key says what is wrong with it
+    }
+  }
+  return YAML::Node(text);
+}
+
+void set_dotted(YAML::Node root, const std::string& key, const YAML::Node& value, const Origin& o) {
+  YAML::Node node = root;
+  std::size_t start = 0;
+  for (auto dot = key.find('.'); dot != std::string::npos; dot = key.find('.', start)) {
+    const std::string section = key.substr(0, dot), leaf = key.substr(start, dot - start);
+    YAML::Node next = node[leaf];
+    if (next && !next.IsMap() && !next.IsNull())
+      throw ConfigError(o.file, section, o.line(section, next),
+                        fmt::format("is not a map of keys, so --set {} cannot go into it", key));
+    node.reset(next);
+    start = dot + 1;
+  }
+  node[key.substr(start)] = value;
+}
+
+YAML::Node child(const YAML::Node& map, const std::string& leaf) {
+  return map && map.IsMap() ? YAML::Node(map[leaf]) : YAML::Node();
+}
+
+std::string read_text(const YAML::Node& n, const Origin& o, const std::string& key) {
+  if (!n.IsScalar()) o.fail(key, n, "must be a plain value (text), not a list or a map");
+  return n.Scalar();
+}
+
+std::string read_output_name(const YAML::Node& n, const Origin& o, const std::string& key) {
+  const std::string name = read_text(n, o, key);
+  if (name.empty() || name == "." || name == ".." || name.find_first_of(std::string("/\\\0", 3)) != std::string::npos)
+    o.fail(key, n, fmt::format("'{}' names output files, so it must be a plain file name: no '/', '\\', '.' or '..'", name));
+  return name;
+}
+
+bool read_bool(const YAML::Node& n, const Origin& o, const std::string& key) {
+  bool b = false;
+  if (!n.IsScalar() || !YAML::convert<bool>::decode(n, b))
+    o.fail(key, n, fmt::format("must be true or false (got '{}')", n.IsScalar() ? n.Scalar() : "a list or a map"));
+  return b;
+}
+
+std::uint64_t read_unsigned(const YAML::Node& n, const Origin& o, const std::string& key, std::uint64_t lo,
+                            std::uint64_t hi) {
+  const std::string text = n.IsScalar() ? n.Scalar() : "";
+  std::uint64_t v = 0;
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (!n.IsScalar() || text.empty() || ec != std::errc() || ptr != text.data() + text.size() || v < lo || v > hi)
+    o.fail(key, n, fmt::format("must be a whole number from {} to {} (got '{}')", lo, hi,
+                               n.IsScalar() ? text : "a list or a map"));
+  return v;
+}
+
+std::vector<std::string> read_names(const YAML::Node& n, const Origin& o, const std::string& key) {
+  std::vector<std::string> out;
+  if (!n || n.IsNull()) return out;
+  if (n.IsScalar()) return {n.Scalar()};
+  if (!n.IsSequence()) o.fail(key, n, "must be a name or a list of names");
+  for (const auto& e : n) out.push_back(read_text(e, o, key));
+  return out;
+}
+
+namespace {
+void check_range(const KeySpec& spec, double value, const Origin& o, const std::string& key, const YAML::Node& n) {
+  switch (spec.range) {
+    case Range::positive:
+      if (!(value > 0)) o.fail(key, n, fmt::format("must be positive (got {})", value));
+      break;
+    case Range::non_negative:
+      if (!(value >= 0)) o.fail(key, n, fmt::format("must not be negative (got {})", value));
+      break;
+    case Range::angle_open_90:
+      if (!(value > 0 && value < std::numbers::pi / 2))
+        o.fail(key, n, fmt::format("must lie strictly between 0 deg and 90 deg (got {:.6g} deg)",
+                                   value * kDegreesPerRadian));
+      break;
+  }
+}
+}  // namespace
+
+double read_quantity(const KeySpec& spec, const YAML::Node& n, const Origin& o, const std::string& key) {
+  if (!n.IsScalar()) o.fail(key, n, "must be a number or a string 'value unit'");
+  try {
+    const double v = parse_quantity(n.Scalar(), spec.dimension);
+    check_range(spec, v, o, key, n);
+    return v;
+  } catch (const std::invalid_argument& e) {
+    o.fail(key, n, e.what());
+  }
+}
+
+void reject_unknown(const YAML::Node& map, const std::string& prefix, const std::vector<std::string>& allowed,
+                    const Origin& o) {
+  for (const auto& kv : map) {
+    const std::string name = read_text(kv.first, o, prefix);
+    const std::string full = prefix.empty() ? name : prefix + "." + name;
+    if (std::find(allowed.begin(), allowed.end(), full) != allowed.end()) continue;
+    bool is_section = false;
+    for (const auto& a : allowed)
+      if (a.rfind(full + ".", 0) == 0) is_section = true;
+    if (is_section) {
+      if (!kv.second.IsMap()) o.fail(full, kv.second, "must be a map of keys");
+      reject_unknown(kv.second, full, allowed, o);
+      continue;
+    }
+    o.fail(full, kv.first, unknown_message("unknown key", full, allowed));
+  }
+}
+
+}  // namespace screwprop::config_detail
