@@ -15,6 +15,9 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", fmt::format("screwprop {} ({})", screwprop::kVersion, screwprop::kGitRevision));
   app.require_subcommand(1);
 
+  // An empty --out would write into the working folder under a name the user did not give.
+  const CLI::Validator non_empty([](std::string& text) { return text.empty() ? std::string("must not be empty") : std::string(); },
+                                 "DIR");
   CommonArgs check_args, payload_args, sweep_args;
   SweepArgs sweep;
   auto* check = app.add_subcommand("check", "steady state, stress tensor and failure check at the file's payload");
@@ -25,7 +28,7 @@ int main(int argc, char** argv) {
   add_common_options(*sw, sweep_args);
   sw->add_option("--x", sweep.x, "KEY=LO:HI:N; LO/HI with units or as factors of the file's value (0.5x)")->required();
   sw->add_option("--y", sweep.y, "KEY=LO:HI:N")->required();
-  sw->add_option("--out", sweep.out, "output folder (one CSV per substrate and sweep.json)")->required();
+  sw->add_option("--out", sweep.out, "output folder (one CSV per substrate and sweep.json)")->required()->check(non_empty);
 
   CommonArgs optimize_args;
   OptimizeArgs optimize;
@@ -33,30 +36,30 @@ int main(int argc, char** argv) {
   add_common_options(*opt, optimize_args);
   opt->add_option("--solver", optimize.solver, "ipopt | slsqp | mma | cobyla | isres (default: the file's, else ipopt)");
   opt->add_flag("--all-terrain", optimize.all_terrain, "one design that holds on every selected substrate at once");
-  opt->add_option("--out", optimize.out, "folder for the result JSON");
-  opt->add_option("--starts", optimize.starts, "multi-start: number of starting points (seeded)");
-  opt->add_option("--seed", optimize.seed, "seed of the multi-start points");
+  opt->add_option("--out", optimize.out, "folder for the result JSON")->check(non_empty);
+  opt->add_option("--starts", optimize.starts, "multi-start: number of starting points (seeded)")->check(CLI::Range(1, 100000));
+  opt->add_option("--seed", optimize.seed, "seed of the multi-start points")->check(CLI::Range(0LL, 4294967295LL));
   opt->add_option("--hessian", optimize.hessian, "Ipopt: exact (default: AutoDiff + eigenvalue perturbation) | lbfgs");
 
   ReplayArgs replay;
   auto* rep = app.add_subcommand("replay", "replay a design with the transient planar model and verify it");
   rep->add_option("file", replay.file, "replay file (YAML), e.g. problems/replays/verify_snow_optimum.yaml")->required();
   rep->add_option("--set", replay.sets, "override a replay key (duration=5s) or problem.KEY=VALUE (repeatable)");
-  rep->add_option("--out", replay.out, "folder for the time-series CSV and the verification JSON");
+  rep->add_option("--out", replay.out, "folder for the time-series CSV and the verification JSON")->check(non_empty);
   rep->add_flag("--json", replay.json, "print the verification as JSON");
 
   BatchArgs batch;
   auto* bat = app.add_subcommand("batch", "run a manifest of studies in parallel, durably (resume, shards)");
   bat->add_option("manifest", batch.manifest, "batch manifest (YAML)")->required();
   bat->add_option("-j,--jobs", batch.jobs, "worker threads");
-  bat->add_option("--out", batch.out, "output folder (cases/, results.csv, timings.csv, provenance.json)");
+  bat->add_option("--out", batch.out, "output folder (cases/, results.csv, timings.csv, provenance.json)")->check(non_empty);
   bat->add_option("--shard", batch.shard, "K/N: run the K-th of N deterministic parts");
   bat->add_flag("--resume", batch.resume, "finish a stopped batch in --out without redoing finished cases");
   bat->add_flag("--quiet", batch.quiet, "no progress and no summary table");
   MergeArgs merge;
   auto* mer = app.add_subcommand("merge", "join shard folders into what one unsharded run gives");
   mer->add_option("dirs", merge.dirs, "batch output folders")->required();
-  mer->add_option("--out", merge.out, "merged output folder")->required();
+  mer->add_option("--out", merge.out, "merged output folder")->required()->check(non_empty);
 
   auto* keys = app.add_subcommand("keys", "list every key of problem and substrate files, with units and options");
 

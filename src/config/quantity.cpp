@@ -43,7 +43,10 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
-// One factor such as "m^3", "kg", "s^-2".
+// Powers of a unit beyond this are typing errors (and would overflow the dimension's integers).
+constexpr int kMaxExponent = 12;
+
+// One factor such as "m^3", "kg", "s^-2", or the "1" of "1/s".
 void apply_factor(std::string_view token, int sign, double& factor, Dimension& d) {
   int power = 1;
   if (auto caret = token.find('^'); caret != std::string_view::npos) {
@@ -51,19 +54,25 @@ void apply_factor(std::string_view token, int sign, double& factor, Dimension& d
     auto [ptr, ec] = std::from_chars(exponent.data(), exponent.data() + exponent.size(), power);
     if (ec != std::errc() || ptr != exponent.data() + exponent.size())
       throw std::invalid_argument(fmt::format("bad exponent in unit factor '{}'", token));
+    if (power < -kMaxExponent || power > kMaxExponent)
+      throw std::invalid_argument(fmt::format("exponent in unit factor '{}' is not within +-{}", token, kMaxExponent));
     token = token.substr(0, caret);
   }
+  if (token == "1" && sign > 0 && power == 1) return;  // the numerator of "1/s"
   for (const auto& u : kUnits) {
     if (u.symbol == token) {
       factor *= std::pow(u.factor, sign * power);
       d = add(d, scaled(u.dim, sign * power));
+      for (int e : {d.length, d.mass, d.time, d.angle})
+        if (e < -kMaxExponent || e > kMaxExponent)
+          throw std::invalid_argument(fmt::format("the unit's powers exceed +-{}", kMaxExponent));
       return;
     }
   }
   throw std::invalid_argument(fmt::format("unknown unit '{}'", token));
 }
 
-// "kg m^2", "kg.m^2", "kg*m^2", "kg/m^3", "N m": factors joined by space, '*' or '.', one optional '/'.
+// "kg m^2", "kg.m^2", "kg*m^2", "kg/m^3", "N m", "1/s": factors joined by space, '*' or '.', one optional '/'.
 void parse_unit(std::string_view unit, double& factor, Dimension& d) {
   int sign = 1;
   std::size_t i = 0;
@@ -128,7 +137,9 @@ double parse_quantity(std::string_view text, const Dimension& expected) {
   parse_unit(unit, factor, d);
   if (!(d == expected))
     throw std::invalid_argument(fmt::format("unit '{}' is {}, expected {}", unit, si_unit_name(d), si_unit_name(expected)));
-  return value * factor;
+  const double si = value * factor;  // finite before the unit does not mean finite after it (1e308 GPa)
+  if (!std::isfinite(si)) throw std::invalid_argument(fmt::format("'{}' is not a finite number in SI units", text));
+  return si;
 }
 
 }  // namespace screwprop

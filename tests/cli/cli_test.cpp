@@ -309,6 +309,34 @@ TEST(Cli, NonFilesExitTwoSayingWhatTheyAre) {
   fs::remove_all(dir);
 }
 
+TEST(Cli, BadFlagValuesExitTwo) {
+  EXPECT_EQ(run("optimize " + kPaper + " --substrate snow --solver slsqp --seed -5").code, 2);  // was ignored
+  EXPECT_EQ(run("optimize " + kPaper + " --substrate snow --solver slsqp --out ''").code, 2);
+  EXPECT_EQ(run("sweep " + kPaper + " --x drive.blade_height=1x:2x:2 --y drive.ballast_diameter=1x:2x:2 --out ''").code, 2);
+  EXPECT_EQ(run("replay " + kSource + "/problems/replays/verify_snow_optimum.yaml --out ''").code, 2);
+}
+
+TEST(Cli, QuantitiesAreCheckedAfterTheirUnit) {
+  // 1e308 GPa is infinite in Pa: every substrate reported `unbounded`.
+  expect_bad_input(run("payload " + kPaper + " --set 'substrate.cohesion=1e308 GPa'"), {"cohesion", "finite"}, "cohesion");
+  expect_bad_input(run("check " + kPaper + " --set 'drive.ballast_diameter=1 m^2147483647 m'"),
+                   {"drive.ballast_diameter", "exponent"}, "exponent");
+}
+
+TEST(Cli, ReplayTakesPerSecondAndConfinesItsOutputName) {
+  const std::string replay = kSource + "/problems/replays/verify_snow_optimum.yaml";
+  const fs::path out = fs::temp_directory_path() / ("screwprop_confine_" + std::to_string(::getpid())) / "a" / "b";
+  const CmdResult rate = run("replay " + replay + " --set 'baumgarte=20 1/s' --set duration=1s");
+  EXPECT_NE(rate.code, 2) << rate.err;
+  EXPECT_EQ(rate.err.find("baumgarte"), std::string::npos) << rate.err;
+  for (const char* name : {"../../escaped", "a/b", "..", "."}) {
+    const CmdResult r = run("replay " + replay + " --set name=" + name + " --set duration=1s --out " + out.string());
+    expect_bad_input(r, {"name", "plain file name"}, name);
+  }
+  EXPECT_FALSE(fs::exists(out.parent_path().parent_path() / "escaped.csv"));
+  fs::remove_all(out.parent_path().parent_path());
+}
+
 TEST_F(CliFile, ReplayDesignJsonOfTheWrongShapeExitsTwo) {
   const std::vector<std::string> shapes{
       "[1, 2]",

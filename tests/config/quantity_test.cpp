@@ -38,3 +38,24 @@ TEST(Quantity, NonFiniteIsAnError) {
   EXPECT_THROW(parse_quantity("nan", dim::length), std::invalid_argument);
   EXPECT_THROW(parse_quantity("inf mm", dim::length), std::invalid_argument);
 }
+
+TEST(Quantity, FiniteAfterTheUnitFactor) {
+  // 1e308 is finite, 1e308 GPa is not: the check must follow the multiplication.
+  EXPECT_THROW(parse_quantity("1e308 GPa", dim::pressure), std::invalid_argument);
+  EXPECT_THROW(parse_quantity("1e300 km^2/um", {3, 0, 0, 0}), std::invalid_argument);
+}
+
+TEST(Quantity, UnitExponentsAreBounded) {
+  // m^2147483647 m overflowed the dimension's int (undefined behaviour; UBSan in the asan preset).
+  EXPECT_THROW(parse_quantity("1 m^2147483647 m", dim::length), std::invalid_argument);
+  EXPECT_THROW(parse_quantity("1 m^13", {13, 0, 0, 0}), std::invalid_argument);
+  EXPECT_THROW(parse_quantity("1 m^12 m^12", {24, 0, 0, 0}), std::invalid_argument);
+  EXPECT_DOUBLE_EQ(parse_quantity("2 m^3/m^2", dim::length), 2);
+}
+
+TEST(Quantity, PerSecondIsOneOverSecond) {
+  // The docs' own spelling of the Baumgarte rate (docs/replay.md).
+  EXPECT_DOUBLE_EQ(parse_quantity("20 1/s", {0, 0, -1, 0}), 20);
+  EXPECT_DOUBLE_EQ(parse_quantity("3 1/min", {0, 0, -1, 0}), 0.05);
+  EXPECT_THROW(parse_quantity("3 m/1", dim::length), std::invalid_argument);
+}
