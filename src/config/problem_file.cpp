@@ -133,28 +133,47 @@ void check_mass_keys(Drive& d, const std::set<std::string>& present, const YAML:
   if (!present.count("drive.fittings_mass")) d.fittings_mass = 0;
 }
 
-// Pitch: either key, or both if they agree; the other is derived at the file's geometry (docs/model.md §2).
-void resolve_pitch(Vehicle& v, const std::set<std::string>& present, const YAML::Node& drive, const Origin& o) {
+// r = D/2 + h of the file's own drive (before --set), or nullopt when the file does not give a readable one.
+std::optional<double> file_radius(const YAML::Node& file_drive, const std::string& path) {
+  try {
+    const Origin file{path, {}};
+    const double D = read_quantity(*find_problem_key("drive.ballast_diameter"), child(file_drive, "ballast_diameter"),
+                                   file, "drive.ballast_diameter");
+    const double h = read_quantity(*find_problem_key("drive.blade_height"), child(file_drive, "blade_height"), file,
+                                   "drive.blade_height");
+    return D / 2 + h;
+  } catch (const ConfigError&) {
+    return std::nullopt;
+  }
+}
+
+// Pitch (docs/config.md#pitch): a pitch key is given at a geometry -- the file's at the file's D and h, a
+// --set one at the run's -- and the other is derived there; where the run's D or h differ from it,
+// model.pitch_mode says which of phi and P holds, as in sweeps and the optimiser.
+void resolve_pitch(Vehicle& v, const std::set<std::string>& present, std::optional<double> file_r,
+                   const YAML::Node& drive, const Origin& o) {
   Drive& d = v.drive;
-  const double r = d.ballast_diameter / 2 + d.blade_height;
   const bool has_angle = present.count("drive.pitch_angle"), has_length = present.count("drive.pitch_length");
   if (!has_angle && !has_length) o.fail("drive.pitch_angle", drive, "missing key (or give drive.pitch_length)");
+  const double run_r = d.ballast_diameter / 2 + d.blade_height;
+  const bool pitch_overridden = o.overridden.count("drive.pitch_angle") || o.overridden.count("drive.pitch_length");
+  const bool geometry_overridden = o.overridden.count("drive.ballast_diameter") || o.overridden.count("drive.blade_height");
+  const double r = pitch_overridden || !geometry_overridden || !file_r ? run_r : *file_r;  // where it was given
   if (has_angle && !has_length) d.pitch_length = 2 * std::numbers::pi * r * std::tan(d.pitch_angle);
   if (has_length && !has_angle) d.pitch_angle = std::atan(d.pitch_length / (2 * std::numbers::pi * r));
   if (has_angle && has_length) {
-    // Both given: they must agree at the file's own geometry (a --set of D or h moves r, and the held one
-    // then wins). The one that does not hold is derived again at the current geometry.
-    const bool geometry_overridden = o.overridden.count("drive.ballast_diameter") || o.overridden.count("drive.blade_height");
     const double implied = 2 * std::numbers::pi * r * std::tan(d.pitch_angle);
-    if (!geometry_overridden && std::abs(implied - d.pitch_length) > 0.01 * d.pitch_length)
+    if ((!geometry_overridden || file_r || pitch_overridden) && std::abs(implied - d.pitch_length) > 0.01 * d.pitch_length)
       o.fail("drive.pitch_length", child(drive, "pitch_length"),
              fmt::format("disagrees with drive.pitch_angle: at r = {:.6g} m the angle gives P = {:.6g} m; give one of "
                          "them, and say which holds with model.pitch_mode",
                          r, implied));
+  }
+  if ((has_angle && has_length) || r != run_r) {  // the one that does not hold, at the run's geometry
     if (v.options.pitch_mode == PitchMode::fixed_angle)
-      d.pitch_length = implied;
+      d.pitch_length = 2 * std::numbers::pi * run_r * std::tan(d.pitch_angle);
     else
-      d.pitch_angle = std::atan(d.pitch_length / (2 * std::numbers::pi * r));
+      d.pitch_angle = std::atan(d.pitch_length / (2 * std::numbers::pi * run_r));
   }
 }
 
@@ -195,6 +214,7 @@ Problem read_problem(const std::string& path, const std::vector<std::string>& ov
   YAML::Node root = load_yaml(path);
   Origin o{path, {}};
   if (!root.IsMap()) o.fail("", root, "a problem file is a map of sections (rover, drive, contact, ...)");
+  const YAML::Node file_drive = YAML::Clone(child(root, "drive"));
   const auto substrate_overrides = apply_overrides(root, overrides, o);
   std::vector<std::string> allowed = all_problem_key_names();
   allowed.push_back("optimize");  // read by its own reader (config/optimize_section.cpp)
@@ -204,7 +224,7 @@ Problem read_problem(const std::string& path, const std::vector<std::string>& ov
   read_options(root, p.vehicle, o);
   const auto present = read_numeric_keys(root, p.vehicle, o);
   check_mass_keys(p.vehicle.drive, present, root["drive"], o);
-  resolve_pitch(p.vehicle, present, root["drive"], o);
+  resolve_pitch(p.vehicle, present, file_radius(file_drive, path), root["drive"], o);
   check_domain(p.vehicle, root, o);
   p.substrates = read_substrates(root, substrate_overrides, o);
   p.document = std::make_shared<const ProblemDocument>(ProblemDocument{root});

@@ -372,3 +372,56 @@ TEST_F(CliFile, ManifestTypesExitTwoNamingStudyAndKey) {
   }
 }
 
+// --- One pitch rule for every command (issue 10 item 8): a file's pitch key is given at the file's geometry;
+// model.pitch_mode says which of phi and P holds when D or h change, in payload --set, sweep, batch and replay. ---
+
+namespace {
+double first_payload(const std::string& json_text) {
+  const auto j = nlohmann::json::parse(json_text);
+  return j["results"][0]["max_payload_kg"].get<double>();
+}
+double sweep_payload(const std::string& csv_path) {
+  std::ifstream f(csv_path);
+  std::string line;
+  std::getline(f, line);
+  std::getline(f, line);
+  std::stringstream row(line);
+  std::string field;
+  for (int i = 0; i < 5; ++i) std::getline(row, field, ',');
+  return std::stod(field);
+}
+}  // namespace
+
+TEST_F(CliFile, OnePitchRuleForEveryCommand) {
+  const std::string only_length = replace(paper_text(), "  pitch_angle: 10 deg       # phi (Table 2)\n", "");
+  for (const char* mode : {"fixed_angle", "fixed_length"}) {
+    const std::string problem = file(replace(only_length, "pitch_mode: fixed_angle", std::string("pitch_mode: ") + mode));
+    const std::string set = " --set drive.blade_height=18mm";
+    const CmdResult pay = run("payload " + problem + " --substrate snow --json" + set);
+    ASSERT_EQ(pay.code, 0) << pay.err;
+    const double payload = first_payload(pay.out);
+
+    const fs::path out = fs::temp_directory_path() / ("screwprop_pitch_rule_" + std::to_string(::getpid()));
+    const CmdResult sw = run("sweep " + problem + " --substrate snow --x drive.blade_height=18mm:18mm:1 --y "
+                             "drive.length=1x:1x:1 --out " + out.string());
+    ASSERT_EQ(sw.code, 0) << sw.err;
+    EXPECT_DOUBLE_EQ(sweep_payload((out / "snow.csv").string()), payload) << mode;
+
+    const std::string manifest = file("studies:\n  - {name: p, kind: payload, problems: [" + problem +
+                                      "], substrates: [snow], parameters: {drive.blade_height: 18mm}}\n");
+    const CmdResult bat = run("batch " + manifest + " --quiet --out " + (out / "batch").string());
+    ASSERT_EQ(bat.code, 0) << bat.err;
+    std::ifstream csv(out / "batch" / "results.csv");
+    std::string header, row;
+    std::getline(csv, header);
+    std::getline(csv, row);
+    EXPECT_NE(row.find(nlohmann::json(payload).dump()), std::string::npos) << mode << ": " << row;
+
+    const std::string replay = file("problem: " + problem + "\nsubstrate: snow\npayload: 1 kg\nmotors: {both: {mode: constant, "
+                                    "torque: 0.1 N m}}\nduration: 0.1 s\n");
+    const CmdResult rep = run("replay " + replay + " --json --set problem.drive.blade_height=18mm");
+    ASSERT_NE(rep.code, 2) << rep.err;
+    EXPECT_DOUBLE_EQ(nlohmann::json::parse(rep.out)["max_payload_kg"].get<double>(), payload) << mode;
+    fs::remove_all(out);
+  }
+}

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <numbers>
 
 using namespace screwprop;
@@ -72,4 +75,31 @@ TEST(ProblemFile, UnknownKeySuggestsTheNearest) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("did you mean 'drive.blade_height'"), std::string::npos) << e.what();
   }
+}
+
+TEST(ProblemFile, AFilePitchHoldsAtTheFilesGeometryAsPitchModeSays) {
+  // paper_maarco gives phi = 10 deg and P at r = 33 mm; --set h = 18 mm moves r to 42 mm.
+  const Problem angle = load_problem(kPaper, {"drive.blade_height=18mm"});
+  EXPECT_DOUBLE_EQ(angle.vehicle.drive.pitch_angle, 10 * std::numbers::pi / 180);  // fixed_angle: phi holds
+  EXPECT_NEAR(angle.vehicle.drive.pitch_length, 2 * std::numbers::pi * 0.042 * std::tan(angle.vehicle.drive.pitch_angle), 1e-15);
+  const Problem length = load_problem(kPaper, {"drive.blade_height=18mm", "model.pitch_mode=fixed_length"});
+  const double P = 0.0366;  // the file's P (it agrees with phi at the file's r to 0.2 %)
+  EXPECT_DOUBLE_EQ(length.vehicle.drive.pitch_length, P);  // fixed_length: P holds
+  EXPECT_NEAR(std::tan(length.vehicle.drive.pitch_angle), P / (2 * std::numbers::pi * 0.042), 1e-14);
+
+  // A file that gives only P, under fixed_angle: the angle P makes at the file's r = 33 mm holds (it used to
+  // be derived at the --set geometry, so that P held whatever the pitch mode).
+  std::ifstream paper(kPaper);
+  std::stringstream text;
+  text << paper.rdbuf();
+  std::string only_length = text.str();
+  const std::string angle_line = "  pitch_angle: 10 deg       # phi (Table 2)\n";
+  ASSERT_NE(only_length.find(angle_line), std::string::npos);
+  only_length.erase(only_length.find(angle_line), angle_line.size());
+  const std::string path = std::string(SCREWPROP_SOURCE_DIR) + "/problems/problem_file_test_only_length.yaml";
+  std::ofstream(path) << only_length;
+  const Problem held = load_problem(path, {"drive.blade_height=18mm"});
+  std::remove(path.c_str());
+  EXPECT_NEAR(held.vehicle.drive.pitch_angle, std::atan(0.0366 / (2 * std::numbers::pi * 0.033)), 1e-15);
+  EXPECT_NEAR(held.vehicle.drive.pitch_length, 2 * std::numbers::pi * 0.042 * std::tan(held.vehicle.drive.pitch_angle), 1e-15);
 }
