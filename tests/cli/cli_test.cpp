@@ -1,6 +1,8 @@
 // Runs the screwprop program as a user would: exit codes, error messages, JSON round trips.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +11,8 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <tuple>
+#include <vector>
 
 #include "cli_support.hpp"
 
@@ -181,4 +185,186 @@ TEST(Cli, ReplayWritesCsvAndVerification) {
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("motors.both.mode"), std::string::npos) << bad.err;
   fs::remove_all(out);
+}
+
+// --- One error path for every reader (issue 10): bad input is exit 2 with the file, the key and the line. ---
+
+namespace {
+// Exit 2, and the message names each of `parts`.
+void expect_bad_input(const CmdResult& r, const std::vector<std::string>& parts, const std::string& what) {
+  EXPECT_EQ(r.code, 2) << what << ": " << r.err;
+  EXPECT_EQ(r.err.find("internal error"), std::string::npos) << what << ": " << r.err;
+  for (const auto& p : parts) EXPECT_NE(r.err.find(p), std::string::npos) << what << ": '" << p << "' not in " << r.err;
+}
+}  // namespace
+
+TEST_F(CliFile, WrongYamlTypesExitTwoNamingFileKeyAndLine) {
+  const std::string text = paper_text();
+  const std::vector<std::tuple<std::string, std::string, std::string>> cases{
+      {"name: paper_maarco", "name: {a: 1}", "name"},
+      {"description: \"MAARCO", "description: [1, 2]  #\"MAARCO", "description"},
+      {"substrates: [dry_sand, sandy_loam, clayey_soil, snow]", "substrates: [{a: 1}]", "substrates"},
+      {"  pitch_mode: fixed_angle", "  pitch_mode: [fixed_angle]", "model.pitch_mode"},
+      {"model:\n", "model: 5\nmodelx:\n", "model"},
+      {"  safety_factor: 1", "  safety_factor: 1\n  seed: -1", "optimize.seed"},
+      {"  safety_factor: 1", "  safety_factor: 1\n  seed: 1e30", "optimize.seed"},
+      {"  safety_factor: 1", "  safety_factor: 1\n  seed: 4294967296", "optimize.seed"},
+      {"  safety_factor: 1", "  safety_factor: 1\n  starts: {a: 1}", "optimize.starts"},
+      {"  safety_factor: 1", "  safety_factor: 1\n  solver: [ipopt]", "optimize.solver"},
+      {"  safety_factor: 1", "  safety_factor: 1\n  hessian: exactly", "optimize.hessian"},
+  };
+  for (const auto& [from, to, key] : cases) {
+    const std::string path = file(replace(text, from, to));
+    const CmdResult r = run("optimize " + path + " --substrate snow --solver slsqp");
+    expect_bad_input(r, {path + ":", key}, to);
+    EXPECT_TRUE(std::regex_search(r.err, std::regex("\\.yaml:[0-9]+: "))) << to << ": " << r.err;
+  }
+}
+
+TEST_F(CliFile, SetIntoAScalarSectionExitsTwo) {
+  const std::string path = file(replace(paper_text(), "drive:\n", "drive: 5\ndrive_was:\n"));
+  expect_bad_input(run("check " + path + " --set drive.blade_height=12mm"), {path, "drive"}, "file drive: 5");
+  expect_bad_input(run("check " + kPaper + " --set drive=5"), {kPaper, "drive"}, "--set drive=5");
+  const std::string replay = kSource + "/problems/replays/verify_snow_optimum.yaml";
+  expect_bad_input(run("replay " + replay + " --set motors.both.speed.x=1"), {replay, "motors.both.speed.x"}, "replay");
+}
+
+TEST_F(CliFile, DuplicateKeysAndSeveralDocumentsAreRefused) {
+  const std::string dup = file(replace(paper_text(), "  mu_drive: 0.35", "  mu_drive: 0.35\n  mu_drive: 0.4"));
+  const CmdResult d = run("check " + dup);
+  expect_bad_input(d, {dup + ":", "contact.mu_drive", "duplicate key"}, "duplicate");
+  const std::string two = file(paper_text() + "---\nname: second\n");
+  expect_bad_input(run("check " + two), {two, "2 YAML documents"}, "two documents");
+}
+
+TEST(Cli, NonFilesExitTwoSayingWhatTheyAre) {
+  const fs::path dir = fs::temp_directory_path() / ("screwprop_nonfiles_" + std::to_string(::getpid()));
+  fs::create_directories(dir / "problem.yaml");
+  expect_bad_input(run("check " + (dir / "problem.yaml").string()), {"problem.yaml", "is a directory"}, "directory");
+  const fs::path fifo = dir / "fifo.yaml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  expect_bad_input(run("check " + fifo.string()), {"fifo.yaml", "not a regular file"}, "FIFO");  // used to hang
+  const fs::path loop = dir / "loop.yaml";
+  fs::create_symlink(loop, loop);
+  expect_bad_input(run("check " + loop.string()), {"loop.yaml", "symbolic links"}, "symlink loop");
+  expect_bad_input(run("replay " + (dir / "problem.yaml").string()), {"is a directory"}, "replay directory");
+  expect_bad_input(run("batch " + fifo.string() + " --out " + (dir / "out").string()), {"not a regular file"}, "batch FIFO");
+  fs::remove_all(dir);
+}
+
+TEST(Cli, BadFlagValuesExitTwo) {
+  EXPECT_EQ(run("optimize " + kPaper + " --substrate snow --solver slsqp --seed -5").code, 2);  // was ignored
+  EXPECT_EQ(run("optimize " + kPaper + " --substrate snow --solver slsqp --out ''").code, 2);
+  EXPECT_EQ(run("sweep " + kPaper + " --x drive.blade_height=1x:2x:2 --y drive.ballast_diameter=1x:2x:2 --out ''").code, 2);
+  EXPECT_EQ(run("replay " + kSource + "/problems/replays/verify_snow_optimum.yaml --out ''").code, 2);
+}
+
+TEST(Cli, QuantitiesAreCheckedAfterTheirUnit) {
+  // 1e308 GPa is infinite in Pa: every substrate reported `unbounded`.
+  expect_bad_input(run("payload " + kPaper + " --set 'substrate.cohesion=1e308 GPa'"), {"cohesion", "finite"}, "cohesion");
+  expect_bad_input(run("check " + kPaper + " --set 'drive.ballast_diameter=1 m^2147483647 m'"),
+                   {"drive.ballast_diameter", "exponent"}, "exponent");
+}
+
+TEST(Cli, ReplayTakesPerSecondAndConfinesItsOutputName) {
+  const std::string replay = kSource + "/problems/replays/verify_snow_optimum.yaml";
+  const fs::path out = fs::temp_directory_path() / ("screwprop_confine_" + std::to_string(::getpid())) / "a" / "b";
+  const CmdResult rate = run("replay " + replay + " --set 'baumgarte=20 1/s' --set duration=1s");
+  EXPECT_NE(rate.code, 2) << rate.err;
+  EXPECT_EQ(rate.err.find("baumgarte"), std::string::npos) << rate.err;
+  for (const char* name : {"../../escaped", "a/b", "..", "."}) {
+    const CmdResult r = run("replay " + replay + " --set name=" + name + " --set duration=1s --out " + out.string());
+    expect_bad_input(r, {"name", "plain file name"}, name);
+  }
+  EXPECT_FALSE(fs::exists(out.parent_path().parent_path() / "escaped.csv"));
+  fs::remove_all(out.parent_path().parent_path());
+}
+
+TEST_F(CliFile, ReplayDesignJsonOfTheWrongShapeExitsTwo) {
+  const std::vector<std::string> shapes{
+      "[1, 2]",
+      "{\"results\": 5}",
+      "{\"results\": [{\"substrate\": \"snow\", \"status\": \"converged\", \"design\": {\"ballast_diameter_m\": \"x\"}}]}",
+      "{\"results\": [{\"substrate\": \"snow\", \"status\": \"converged\"}]}",
+      "not json",
+  };
+  for (const auto& shape : shapes) {
+    const std::string json = file("");
+    std::ofstream(json) << shape;
+    const std::string replay = file("problem: paper_maarco.yaml\nsubstrate: snow\ndesign: {from_optimize: " + json +
+                                    "}\npayload: optimum\nmotors: {both: {mode: constant, torque: 1 N m}}\nduration: 1 s\n");
+    expect_bad_input(run("replay " + replay), {replay + ":", "design.from_optimize"}, shape);
+  }
+}
+
+TEST_F(CliFile, ManifestTypesExitTwoNamingStudyAndKey) {
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {"all_terrain: maybe", "studies.a.all_terrain"},
+      {"samples: {count: 2, seed: -1}", "studies.a.samples.seed"},
+      {"samples: {count: 2, keys: {drive.blade_height: [5 mm, 8 zz]}}", "studies.a.samples.keys.drive.blade_height"},
+      {"samples: {count: 2, keys: {drive.blade_height: 5 mm}}", "studies.a.samples.keys.drive.blade_height"},
+      {"samples: {count: many}", "studies.a.samples.count"},
+      {"parameters: {drive.blade_height: {range: [4 mm, 9 mm, {n: 3}]}}", "studies.a.parameters.drive.blade_height"},
+      {"substrates: [{a: 1}]", "studies.a.substrates"},
+  };
+  for (const auto& [extra, key] : cases) {
+    const std::string m = file("studies:\n  - {name: a, kind: payload, problems: [" + kPaper + "], " + extra + "}\n");
+    const fs::path out = fs::temp_directory_path() / ("screwprop_manifest_types_" + std::to_string(::getpid()));
+    expect_bad_input(run("batch " + m + " --quiet --out " + out.string()), {m + ":", key}, extra);
+    fs::remove_all(out);
+  }
+}
+
+// --- One pitch rule for every command (issue 10 item 8): a file's pitch key is given at the file's geometry;
+// model.pitch_mode says which of phi and P holds when D or h change, in payload --set, sweep, batch and replay. ---
+
+namespace {
+double first_payload(const std::string& json_text) {
+  const auto j = nlohmann::json::parse(json_text);
+  return j["results"][0]["max_payload_kg"].get<double>();
+}
+double sweep_payload(const std::string& csv_path) {
+  std::ifstream f(csv_path);
+  std::string line;
+  std::getline(f, line);
+  std::getline(f, line);
+  std::stringstream row(line);
+  std::string field;
+  for (int i = 0; i < 5; ++i) std::getline(row, field, ',');
+  return std::stod(field);
+}
+}  // namespace
+
+TEST_F(CliFile, OnePitchRuleForEveryCommand) {
+  const std::string only_length = replace(paper_text(), "  pitch_angle: 10 deg       # phi (Table 2)\n", "");
+  for (const char* mode : {"fixed_angle", "fixed_length"}) {
+    const std::string problem = file(replace(only_length, "pitch_mode: fixed_angle", std::string("pitch_mode: ") + mode));
+    const std::string set = " --set drive.blade_height=18mm";
+    const CmdResult pay = run("payload " + problem + " --substrate snow --json" + set);
+    ASSERT_EQ(pay.code, 0) << pay.err;
+    const double payload = first_payload(pay.out);
+
+    const fs::path out = fs::temp_directory_path() / ("screwprop_pitch_rule_" + std::to_string(::getpid()));
+    const CmdResult sw = run("sweep " + problem + " --substrate snow --x drive.blade_height=18mm:18mm:1 --y "
+                             "drive.length=1x:1x:1 --out " + out.string());
+    ASSERT_EQ(sw.code, 0) << sw.err;
+    EXPECT_DOUBLE_EQ(sweep_payload((out / "snow.csv").string()), payload) << mode;
+
+    const std::string manifest = file("studies:\n  - {name: p, kind: payload, problems: [" + problem +
+                                      "], substrates: [snow], parameters: {drive.blade_height: 18mm}}\n");
+    const CmdResult bat = run("batch " + manifest + " --quiet --out " + (out / "batch").string());
+    ASSERT_EQ(bat.code, 0) << bat.err;
+    std::ifstream csv(out / "batch" / "results.csv");
+    std::string header, row;
+    std::getline(csv, header);
+    std::getline(csv, row);
+    EXPECT_NE(row.find(nlohmann::json(payload).dump()), std::string::npos) << mode << ": " << row;
+
+    const std::string replay = file("problem: " + problem + "\nsubstrate: snow\npayload: 1 kg\nmotors: {both: {mode: constant, "
+                                    "torque: 0.1 N m}}\nduration: 0.1 s\n");
+    const CmdResult rep = run("replay " + replay + " --json --set problem.drive.blade_height=18mm");
+    ASSERT_NE(rep.code, 2) << rep.err;
+    EXPECT_DOUBLE_EQ(nlohmann::json::parse(rep.out)["max_payload_kg"].get<double>(), payload) << mode;
+    fs::remove_all(out);
+  }
 }
