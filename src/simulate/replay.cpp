@@ -9,6 +9,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <numbers>
 #include <stdexcept>
@@ -36,6 +37,7 @@ struct Integration {
   PlanarParameters p;
   std::array<Regime, 2> regime{Regime::stick, Regime::stick};
   std::exception_ptr error;
+  void* cvode = nullptr;  ///< for the error weights and the step in jacobian()
 };
 
 PlanarState mechanical(const double* y) { return Eigen::Map<const PlanarState>(y); }
@@ -82,6 +84,47 @@ int rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* data) {
   } catch (...) {
     c.error = std::current_exception();
     return -1;  // unrecoverable: CVODE stops
+  }
+}
+
+// The Jacobian of rhs: CVODE's own difference quotients (cvLsDenseDQJac) with a floor on the increment. CVODE
+// takes a state's increment from sqrt(eps) |y_j| or, for a state near zero, from its error weight, i.e. from the
+// absolute tolerance: on a long straight run beta, y, their rates and the PI integrators sit at roundoff level,
+// their increments fall to 1e-20 and below, the columns become roundoff noise, and the Newton iteration fails
+// over and over (steps of 0.01 s, and a 1e6 s replay that takes hours). The floor: 1e-4 friction_speed for the
+// rates (the regularised friction bends on the scale friction_speed where a contact point is nearly at rest),
+// sqrt(eps) for the other states (SI units).
+int jacobian(sunrealtype t, N_Vector yv, N_Vector fy, SUNMatrix J, void* data, N_Vector tmp, N_Vector, N_Vector) {
+  auto& c = *static_cast<Integration*>(data);
+  try {
+    std::array<double, kStates> y{}, f{};
+    std::copy_n(N_VGetArrayPointer(yv), kStates, y.begin());
+    const double* f0 = N_VGetArrayPointer(fy);
+    // CVODE's increment (cvLsDenseDQJac): max(sqrt(eps) |y_j|, 1000 |h| eps N ||f||_wrms / ewt_j) ...
+    double h = 0;
+    CVodeGetCurrentStep(c.cvode, &h);
+    CVodeGetErrWeights(c.cvode, tmp);
+    const double* ewt = N_VGetArrayPointer(tmp);
+    double fnorm = 0;
+    for (int k = 0; k < kStates; ++k) fnorm += (f0[k] * ewt[k]) * (f0[k] * ewt[k]);
+    fnorm = std::sqrt(fnorm / static_cast<double>(kStates));
+    constexpr double eps = std::numeric_limits<double>::epsilon();
+    const double sqrt_eps = std::sqrt(eps), min_inc = fnorm > 0 ? 1000 * std::abs(h) * eps * static_cast<double>(kStates) * fnorm : 1.0;
+    for (int j = 0; j < kStates; ++j) {
+      // ... and the floor.
+      const bool rate = j >= planar::kCoordinates && j < PlanarState::RowsAtCompileTime;
+      const double floor = rate ? 1e-4 * c.p.friction_speed : sqrt_eps;
+      const double yj = y[j], inc = std::max({sqrt_eps * std::abs(yj), min_inc / ewt[j], floor});
+      y[j] = yj + inc;
+      closed_loop(c, t, y.data(), f.data());
+      y[j] = yj;
+      double* col = SUNDenseMatrix_Column(J, j);
+      for (int k = 0; k < kStates; ++k) col[k] = (f[k] - f0[k]) / inc;
+    }
+    return 0;
+  } catch (...) {
+    c.error = std::current_exception();
+    return -1;
   }
 }
 
@@ -195,7 +238,7 @@ ReplayResult run_replay(const ReplayInput& input) {
     throw std::invalid_argument("replay: duration, output interval and tolerances must be positive");
   if (in.heading.enabled && (in.motors[0].mode != MotorCommand::Mode::speed || in.motors[1].mode != MotorCommand::Mode::speed))
     throw std::invalid_argument("replay: heading control needs both drives under speed control");
-  Integration c{&in, planar_parameters(in.vehicle, in.substrate, st), {Regime::stick, Regime::stick}, nullptr};
+  Integration c{&in, planar_parameters(in.vehicle, in.substrate, st), {Regime::stick, Regime::stick}, nullptr, nullptr};
   in.motors = resolved_motors(in, c.p);
   const Geometry geometry = valid_geometry(in.vehicle);
   ReplayResult out;
@@ -214,10 +257,12 @@ ReplayResult run_replay(const ReplayInput& input) {
   if (!cv.mem) throw std::runtime_error("CVODE: CVodeCreate failed");
   check(CVodeInit(cv.mem, rhs, 0.0, cv.y), "CVodeInit");
   check(CVodeSetUserData(cv.mem, &c), "CVodeSetUserData");
+  c.cvode = cv.mem;
   check(CVodeSStolerances(cv.mem, st.relative_tolerance, st.absolute_tolerance), "CVodeSStolerances");
   cv.A = SUNDenseMatrix(kStates, kStates, cv.ctx);
   cv.LS = SUNLinSol_Dense(cv.y, cv.A, cv.ctx);
   check(CVodeSetLinearSolver(cv.mem, cv.LS, cv.A), "CVodeSetLinearSolver");
+  check(CVodeSetJacFn(cv.mem, jacobian), "CVodeSetJacFn");
   check(CVodeRootInit(cv.mem, kRoots, roots), "CVodeRootInit");
   CVodeSetNoInactiveRootWarn(cv.mem);
   check(CVodeSetMaxNumSteps(cv.mem, 1000000), "CVodeSetMaxNumSteps");
@@ -318,7 +363,7 @@ ReplayResult run_replay(const ReplayInput& input) {
 
 Linearization linearize_straight(const ReplayInput& input) {
   ReplayInput in = input;
-  Integration c{&in, planar_parameters(in.vehicle, in.substrate, in.settings), {Regime::stick, Regime::stick}, nullptr};
+  Integration c{&in, planar_parameters(in.vehicle, in.substrate, in.settings), {Regime::stick, Regime::stick}, nullptr, nullptr};
   in.motors = resolved_motors(in, c.p);
   const MotorCommand& m = in.motors[0];
   if (m.mode != MotorCommand::Mode::speed || !(in.motors[0] == in.motors[1]))

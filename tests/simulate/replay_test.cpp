@@ -502,3 +502,19 @@ TEST(Replay, UtilisationIsAtMostOneInEveryStickSampleOfTheReplays) {
   }
   EXPECT_EQ(files, 16);
 }
+
+TEST(YawStability, AMillionSecondsStraightAreCheap) {
+  // 1e6 s of the verification optima, sampled every 1e4 s: in stick, beta at roundoff, and few steps (the
+  // Jacobian's increments keep the Newton iteration converging when beta and y sit at roundoff level).
+  for (const char* sub : kSubstrates) {
+    const ReplayFile rf = verification_replay(sub, {"duration=1e6 s", "output_interval=1e4 s"});
+    const ReplayResult r = run_replay(rf.input);
+    EXPECT_TRUE(r.events.empty()) << sub;
+    double worst = 0;
+    for (const auto& s : r.samples) worst = std::max(worst, std::abs(s.state[planar::beta]));
+    EXPECT_LT(worst, 1e-6) << sub;
+    EXPECT_LT(r.steps, 100000) << sub;
+    EXPECT_TRUE(verify(r, rf.expect, true).passed) << sub;
+    std::cout << fmt::format("{:12s} 1e6 s: max |beta| {:.3g} rad, {} steps\n", sub, worst, r.steps);
+  }
+}
