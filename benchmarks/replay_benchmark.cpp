@@ -1,5 +1,6 @@
 // Benchmarks of the transient replay (issue targets: 30 s of straight-line motion <= 50 ms, a 30 s turn
-// <= 200 ms), on the paper's rover under speed control, outputs every 0.05 s.
+// <= 200 ms), on the paper's rover under speed control, outputs every 0.05 s; and 1000 s straight under heading
+// control, outputs every 10 s.
 #include <benchmark/benchmark.h>
 
 #include "../tests/test_support.hpp"
@@ -46,5 +47,14 @@ BENCHMARK(BM_Replay30sStraight)->Unit(benchmark::kMillisecond);
 
 static void BM_Replay30sTurn(benchmark::State& state) { run(state, input(0.12, 0.18)); }
 BENCHMARK(BM_Replay30sTurn)->Unit(benchmark::kMillisecond);
+
+static void BM_Replay1000sStraightHeading(benchmark::State& state) {
+  ReplayInput in = input(0.15, 0.15);
+  in.heading = {true, 0.5, 0.1, 0.0};  // kp 0.5 m/s, kd 0.1 m, beta_ref 0
+  in.settings.duration = 1000;
+  in.settings.output_interval = 10;
+  run(state, in);
+}
+BENCHMARK(BM_Replay1000sStraightHeading)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();
