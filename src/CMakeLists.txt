@@ -44,7 +44,7 @@ screwprop_area(simulate
   PRIVATE fmt::fmt SUNDIALS::cvode)
 screwprop_area(config
   SOURCES config/errors.cpp config/quantity.cpp config/problem_file.cpp config/optimize_section.cpp
-          config/replay_file.cpp
+          config/replay_file.cpp config/design_json.cpp
   PUBLIC screwprop_optimize screwprop_simulate
   PRIVATE fmt::fmt yaml-cpp)
 screwprop_area(io SOURCES io/atomic_file.cpp)
@@ -58,7 +58,8 @@ screwprop_area(report
   PRIVATE fmt::fmt
   VERSION)
 screwprop_area(batch
-  SOURCES batch/manifest.cpp batch/uncertainty.cpp batch/batch_runner.cpp
+  SOURCES batch/manifest.cpp batch/manifest_validation.cpp batch/case_inputs.cpp batch/case_file.cpp batch/uncertainty.cpp
+          batch/batch_runner.cpp
   PUBLIC screwprop_config
   PRIVATE screwprop_study screwprop_report screwprop_io fmt::fmt yaml-cpp nlohmann_json::nlohmann_json Boost::headers
           Threads::Threads

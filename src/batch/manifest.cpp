@@ -117,7 +117,7 @@ Distribution read_distribution(const YAML::Node& n, const std::string& file, con
 }
 }  // namespace
 
-Manifest load_manifest(const std::string& path) {
+Manifest load_manifest(const std::string& path, const ManifestLimits& limits) {
   Manifest m;
   m.path = path;
   if (!fs::exists(path)) throw ConfigError(path, "", 0, "no such file");
@@ -145,6 +145,7 @@ Manifest load_manifest(const std::string& path) {
     const std::string name = st["name"] ? st["name"].as<std::string>() : fmt::format("study{}", names.size() + 1);
     if (!names.insert(name).second) throw ConfigError(path, "studies." + name, line_of(st), "duplicate study name");
     const std::string where = "studies." + name;
+    m.studies.push_back(name);
     for (const auto& kv : st) {
       const std::string k = kv.first.as<std::string>();
       if (std::find(kStudyKeys.begin(), kStudyKeys.end(), k) == kStudyKeys.end()) {
@@ -178,6 +179,12 @@ Manifest load_manifest(const std::string& path) {
     for (const auto& s : solvers)
       if (!parse_solver(s)) throw ConfigError(path, where + ".solvers", line_of(st["solvers"]), fmt::format("'{}' is not one of {}", s, solver_names()));
     if (solvers.empty()) solvers.push_back(kind == StudyKind::optimize ? "ipopt" : "");
+    // Expansion limit: checked on the counts before the product is built.
+    auto check_count = [&](std::size_t count, const std::string& key) {
+      if (count > limits.max_cases)
+        throw ConfigError(path, where + "." + key, line_of(st[key]),
+                          fmt::format("expands to {} cases, more than the limit of {} (--max-cases)", count, limits.max_cases));
+    };
     const bool all_terrain = st["all_terrain"] && st["all_terrain"].as<bool>();
 
     // Parameter sets: the cartesian product of the axes, then seeded uniform samples.
@@ -187,6 +194,7 @@ Manifest load_manifest(const std::string& path) {
       for (const auto& kv : params) {
         const std::string key = kv.first.as<std::string>();
         const auto values = axis_values(key, kv.second, path, where + ".parameters." + key);
+        check_count(sets.size() * values.size(), "parameters");
         std::vector<std::vector<std::pair<std::string, std::string>>> next;
         for (const auto& s : sets)
           for (const auto& v : values) {
@@ -200,6 +208,7 @@ Manifest load_manifest(const std::string& path) {
     if (const YAML::Node smp = st["samples"]) {
       const int count = smp["count"] ? smp["count"].as<int>(0) : 0;
       if (count < 1) throw ConfigError(path, where + ".samples.count", line_of(smp), "must be a whole number >= 1");
+      check_count(sets.size() * static_cast<std::size_t>(count), "samples");
       std::mt19937_64 rng(smp["seed"] ? smp["seed"].as<std::uint64_t>() : 1);
       std::vector<std::vector<std::pair<std::string, std::string>>> next;
       for (const auto& s : sets)
@@ -211,6 +220,8 @@ Manifest load_manifest(const std::string& path) {
             if (!spec || !kv.second.IsSequence() || kv.second.size() != 2)
               throw ConfigError(path, where + ".samples.keys." + key, line_of(kv.second), "needs a numeric problem key and [lo, hi]");
             const double lo = parse_quantity(kv.second[0].Scalar(), spec->dimension), hi = parse_quantity(kv.second[1].Scalar(), spec->dimension);
+            if (!(lo <= hi))
+              throw ConfigError(path, where + ".samples.keys." + key, line_of(kv.second), fmt::format("bad bounds [{}, {}]: need lo <= hi", lo, hi));
             // u in [0, 1) from 53 random bits: the same on every platform, unlike std::uniform_real_distribution.
             const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
             const double v = lo + (hi - lo) * u;
@@ -258,8 +269,13 @@ Manifest load_manifest(const std::string& path) {
           throw ConfigError(path, where + ".problems", line_of(st["problems"]), e.what());
         }
       }
-      if (kind == StudyKind::replay || (kind == StudyKind::optimize && all_terrain)) file_subs = {kind == StudyKind::replay ? "" : fmt::format("{}", fmt::join(file_subs, "+"))};
-      for (const auto& sub : file_subs)
+      std::vector<std::vector<std::string>> sub_lists;
+      if (kind == StudyKind::replay) sub_lists = {{}};
+      else if (kind == StudyKind::optimize && all_terrain) sub_lists = {file_subs};
+      else
+        for (const auto& s : file_subs) sub_lists.push_back({s});
+      check_count(static_cast<std::size_t>(index) + sub_lists.size() * solvers.size() * sets.size(), "problems");
+      for (const auto& sub_list : sub_lists)
         for (const auto& solver : solvers)
           for (const auto& set : sets) {
             BatchCase c;
@@ -267,16 +283,16 @@ Manifest load_manifest(const std::string& path) {
             c.study = name;
             c.kind = kind;
             c.file = file;
-            c.substrate = sub;
-            c.solver = solver;
+            c.substrates = sub_list;
+            if (!solver.empty()) c.solver = parse_solver(solver);
             c.all_terrain = all_terrain;
             c.sets = set;
             c.sweep_x = sx;
             c.sweep_y = sy;
             c.uncertainty = unc;
-            const std::string canon = fmt::format("{}|{}|{}|{}|{}|{}|{}|{}|{}", name, kind_text, fs::path(file).filename().string(), sub, solver,
-                                                  all_terrain, c.label(), sx, sy);
-            c.id = fmt::format("{:06d}-{:016x}", c.index, fnv1a(canon));
+            const std::string canon = fmt::format("{}|{}|{}|{}|{}|{}|{}|{}|{}", name, kind_text, fs::path(file).filename().string(),
+                                                  c.substrate_label(), solver, all_terrain, c.label(), sx, sy);
+            c.slot = fmt::format("{:06d}-{:016x}", c.index, fnv1a(canon));
             m.cases.push_back(std::move(c));
           }
     }

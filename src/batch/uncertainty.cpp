@@ -8,6 +8,8 @@
 #include <numbers>
 #include <random>
 
+#include "screwprop/batch/limits.hpp"
+#include "screwprop/model/check.hpp"
 #include "screwprop/model/payload.hpp"
 
 namespace screwprop {
@@ -42,7 +44,8 @@ double ReliabilityResult::probability_of_failure(double payload) const {
   return static_cast<double>(it - sample_payloads.begin()) / static_cast<double>(sample_payloads.size());
 }
 
-ReliabilityResult reliability_study(const Vehicle& v, const Substrate& s, const UncertaintySpec& spec) {
+ReliabilityResult reliability_study(const Vehicle& v, const Substrate& s, const UncertaintySpec& spec,
+                                    const std::atomic<bool>* cancel) {
   ReliabilityResult out;
   const PayloadResult nominal = max_payload(v, s);
   out.nominal_payload = nominal.status == PayloadStatus::ok ? nominal.max_payload : nominal.status == PayloadStatus::unbounded ? INFINITY : 0;
@@ -52,6 +55,7 @@ ReliabilityResult reliability_study(const Vehicle& v, const Substrate& s, const 
     return it == spec.distributions.end() ? nullptr : &it->second;
   };
   for (int k = 0; k < spec.samples; ++k) {
+    if (cancel && cancel->load()) throw std::runtime_error("uncertainty study cancelled");
     for (int attempt = 0;; ++attempt) {
       Vehicle vv = v;
       Substrate ss = s;
@@ -68,20 +72,29 @@ ReliabilityResult reliability_study(const Vehicle& v, const Substrate& s, const 
       if (get("mu_substrate")) vv.contact.mu_substrate = mu2;
       const bool valid = ss.cohesion >= 0 && ss.friction_angle > 0 && ss.friction_angle < std::numbers::pi / 2 && ss.density > 0 &&
                          vv.contact.mu_drive >= 0 && vv.contact.mu_substrate >= 0;
-      if (!valid && attempt < 100) {
+      if (!valid) {
         ++out.rejected;
+        if (attempt + 1 >= kMaxRedraws)
+          throw std::runtime_error(fmt::format("sample {}: {} draws in a row fell outside the model's domain; the distributions are too wide "
+                                               "for this substrate", k + 1, kMaxRedraws));
         continue;
       }
       try {
         const PayloadResult r = max_payload(vv, ss);
         out.sample_payloads.push_back(r.status == PayloadStatus::ok ? r.max_payload
                                       : r.status == PayloadStatus::unbounded ? std::numeric_limits<double>::infinity() : 0.0);
-      } catch (const std::exception&) {
+      } catch (const DesignError&) {
         out.sample_payloads.push_back(0.0);  // e.g. a self-locking helix with this mu1: no motion at all
+        ++out.no_motion;
       }
       break;
     }
   }
+  const double rate = static_cast<double>(out.rejected) / static_cast<double>(out.rejected + spec.samples);
+  if (rate > kMaxRejectionRate)
+    throw std::runtime_error(fmt::format("{:.1f}% of the draws fell outside the model's domain (limit {:.0f}%): the distributions are too "
+                                         "wide for this substrate, and the redrawn samples would not follow them",
+                                         100 * rate, 100 * kMaxRejectionRate));
   std::sort(out.sample_payloads.begin(), out.sample_payloads.end());
   // P(failure at m) = #{m*_i <= m} / n stays <= 1 - R exactly while m < m*_(k), the (k+1)-th smallest sample,
   // k = floor((1 - R) n): that sample is the reliable payload (a supremum, approached from below).

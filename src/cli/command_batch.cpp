@@ -1,75 +1,48 @@
 // `screwprop batch` and `screwprop merge`.
 #include <fmt/format.h>
 
-#include <filesystem>
-#include <fstream>
+#include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <map>
-#include <nlohmann/json.hpp>
 #include <sstream>
+#include <filesystem>
 
 #include "screwprop/batch/batch_runner.hpp"
 #include "screwprop/cli/commands.hpp"
-#include "screwprop/report/json.hpp"
-#include "screwprop/report/table.hpp"
 #include "screwprop/config/errors.hpp"
+#include "screwprop/report/table.hpp"
 
 namespace screwprop::cli {
 namespace fs = std::filesystem;
 
 namespace {
 // The summary table: per study its counts and, for studies of up to 24 cases, every case.
-void print_summary(const std::string& dir) {
-  std::ifstream f(fs::path(dir) / "results.csv");
-  std::string header, line;
-  std::getline(f, header);
+void print_summary(const std::vector<ResultRow>& rows) {
   struct Study {
     int cases = 0, good = 0;
-    std::vector<std::vector<std::string>> rows;
+    std::vector<const ResultRow*> rows;
   };
   std::map<std::string, Study> studies;
   std::vector<std::string> order;
-  // The table's own CSV: fields may be quoted; split honouring quotes.
-  auto split = [](const std::string& s) {
-    std::vector<std::string> out;
-    std::string cur;
-    bool quoted = false;
-    for (std::size_t i = 0; i < s.size(); ++i) {
-      const char ch = s[i];
-      if (quoted) {
-        if (ch == '"' && i + 1 < s.size() && s[i + 1] == '"') cur += '"', ++i;
-        else if (ch == '"') quoted = false;
-        else cur += ch;
-      } else if (ch == '"') {
-        quoted = true;
-      } else if (ch == ',') {
-        out.push_back(cur);
-        cur.clear();
-      } else {
-        cur += ch;
-      }
-    }
-    out.push_back(cur);
-    return out;
-  };
-  while (std::getline(f, line)) {
-    const auto c = split(line);
-    if (c.size() < 11) continue;
-    auto& st = studies[c[2]];
-    if (st.cases == 0) order.push_back(c[2]);
+  for (const auto& r : rows) {
+    auto& st = studies[r.study];
+    if (st.cases == 0) order.push_back(r.study);
     ++st.cases;
-    const std::string& status = c[8];
-    st.good += status == "ok" || status == "converged" || status == "passed";
-    std::string params = c[7].size() > 40 ? c[7].substr(0, 37) + "..." : c[7];
-    st.rows.push_back({c[2], c[3], fs::path(c[4]).stem().string(), c[5], c[6], params, status, c[9], c[10]});
+    st.good += r.good();
+    st.rows.push_back(&r);
   }
   Table t({"study", "kind", "file", "substrate", "solver", "parameters", "status", "output", "value"});
   for (const auto& name : order) {
     const auto& st = studies[name];
     if (st.cases <= 24) {
-      for (const auto& r : st.rows) t.add(r);
+      for (const ResultRow* r : st.rows)
+        t.add({r->study, r->kind, fs::path(r->file).stem().string(), r->substrate, r->solver,
+               r->parameters.size() > 40 ? r->parameters.substr(0, 37) + "..." : r->parameters, r->status, r->primary_output,
+               r->primary_value});
     } else {
-      t.add({name, st.rows[0][1], "", "", "", fmt::format("{} cases", st.cases), fmt::format("{} good", st.good), st.rows[0][7], "(see results.csv)"});
+      t.add({name, st.rows[0]->kind, "", "", "", fmt::format("{} cases", st.cases), fmt::format("{} good", st.good),
+             st.rows[0]->primary_output, "(see results.csv)"});
     }
   }
   std::cout << t.str();
@@ -77,12 +50,17 @@ void print_summary(const std::string& dir) {
 }  // namespace
 
 int run_batch_command(const BatchArgs& a) {
-  const Manifest m = load_manifest(a.manifest);
+  if (a.max_cases < 1) throw ConfigError("--max-cases", "--max-cases", 0, "needs at least 1");
+  if (!(a.case_timeout > 0 && a.case_timeout <= 1e7))
+    throw ConfigError("--case-timeout", "--case-timeout", 0, fmt::format("{} s: give a limit in (0, 1e7] s", a.case_timeout));
+  if (a.jobs < 1 || a.jobs > kMaxJobs) throw ConfigError("-j", "-j", 0, fmt::format("{} jobs: give 1 to {}", a.jobs, kMaxJobs));
   BatchOptions o;
   o.jobs = a.jobs;
   o.out = a.out;
   o.resume = a.resume;
   o.quiet = a.quiet;
+  o.case_timeout = a.case_timeout;
+  o.max_cases = a.max_cases;
   if (!a.shard.empty()) {
     int k = 0, n = 0;
     char slash = 0;
@@ -92,19 +70,36 @@ int run_batch_command(const BatchArgs& a) {
     o.shard_index = k;
     o.shard_count = n;
   }
-  if (a.jobs < 1) throw ConfigError("-j", "-j", 0, "needs at least one job");
+  const Manifest m = prepare_manifest(a.manifest, ManifestLimits{a.max_cases});
   install_batch_signal_handlers();
   const BatchSummary s = run_batch(m, o);
-  std::cout << fmt::format("{}: {} cases selected ({} already done), {} run: {} finished, {} failed, in {:.2f} s{}\n", m.name, s.selected,
-                           s.skipped, s.run, s.ok, s.failed, s.seconds, s.interrupted ? " (interrupted: --resume finishes it)" : "");
-  if (!a.quiet) print_summary(a.out);
-  if (s.interrupted) return 130;
-  return s.failed ? kExitNotConverged : kExitOk;
+  for (const auto& note : s.notes) std::cerr << note << "\n";
+  std::cout << fmt::format("{}: {} cases selected ({} already done), {} run: {} finished, {} failed{}, in {:.2f} s{}\n", m.name, s.selected,
+                           s.skipped, s.run, s.ok, s.failed, s.timed_out ? fmt::format(" ({} past --case-timeout)", s.timed_out) : "",
+                           s.seconds, s.interrupted ? " (interrupted: --resume finishes it)" : "");
+  int code = s.interrupted ? 130 : s.failed ? kExitNotConverged : kExitOk;
+  if (!s.error.empty()) {
+    std::cerr << fmt::format("screwprop: error: the batch stopped: {}; the {} finished cases are on disk, --resume finishes it\n", s.error,
+                             s.skipped + s.run);
+    code = kExitBatchStopped;
+  } else if (!a.quiet) {
+    print_summary(s.rows);
+  }
+  if (s.abandoned > 0) {
+    // Case threads still running (past their time limit, or after a second signal) would race the
+    // destructors of static objects: leave without running them.
+    std::cout.flush();
+    std::fflush(nullptr);
+    std::_Exit(code);
+  }
+  return code;
 }
 
 int run_merge(const MergeArgs& a) {
-  const int rows = merge_batches(a.dirs, a.out);
-  std::cout << fmt::format("merged {} folders: {} cases in {}\n", a.dirs.size(), rows, a.out);
+  const MergeResult r = merge_batches(a.dirs, a.out, a.allow_partial);
+  for (const auto& w : r.warnings) std::cerr << "screwprop: warning: " << w << "\n";
+  std::cout << fmt::format("merged {} folders: {} cases in {}{}\n", a.dirs.size(), r.rows.size(), a.out,
+                           r.warnings.empty() ? "" : " (partial: see the warnings)");
   return kExitOk;
 }
 

@@ -31,9 +31,9 @@ std::string unit_hint(const Dimension& d) { return d == dim::none ? "-" : si_uni
 
 // The --json answer of check and payload: the envelope with one object per substrate.
 template <class Result>
-nlohmann::json per_substrate_json(const std::string& command, const Problem& p, const std::vector<Substrate>& subs,
-                                  const std::vector<Result>& results) {
-  auto out = envelope(command, p, p.vehicle);
+nlohmann::json per_substrate_json(const std::string& command, const Problem& p, const std::vector<std::string>& overrides,
+                                  const std::vector<Substrate>& subs, const std::vector<Result>& results) {
+  auto out = envelope(command, p, p.vehicle, overrides);
   for (std::size_t i = 0; i < subs.size(); ++i) {
     auto j = to_json(results[i]);
     j["substrate"] = subs[i].name;
@@ -68,7 +68,7 @@ int run_check(const CommonArgs& args) {
   for (const auto& s : subs) results.push_back(check_design(p.vehicle, s));
 
   if (args.json) {
-    auto out = per_substrate_json("check", p, subs, results);
+    auto out = per_substrate_json("check", p, args.sets, subs, results);
     out["payload_kg"] = p.vehicle.rover.payload;
     std::cout << out.dump(2) << "\n";
     return kExitOk;
@@ -113,7 +113,7 @@ int run_payload(const CommonArgs& args) {
   std::vector<PayloadResult> results;
   for (const auto& s : subs) results.push_back(max_payload(p.vehicle, s));
   if (args.json) {
-    std::cout << per_substrate_json("payload", p, subs, results).dump(2) << "\n";
+    std::cout << per_substrate_json("payload", p, args.sets, subs, results).dump(2) << "\n";
     return kExitOk;
   }
   Table t({"substrate", "status", "max payload [kg]", "U at max"});

@@ -46,7 +46,7 @@ int run_optimize(const CommonArgs& args, const OptimizeArgs& opt) {
       results.emplace_back(s.name, optimize_design(p.vehicle, {s}, section.spec, solver, so));
     }
   }
-  auto out = envelope("optimize", p, p.vehicle);
+  auto out = envelope("optimize", p, p.vehicle, args.sets);
   out["all_terrain"] = opt.all_terrain;
   out["safety_factor"] = section.spec.safety_factor;
   bool all_converged = true;

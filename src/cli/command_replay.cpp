@@ -20,6 +20,7 @@ int run_replay(const ReplayArgs& args) {
   const Verification v = verify(r, rf.expect, rf.input.motors[0] == rf.input.motors[1]);
   nlohmann::json out{{"command", "replay"},
                      {"replay", rf.path},
+                     {"overrides", args.sets},
                      {"name", rf.name},
                      {"description", rf.description},
                      {"problem", rf.problem.path},

@@ -19,7 +19,7 @@ int run_sweep(const CommonArgs& args, const SweepArgs& sweep) {
   const SweepAxis y = parse_axis(sweep.y, p.vehicle, "--y");
   if (x.key == y.key) throw ConfigError("--y", y.key, 0, "sweeps the same key as --x");
 
-  auto out = envelope("sweep", p, p.vehicle);
+  auto out = envelope("sweep", p, p.vehicle, args.sets);
   out["x"] = {{"key", x.key}, {"values_si", x.values}};
   out["y"] = {{"key", y.key}, {"values_si", y.values}};
   Table t({"substrate", "points", "ok", "infeasible", "unbounded", "invalid", "max payload [kg]", "csv"});
@@ -30,12 +30,12 @@ int run_sweep(const CommonArgs& args, const SweepArgs& sweep) {
     int counts[4] = {0, 0, 0, 0};
     double best = 0;
     for (const auto& pt : points) {
-      if (pt.status == "ok") {
+      if (pt.status == SweepStatus::ok) {
         ++counts[0];
         best = std::max(best, pt.payload.max_payload);
-      } else if (pt.status == "infeasible") {
+      } else if (pt.status == SweepStatus::infeasible) {
         ++counts[1];
-      } else if (pt.status == "unbounded") {
+      } else if (pt.status == SweepStatus::unbounded) {
         ++counts[2];
       } else {
         ++counts[3];

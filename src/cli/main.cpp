@@ -4,6 +4,7 @@
 
 #include <iostream>
 
+#include "screwprop/batch/batch_runner.hpp"
 #include "screwprop/cli/commands.hpp"
 #include "screwprop/config/errors.hpp"
 #include "screwprop/model/check.hpp"
@@ -53,10 +54,13 @@ int main(int argc, char** argv) {
   bat->add_option("--shard", batch.shard, "K/N: run the K-th of N deterministic parts");
   bat->add_flag("--resume", batch.resume, "finish a stopped batch in --out without redoing finished cases");
   bat->add_flag("--quiet", batch.quiet, "no progress and no summary table");
+  bat->add_option("--case-timeout", batch.case_timeout, "seconds a case may run before it is abandoned and recorded failed (default 3600)");
+  bat->add_option("--max-cases", batch.max_cases, "refuse a manifest that expands to more cases (default 10000000)");
   MergeArgs merge;
   auto* mer = app.add_subcommand("merge", "join shard folders into what one unsharded run gives");
   mer->add_option("dirs", merge.dirs, "batch output folders")->required();
-  mer->add_option("--out", merge.out, "merged output folder")->required();
+  mer->add_option("--out", merge.out, "merged output folder (new or empty)")->required();
+  mer->add_flag("--allow-partial", merge.allow_partial, "merge missing or incomplete shards too, with a warning for each");
 
   auto* keys = app.add_subcommand("keys", "list every key of problem and substrate files, with units and options");
 
@@ -78,6 +82,9 @@ int main(int argc, char** argv) {
   } catch (const screwprop::ConfigError& e) {
     std::cerr << "screwprop: error: " << e.what() << "\n";
     return kExitBadInput;
+  } catch (const screwprop::BatchOutputError& e) {
+    std::cerr << "screwprop: error: " << e.what() << "\n";
+    return kExitBatchStopped;
   } catch (const screwprop::DesignError& e) {
     std::cerr << "screwprop: error: " << e.what() << "\n";
     return kExitBadInput;

@@ -155,6 +155,7 @@ void check_vehicle(const Vehicle& v, const std::string& origin) {
 Problem load_problem(const std::string& path, const std::vector<std::string>& overrides) {
   Problem p;
   p.path = path;
+  p.sources.push_back(path);
   YAML::Node root = load_yaml(path);
   Origin o{path, {}};
   if (!root.IsMap()) o.fail("", root, "a problem file is a map of sections (rover, drive, contact, ...)");
@@ -270,6 +271,7 @@ Problem load_problem(const std::string& path, const std::vector<std::string>& ov
                          name, path));
     }
     Substrate s = load_substrate(file->lexically_normal().string(), substrate_overrides);
+    p.sources.push_back(file->lexically_normal().string());
     p.substrates.push_back(std::move(s));
   }
   p.document = std::make_shared<const ProblemDocument>(ProblemDocument{root});

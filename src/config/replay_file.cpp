@@ -4,6 +4,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "screwprop/config/design_json.hpp"
 #include "screwprop/model/payload.hpp"
 #include "yaml_reading.hpp"
 #include "screwprop/model/units.hpp"
@@ -99,13 +100,7 @@ double apply_optimum(const std::string& json_path, const std::string& label, Veh
     if (r.at("substrate") != label) continue;
     if (r.at("status") != "converged")
       o.fail("design.from_optimize", where, fmt::format("the optimum for {} in {} did not converge", label, json_path));
-    const auto& d = r.at("design");
-    v.drive.ballast_diameter = d.at("ballast_diameter_m");
-    v.drive.blade_height = d.at("blade_height_m");
-    v.drive.pitch_angle = d.at("pitch_angle_deg").get<double>() * kRadiansPerDegree;
-    v.drive.pitch_length = d.at("pitch_length_m");
-    v.drive.length = d.at("length_m");
-    v.drive.sinkage = d.at("sinkage_m");
+    design_from_json(r.at("design"), v.drive);
     return r.at("max_payload_kg");
   }
   o.fail("design.result", where, fmt::format("{} has no result for '{}'", json_path, label));
@@ -147,6 +142,8 @@ ReplayFile load_replay(const std::string& path, const std::vector<std::string>& 
   if (!root["problem"]) o.fail("problem", root, "missing key: the problem file this replay runs");
   const fs::path dir = fs::path(path).parent_path();
   rf.problem = load_problem((dir / root["problem"].as<std::string>()).lexically_normal().string(), problem_overrides);
+  rf.sources.push_back(path);
+  rf.sources.insert(rf.sources.end(), rf.problem.sources.begin(), rf.problem.sources.end());
   if (!root["substrate"]) o.fail("substrate", root, "missing key");
   const std::string sub = root["substrate"].as<std::string>();
   try {
@@ -161,6 +158,7 @@ ReplayFile load_replay(const std::string& path, const std::vector<std::string>& 
     const std::string json = (dir / d["from_optimize"].as<std::string>()).lexically_normal().string();
     const std::string label = d["result"] ? d["result"].as<std::string>() : sub;
     optimum = apply_optimum(json, label, v, o, d);
+    rf.sources.push_back(json);
   }
   try {
     check_vehicle(v, path);

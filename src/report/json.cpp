@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "screwprop/config/design_json.hpp"
 #include "screwprop/version.hpp"
 #include "screwprop/model/units.hpp"
 
@@ -65,15 +66,7 @@ nlohmann::json to_json(const DesignResult& r, const std::string& label) {
       {"start_index", r.solve.start_index},
       {"max_violation", r.solve.max_violation},
       {"max_payload_kg", r.max_payload},
-      {"design",
-       {{"ballast_diameter_m", d.ballast_diameter},
-        {"blade_height_m", d.blade_height},
-        {"pitch_angle_deg", d.pitch_angle * kDegreesPerRadian},
-        {"pitch_length_m", d.pitch_length},
-        {"length_m", d.length},
-        {"sinkage_m", d.sinkage},
-        {"drive_mass_kg", r.drive_mass},
-        {"envelope_m", d.ballast_diameter + 2 * d.blade_height}}},
+      {"design", design_to_json(d, r.drive_mass)},
       {"normal_force_n", r.normal_force},
       {"motor_torque_nm", r.motor_torque},
   };
@@ -110,9 +103,10 @@ nlohmann::json options_json(const ModelOptions& o) {
           {"failure_criterion", std::string(option_name(o.failure_criterion))}};
 }
 
-nlohmann::json envelope(const std::string& command, const Problem& p, const Vehicle& v) {
+nlohmann::json envelope(const std::string& command, const Problem& p, const Vehicle& v, const std::vector<std::string>& overrides) {
   return {{"command", command},
           {"problem", p.path},
+          {"overrides", overrides},
           {"name", p.name},
           {"screwprop_version", kVersion},
           {"git_revision", kGitRevision},

@@ -28,6 +28,27 @@ double display(const std::string& key, double si) {
 }
 }  // namespace
 
+std::string_view sweep_status_name(SweepStatus s) {
+  switch (s) {
+    case SweepStatus::ok: return "ok";
+    case SweepStatus::infeasible: return "infeasible";
+    case SweepStatus::unbounded: return "unbounded";
+    case SweepStatus::invalid: return "invalid";
+  }
+  return "?";
+}
+
+namespace {
+SweepStatus sweep_status(PayloadStatus s) {
+  switch (s) {
+    case PayloadStatus::ok: return SweepStatus::ok;
+    case PayloadStatus::infeasible: return SweepStatus::infeasible;
+    case PayloadStatus::unbounded: return SweepStatus::unbounded;
+  }
+  return SweepStatus::invalid;
+}
+}  // namespace
+
 SweepAxis parse_axis(const std::string& text, const Vehicle& base, const std::string& option) {
   const auto eq = text.find('=');
   auto fail = [&](const std::string& key, const std::string& msg) -> SweepAxis {
@@ -78,20 +99,22 @@ SweepAxis parse_axis(const std::string& text, const Vehicle& base, const std::st
   return axis;
 }
 
-std::vector<SweepPoint> run_sweep(const Vehicle& base, const Substrate& sub, const SweepAxis& x, const SweepAxis& y) {
+std::vector<SweepPoint> run_sweep(const Vehicle& base, const Substrate& sub, const SweepAxis& x, const SweepAxis& y,
+                                  const std::atomic<bool>* cancel) {
   std::vector<SweepPoint> out;
   out.reserve(x.values.size() * y.values.size());
   for (std::size_t j = 0; j < y.values.size(); ++j) {
     for (std::size_t i = 0; i < x.values.size(); ++i) {
+      if (cancel && cancel->load()) throw std::runtime_error("sweep cancelled");
       Vehicle v = base;
       set_value(v, x.key, x.values[i]);
       set_value(v, y.key, y.values[j]);
-      SweepPoint pt{x.values[i], y.values[j], x.factors[i], y.factors[j], "", {}, ""};
+      SweepPoint pt{x.values[i], y.values[j], x.factors[i], y.factors[j], SweepStatus::invalid, {}, ""};
       try {
         pt.payload = max_payload(v, sub);
-        pt.status = std::string(status_name(pt.payload.status));
+        pt.status = sweep_status(pt.payload.status);
       } catch (const DesignError& e) {
-        pt.status = "invalid";
+        pt.status = SweepStatus::invalid;
         pt.message = e.what();
       }
       out.push_back(std::move(pt));
@@ -104,13 +127,13 @@ std::string sweep_csv(const SweepAxis& x, const SweepAxis& y, const std::vector<
   std::string out = fmt::format("{}{},{}{},x_factor,y_factor,max_payload_kg,status,utilization_at_max,message\n",
                                 x.key, unit_suffix(x.key), y.key, unit_suffix(y.key));
   for (const auto& p : points) {
-    const bool ok = p.payload.status == PayloadStatus::ok && p.status == "ok";
+    const bool ok = p.payload.status == PayloadStatus::ok && p.status == SweepStatus::ok;
     std::string msg = p.message;
     for (auto& ch : msg)
       if (ch == ',' || ch == '\n') ch = ';';
     out += fmt::format("{:.17g},{:.17g},{:.6g},{:.6g},{},{},{},{}\n", display(x.key, p.x), display(y.key, p.y),
                        p.x_factor, p.y_factor, ok ? fmt::format("{:.17g}", p.payload.max_payload) : "",
-                       p.status, ok ? fmt::format("{:.17g}", p.payload.utilization_at_max) : "", msg);
+                       sweep_status_name(p.status), ok ? fmt::format("{:.17g}", p.payload.utilization_at_max) : "", msg);
   }
   return out;
 }

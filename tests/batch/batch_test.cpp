@@ -1,5 +1,6 @@
-// The batch runner as users run it: kill and resume, SIGINT, determinism across -j, shards and merge, and
-// bad manifests.
+// The batch runner as users run it: kill and resume, SIGINT, determinism across -j, shards and merge, bad
+// manifests, and the integrity of what it leaves on disk (stale, corrupt and foreign case files, full disks,
+// time limits, locks).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -15,6 +16,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "screwprop/config/design_json.hpp"
 
 namespace fs = std::filesystem;
 
@@ -34,25 +37,33 @@ fs::path scratch(const std::string& name) {
   return p;
 }
 
-// Runs screwprop with args; returns the exit code. stdout and stderr go to `log`.
+// The program under test; SCREWPROP_TEST_BINARY runs the tests against another build (e.g. an older one,
+// to see a test fail on the defect it covers).
+const char* binary() {
+  const char* env = std::getenv("SCREWPROP_TEST_BINARY");
+  return env && *env ? env : SCREWPROP_BINARY;
+}
+
+// Runs screwprop with args; returns the exit code, or 128 + the signal that ended it. stdout and stderr go to
+// `log`.
 int run(const std::vector<std::string>& args, const fs::path& log = "/dev/null") {
-  std::string cmd = SCREWPROP_BINARY;
+  std::string cmd = binary();
   for (const auto& a : args) cmd += " '" + a + "'";
   cmd += " >" + log.string() + " 2>&1";
   const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;  // std::system: a signal shows as 128 + n from the shell
 }
 
 pid_t spawn(const std::vector<std::string>& args) {
   const pid_t pid = ::fork();
   if (pid == 0) {
-    std::vector<char*> argv{const_cast<char*>(SCREWPROP_BINARY)};
+    std::vector<char*> argv{const_cast<char*>(binary())};
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
     const int devnull = ::open("/dev/null", O_WRONLY);
     ::dup2(devnull, 1);
     ::dup2(devnull, 2);
-    ::execv(SCREWPROP_BINARY, argv.data());
+    ::execv(binary(), argv.data());
     ::_exit(127);
   }
   return pid;
@@ -175,4 +186,326 @@ TEST(Batch, BadManifestsExitTwoNamingTheProblem) {
   }
   EXPECT_EQ(run({"batch", kData + "mixed.batch.yaml", "--shard", "4/3", "--out", (dir / "o").string()}), 2);
   fs::remove_all(dir);
+}
+
+// ---- Integrity: stale results, dropped cases, aborts, merges, manifest mistakes (issue 9) ----
+
+namespace {
+void write(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p, std::ios::binary) << text;
+}
+
+std::string replace(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+// A copy of the paper's problem and its substrates in `dir`, with a manifest of eight payload cases on it.
+fs::path editable_batch(const fs::path& dir, const std::string& name = "editable") {
+  const fs::path src = fs::path(SCREWPROP_SOURCE_DIR) / "problems";
+  fs::create_directories(dir / "p" / "substrates");
+  fs::copy_file(src / "paper_maarco.yaml", dir / "p" / "paper_maarco.yaml");
+  for (const auto& e : fs::directory_iterator(src / "substrates")) fs::copy_file(e.path(), dir / "p" / "substrates" / e.path().filename());
+  const fs::path m = dir / (name + ".batch.yaml");
+  write(m, "name: " + name + "\nstudies:\n  - name: grid\n    kind: payload\n    problems: [p/paper_maarco.yaml]\n"
+           "    parameters: {drive.blade_height: [9 mm, 12 mm]}\n");
+  return m;
+}
+
+std::size_t count(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+fs::path first_case(const fs::path& dir, int index) {
+  char prefix[16];
+  std::snprintf(prefix, sizeof prefix, "%06d-", index);
+  for (const auto& e : fs::directory_iterator(dir / "cases"))
+    if (e.path().filename().string().rfind(prefix, 0) == 0) return e.path();
+  return {};
+}
+}  // namespace
+
+TEST(Integrity, ResumeRedoesExactlyTheCasesWhoseInputFilesChanged) {
+  const fs::path dir = scratch("edited");
+  const fs::path m = editable_batch(dir);
+  const fs::path out = dir / "out", log = dir / "log";
+  ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--quiet"}), 0);
+  const std::string before = read(out / "results.csv");
+
+  // A substrate's cohesion: the two snow cases are redone, and say why.
+  const fs::path snow = dir / "p" / "substrates" / "snow.yaml";
+  write(snow, replace(read(snow), "cohesion: 1.03 kPa", "cohesion: 2.5 kPa"));
+  ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--resume", "--quiet"}, log), 0) << read(log);
+  EXPECT_NE(read(log).find("8 cases selected (6 already done), 2 run"), std::string::npos) << read(log);
+  EXPECT_NE(read(log).find("2 finished cases redone because their inputs changed (snow.yaml changed: 2)"), std::string::npos) << read(log);
+  const fs::path fresh = dir / "fresh";
+  ASSERT_EQ(run({"batch", m.string(), "--out", fresh.string(), "--quiet"}), 0);
+  EXPECT_EQ(read(out / "results.csv"), read(fresh / "results.csv"));
+  EXPECT_NE(read(out / "results.csv"), before);
+  EXPECT_EQ(case_files(out).size(), 8u);  // no stale case file left beside its replacement
+
+  // A drive length in the problem file: every case is redone.
+  const fs::path problem = dir / "p" / "paper_maarco.yaml";
+  write(problem, replace(read(problem), "length: 0.319 m", "length: 0.35 m"));
+  ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--resume", "--quiet"}, log), 0) << read(log);
+  EXPECT_NE(read(log).find("8 cases selected (0 already done), 8 run"), std::string::npos) << read(log);
+  fs::remove_all(fresh);
+  ASSERT_EQ(run({"batch", m.string(), "--out", fresh.string(), "--quiet"}), 0);
+  EXPECT_EQ(read(out / "results.csv"), read(fresh / "results.csv"));
+  EXPECT_NE(read(out / "provenance.json").find("\"cases_fnv1a\""), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(Integrity, ResumeRedoesCasesWhoseUncertaintyBlockChanged) {
+  const fs::path dir = scratch("unc_edit");
+  const fs::path src = fs::path(SCREWPROP_SOURCE_DIR) / "problems" / "paper_maarco.yaml";
+  const std::string head = "name: u\nstudies:\n  - name: r\n    kind: uncertainty\n    problems: [" + src.string() +
+                           "]\n    substrates: [snow]\n    uncertainty: {samples: 200, seed: ";
+  const fs::path m = dir / "u.yaml", out = dir / "out", log = dir / "log";
+  write(m, head + "1, distributions: {cohesion: {dist: lognormal, cv: 0.3}}}\n");
+  ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--quiet"}), 0);
+  write(m, head + "2, distributions: {cohesion: {dist: lognormal, cv: 0.3}}}\n");
+  ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--resume", "--quiet"}, log), 0);
+  EXPECT_NE(read(log).find("1 cases selected (0 already done), 1 run"), std::string::npos) << read(log);
+  fs::remove_all(dir);
+}
+
+TEST(Integrity, ResumeRefusesTheFolderOfAnotherManifest) {
+  const fs::path dir = scratch("other_manifest");
+  const fs::path m = editable_batch(dir, "first");
+  const fs::path out = dir / "out", log = dir / "log";
+  ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--quiet"}), 0);
+  EXPECT_EQ(run({"batch", kData + "mixed.batch.yaml", "--out", out.string(), "--resume", "--quiet"}, log), 2);
+  EXPECT_NE(read(log).find("holds batch 'first'"), std::string::npos) << read(log);
+  EXPECT_EQ(case_files(out).size(), 8u);
+  EXPECT_EQ(run({"batch", m.string(), "--out", out.string(), "--resume", "--shard", "1/2", "--quiet"}, log), 2);
+  EXPECT_NE(read(log).find("holds shard 1/1"), std::string::npos) << read(log);
+  fs::remove_all(dir);
+}
+
+TEST(Integrity, ResumeRedoesTruncatedAndEmptyCaseFiles) {
+  const fs::path dir = scratch("corrupt");
+  const fs::path m = editable_batch(dir);
+  const fs::path out = dir / "out", log = dir / "log";
+  ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--quiet"}), 0);
+  const std::string ref = read(out / "results.csv");
+  const fs::path truncated = first_case(out, 2), empty = first_case(out, 5);
+  const std::string text = read(truncated);
+  write(truncated, text.substr(0, text.size() / 2));
+  write(empty, "{}");
+  write(out / "cases" / "000001-x.json.tmp.AbC123", "{\"ind");  // a temporary a killed batch left behind
+  ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--resume", "--quiet"}, log), 0) << read(log);
+  EXPECT_NE(read(log).find("8 cases selected (6 already done), 2 run"), std::string::npos) << read(log);
+  EXPECT_NE(read(log).find("2 unreadable or incomplete case files redone"), std::string::npos) << read(log);
+  EXPECT_NE(read(log).find("'index' is not a whole number"), std::string::npos) << read(log);
+  EXPECT_EQ(read(out / "results.csv"), ref);
+  EXPECT_EQ(case_files(out).size(), 8u);
+  fs::remove_all(dir);
+}
+
+TEST(Integrity, MergeRefusesAnInvalidCaseFileInsteadOfReadingPastIt) {
+  const fs::path dir = scratch("merge_bad_case");
+  const fs::path m = editable_batch(dir);
+  const fs::path out = dir / "out", merged = dir / "merged", log = dir / "log";
+  ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--quiet"}), 0);
+  write(first_case(out, 3), "{}");  // was a heap-buffer-overflow in write_tables under ASan
+  EXPECT_EQ(run({"merge", out.string(), "--out", merged.string()}, log), 2);
+  EXPECT_NE(read(log).find("1 invalid case file"), std::string::npos) << read(log);
+  EXPECT_NE(read(log).find("'index' is not a whole number"), std::string::npos) << read(log);
+  EXPECT_EQ(run({"merge", out.string(), "--out", (dir / "partial").string(), "--allow-partial"}, log), 0) << read(log);
+  EXPECT_NE(read(log).find("warning"), std::string::npos) << read(log);
+  EXPECT_NE(read(log).find("7 cases"), std::string::npos) << read(log);
+  fs::remove_all(dir);
+}
+
+TEST(Integrity, MergeRefusesMissingForeignAndIncompleteShardsAndANonEmptyTarget) {
+  const fs::path dir = scratch("merge_checks"), log = dir / "log";
+  fs::create_directories(dir);
+  auto shard = [&](const std::string& manifest, const std::string& k_of_n) {
+    const fs::path p = dir / ("s" + std::to_string(std::hash<std::string>{}(manifest + k_of_n) % 100000));
+    EXPECT_NE(run({"batch", manifest, "--out", p.string(), "--shard", k_of_n, "--quiet"}), 2);
+    return p.string();
+  };
+  const std::string mixed = kData + "mixed.batch.yaml";
+  const std::string s1 = shard(mixed, "1/3"), s2 = shard(mixed, "2/3"), s3 = shard(mixed, "3/3");
+  const std::string half = shard(mixed, "2/2"), other = shard(editable_batch(dir / "e").string(), "3/3");
+  auto merge = [&](std::vector<std::string> args, const std::string& out) {
+    args.insert(args.begin(), "merge");
+    args.insert(args.end(), {"--out", (dir / out).string()});
+    return run(args, log);
+  };
+  EXPECT_EQ(merge({s1, s2}, "m1"), 2);
+  EXPECT_NE(read(log).find("shard 3/3 of manifest"), std::string::npos) << read(log);
+  EXPECT_EQ(merge({s1, s2, half}, "m2"), 2);
+  EXPECT_NE(read(log).find("is shard 2/2"), std::string::npos) << read(log);
+  EXPECT_EQ(merge({s1, s2, other}, "m3"), 2);
+  EXPECT_NE(read(log).find("another manifest"), std::string::npos) << read(log);
+  EXPECT_EQ(merge({s1, s2, s2}, "m4"), 2);
+  EXPECT_NE(read(log).find("given twice"), std::string::npos) << read(log);
+  EXPECT_EQ(merge({s1, s2}, "m5") == 2 && merge({s1, s2, "--allow-partial"}, "m5") == 0, true) << read(log);
+  EXPECT_NE(read(log).find("warning"), std::string::npos);
+  // Leftover temporaries are not copied; a non-empty target is refused.
+  write(fs::path(s3) / "cases" / "000002-a.json.tmp.Zx81Qa", "{");
+  write(fs::path(s3) / "sweeps" / "000003-b.csv.tmp.Zx81Qa", "x");
+  EXPECT_EQ(merge({s1, s2, s3}, "m6"), 0) << read(log);
+  for (const auto& e : fs::recursive_directory_iterator(dir / "m6"))
+    EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
+  EXPECT_EQ(merge({s1, s2, s3}, "m6"), 2);
+  EXPECT_NE(read(log).find("is not empty"), std::string::npos) << read(log);
+  // A shard that lost a case file.
+  fs::remove(first_case(s2, 1));
+  EXPECT_EQ(merge({s1, s2, s3}, "m7"), 2);
+  EXPECT_NE(read(log).find("holds 21 of its 22 cases"), std::string::npos) << read(log);
+  fs::remove_all(dir);
+}
+
+TEST(Integrity, AFullDiskStopsTheBatchWithAnErrorNotAnAbort) {
+  const fs::path dir = scratch("full_disk"), log = scratch("full_disk.log");
+  fs::create_directories(dir);
+  if (std::system(("mount -t tmpfs -o size=64k tmpfs '" + dir.string() + "' 2>/dev/null").c_str()) != 0) {
+    fs::remove_all(dir);
+    GTEST_SKIP() << "cannot mount a small tmpfs here (needs root)";
+  }
+  const int code = run({"batch", kData + "slow.batch.yaml", "--out", dir.string(), "-j", "2", "--quiet"}, log);
+  const std::string text = read(log);
+  const std::size_t done = case_files(dir).size();
+  std::system(("umount '" + dir.string() + "'").c_str());
+  EXPECT_EQ(code, 4) << text;
+  EXPECT_NE(text.find("No space left on device"), std::string::npos) << text;
+  EXPECT_NE(text.find(dir.string()), std::string::npos) << text;  // the message names the path
+  EXPECT_NE(text.find("--resume finishes it"), std::string::npos) << text;
+  EXPECT_LT(done, 40u);
+  fs::remove_all(dir);
+  fs::remove(log);
+}
+
+TEST(Integrity, JobsBeyondTheLimitAreBadInput) {
+  const fs::path dir = scratch("jobs"), log = scratch("jobs.log");
+  EXPECT_EQ(run({"batch", kData + "mixed.batch.yaml", "-j", "40000", "--out", dir.string(), "--quiet"}, log), 2);
+  EXPECT_NE(read(log).find("give 1 to 1024"), std::string::npos) << read(log);
+  fs::remove_all(dir);
+  fs::remove(log);
+}
+
+TEST(Integrity, ACaseOverItsTimeLimitIsRecordedFailedAndTheBatchGoesOn) {
+  const fs::path dir = scratch("timeout");
+  const fs::path m = dir / "t.yaml", out = dir / "out", log = dir / "log";
+  const std::string problem = std::string(SCREWPROP_SOURCE_DIR) + "/problems/paper_maarco.yaml";
+  write(m, "name: t\nstudies:\n  - name: long\n    kind: uncertainty\n    problems: [" + problem +
+               "]\n    substrates: [snow]\n    uncertainty: {samples: 5000000, distributions: {cohesion: {dist: lognormal, cv: 0.3}}}\n"
+               "  - name: short\n    kind: payload\n    problems: [" + problem + "]\n    substrates: [snow]\n");
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(run({"batch", m.string(), "--out", out.string(), "--case-timeout", "0.5", "--quiet"}, log), 3) << read(log);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 10.0);
+  const std::string table = read(out / "results.csv");
+  EXPECT_NE(table.find("exceeded --case-timeout of 0.5 s"), std::string::npos) << table;
+  EXPECT_NE(table.find(",short,payload,"), std::string::npos) << table;
+  EXPECT_NE(read(log).find("1 past --case-timeout"), std::string::npos) << read(log);
+  fs::remove_all(dir);
+}
+
+TEST(Integrity, ASecondBatchOnOneFolderIsRefusedWhileTheFirstRuns) {
+  const fs::path dir = scratch("locked"), log = scratch("locked.log");
+  const pid_t pid = spawn({"batch", kData + "slow.batch.yaml", "--out", dir.string(), "--quiet"});
+  wait_for_cases(dir, 2);
+  const int code = run({"batch", kData + "slow.batch.yaml", "--out", dir.string(), "--resume", "--quiet"}, log);
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, nullptr, 0);
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(read(log).find("another batch is running in this folder"), std::string::npos) << read(log);
+  EXPECT_EQ(run({"batch", kData + "slow.batch.yaml", "--out", dir.string(), "--resume", "--quiet"}), 0);  // the lock died with it
+  fs::remove_all(dir);
+  fs::remove(log);
+}
+
+TEST(Integrity, ManifestMistakesExitTwoBeforeAnyCaseRuns) {
+  const fs::path dir = scratch("bad_values");
+  fs::create_directories(dir);
+  const std::string problem = std::string(SCREWPROP_SOURCE_DIR) + "/problems/paper_maarco.yaml";
+  const std::string study = "studies: [{name: a, kind: payload, problems: [" + problem + "], ";
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {study + "parameters: {drive.blade_hight: [9 mm]}}]", "did you mean 'drive.blade_height'"},
+      {study + "parameters: {drive.blade_height: [-5 mm]}}]", "drive.blade_height"},
+      {study + "parameters: {model.failure_criterion: [papr]}}]", "'papr' is not one of"},
+      {study + "substrates: [sno]}]", "unknown substrate 'sno'"},
+      {study + "parameters: {drive.blade_height: []}}]", "expands to no case"},
+      {study + "samples: {count: 3, keys: {drive.blade_height: [20 mm, 5 mm]}}}]", "bad bounds"},
+      {"studies: [{name: u, kind: uncertainty, problems: [" + problem +
+           "], uncertainty: {samples: 100, distributions: {cohesion: {dist: normal, cv: .inf}}}}]",
+       "is not a coefficient of variation"},
+      {"studies: [{name: s, kind: sweep, problems: [" + problem + "], x: drive.blade_height=1x:2x:5000, y: drive.ballast_diameter=1x:2x:5000}]",
+       "more than the limit"},
+  };
+  for (const auto& [text, expected] : cases) {
+    const fs::path m = dir / "m.yaml", out = dir / "out", log = dir / "log";
+    fs::remove_all(out);
+    write(m, text + "\n");
+    EXPECT_EQ(run({"batch", m.string(), "--out", out.string(), "--quiet"}, log), 2) << text;
+    EXPECT_NE(read(log).find(expected), std::string::npos) << read(log);
+    EXPECT_NE(read(log).find("studies."), std::string::npos) << read(log);  // names the study
+    EXPECT_TRUE(case_files(out).empty()) << text;
+  }
+  const fs::path log = dir / "log";
+  EXPECT_EQ(run({"batch", kData + "mixed.batch.yaml", "--max-cases", "20", "--out", (dir / "o").string(), "--quiet"}, log), 2);
+  EXPECT_NE(read(log).find("more than the limit of 20"), std::string::npos) << read(log);
+  fs::remove_all(dir);
+}
+
+TEST(Integrity, AnUncertaintyStudyThatRejectsMostDrawsFailsNamingTheRate) {
+  const fs::path dir = scratch("rejections");
+  const fs::path m = dir / "r.yaml", out = dir / "out", log = dir / "log";
+  write(m, "name: r\nstudies:\n  - name: wide\n    kind: uncertainty\n    problems: [" + std::string(SCREWPROP_SOURCE_DIR) +
+               "/problems/paper_maarco.yaml]\n    substrates: [dry_sand]\n"
+               "    uncertainty: {samples: 500, distributions: {friction_angle: {dist: normal, sd: 40 deg}}}\n");
+  EXPECT_EQ(run({"batch", m.string(), "--out", out.string(), "--quiet"}, log), 3) << read(log);
+  const std::string table = read(out / "results.csv");
+  EXPECT_NE(table.find(",error,"), std::string::npos) << table;
+  EXPECT_NE(table.find("of the draws fell outside the model's domain (limit 20%)"), std::string::npos) << table;
+  fs::remove_all(dir);
+}
+
+TEST(Integrity, ResultFilesRecordTheOverrides) {
+  const fs::path dir = scratch("overrides"), log = scratch("overrides.log");
+  const std::string problem = std::string(SCREWPROP_SOURCE_DIR) + "/problems/paper_maarco.yaml";
+  ASSERT_EQ(run({"payload", problem, "--substrate", "snow", "--set", "drive.blade_height=12mm", "--json"}, log), 0);
+  EXPECT_NE(read(log).find("\"overrides\": [\n    \"drive.blade_height=12mm\"\n  ]"), std::string::npos) << read(log);
+  const fs::path m = dir / "m.yaml";
+  write(m, "studies: [{name: a, kind: payload, problems: [" + problem + "], substrates: [snow], parameters: {drive.blade_height: [12 mm]}}]\n");
+  ASSERT_EQ(run({"batch", m.string(), "--out", (dir / "out").string(), "--quiet"}), 0);
+  const auto files = case_files(dir / "out");
+  ASSERT_EQ(files.size(), 1u);
+  EXPECT_NE(files.begin()->second.find("\"overrides\": [\n  \"drive.blade_height=12 mm\"\n ]"), std::string::npos) << files.begin()->second;
+  fs::remove_all(dir);
+  fs::remove(log);
+}
+
+// ---- Typed data between the rooms (issue 8 item 5) ----
+
+
+TEST(TypedData, TheDesignBlockReadsBackAsItWasWritten) {
+  screwprop::Drive d;
+  d.ballast_diameter = 0.061;
+  d.blade_height = 0.0137;
+  d.pitch_angle = 0.2;
+  d.pitch_length = 0.05;
+  d.length = 0.4;
+  d.sinkage = 0.021;
+  const nlohmann::json j = screwprop::design_to_json(d, 2.5);
+  screwprop::Drive back;
+  screwprop::design_from_json(j, back);
+  EXPECT_EQ(back.ballast_diameter, d.ballast_diameter);
+  EXPECT_EQ(back.blade_height, d.blade_height);
+  EXPECT_NEAR(back.pitch_angle, d.pitch_angle, 1e-15);
+  EXPECT_EQ(back.pitch_length, d.pitch_length);
+  EXPECT_EQ(back.length, d.length);
+  EXPECT_EQ(back.sinkage, d.sinkage);
+  EXPECT_DOUBLE_EQ(j.at("envelope_m").get<double>(), 0.061 + 2 * 0.0137);
+  nlohmann::json missing = j;
+  missing.erase("sinkage_m");
+  EXPECT_THROW(screwprop::design_from_json(missing, back), nlohmann::json::exception);
 }

@@ -3,8 +3,11 @@
 // deterministic list of cases.
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "screwprop/optimize/solver.hpp"
 
 namespace screwprop {
 
@@ -28,28 +31,60 @@ struct UncertaintySpec {
 /// One unit of work: everything needed to run it, nothing that depends on how the batch runs.
 struct BatchCase {
   int index = 0;
-  std::string id;        ///< "000042-<hash>": index and a hash of the inputs
+  /// "000042-<names>": the index and a hash of what the case is (study, kind, file name, substrates, solver,
+  /// parameters, sweep axes). Names the case's CSV; a case whose inputs change keeps its slot.
+  std::string slot;
+  /// "<slot>-<content>": the slot and a hash of everything the result depends on (the content of every file
+  /// the case reads, the uncertainty block, the overrides, the screwprop version and revision). Set by
+  /// address_cases(); a case file is current exactly when its id equals this.
+  std::string id;
   std::string study;
   StudyKind kind = StudyKind::payload;
   std::string file;      ///< problem file (replay file for replay studies), as a path from the working folder
-  std::string substrate;  ///< empty: not applicable (replay: the file's)
-  std::string solver;     ///< optimize only
+  std::vector<std::string> substrates;  ///< one, or all of them for all-terrain; empty for replays (the file's)
+  std::optional<SolverKind> solver;     ///< optimize only
   bool all_terrain = false;
   std::vector<std::pair<std::string, std::string>> sets;  ///< parameter set, as --set key=value pairs
   std::string sweep_x, sweep_y;                           ///< sweep only
   UncertaintySpec uncertainty;                            ///< uncertainty only
-  std::string label() const;  ///< "key=value;key=value"
+  std::vector<std::pair<std::string, std::string>> input_files;  ///< every file the case reads, with its fnv1a (hex)
+  std::string label() const;            ///< "key=value;key=value"
+  std::string substrate_label() const;  ///< the substrates joined with "+" (tables only; never parsed back)
+  std::string solver_name() const;      ///< "" when the kind has no solver
+  std::vector<std::string> overrides() const;  ///< the parameter set as "key=value" --set overrides
 };
 
 struct Manifest {
   std::string path, name;
   std::vector<std::string> inputs;  ///< every file the cases read, for provenance
+  std::vector<std::string> studies;  ///< study names, in manifest order (a study may expand to no case)
   std::vector<BatchCase> cases;
 };
 
+/// Limits on what a manifest may expand to, checked while expanding (before anything is allocated for it).
+struct ManifestLimits {
+  std::size_t max_cases = 10'000'000;  ///< cases in the whole manifest (--max-cases)
+};
+
 /// Loads and expands a manifest. Paths inside it are relative to the manifest. Throws ConfigError naming the
-/// study and key.
-Manifest load_manifest(const std::string& path);
+/// study and key. The cases have their slot; validate_manifest() and address_cases() come next.
+Manifest load_manifest(const std::string& path, const ManifestLimits& limits = {});
+
+/// Checks the expanded manifest before any case runs: parameter keys and values, substrate names, study
+/// sizes, distributions, the work inside a case (multi-starts, replay samples). Throws ConfigError naming the
+/// manifest, the study and the key (manifest_validation.cpp).
+void validate_manifest(const Manifest& m, const ManifestLimits& limits = {});
+
+/// Gives every case its content-addressed id and its list of input files with their hashes (case_inputs.cpp).
+/// Throws ConfigError when a file cannot be read.
+void address_cases(Manifest& m);
+
+/// load_manifest, validate_manifest and address_cases: what `screwprop batch` runs on.
+Manifest prepare_manifest(const std::string& path, const ManifestLimits& limits = {});
+
+/// A digest of the whole expanded manifest (every case id, in order): equal for two runs exactly when they
+/// would compute the same cases. Shards carry it, and merge compares it.
+std::string manifest_digest(const Manifest& m);
 
 /// FNV-1a 64-bit, for case ids and input hashes.
 std::uint64_t fnv1a(const std::string& text);

@@ -10,6 +10,7 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitInternal = 1;
 inline constexpr int kExitBadInput = 2;
 inline constexpr int kExitNotConverged = 3;
+inline constexpr int kExitBatchStopped = 4;  ///< a batch stopped on an error of its own (its output, its threads)
 
 /// PROBLEM [--substrate NAME]... [--set key=value]... [--json]: shared by every subcommand.
 struct CommonArgs {
@@ -52,13 +53,17 @@ struct BatchArgs {
   std::string manifest, out = "results/batch", shard;
   int jobs = 1;
   bool resume = false, quiet = false;
+  double case_timeout = 3600;          ///< [s]
+  std::size_t max_cases = 10'000'000;
 };
-/// Exit 0 when every case finished well, 3 when a case failed, 130 when interrupted.
+/// Exit 0 when every case finished well, 3 when a case failed, 130 when interrupted, 4 when the batch
+/// stopped on an error of its own (writing its output, starting threads), 2 for bad input.
 int run_batch_command(const BatchArgs& args);
 
 struct MergeArgs {
   std::vector<std::string> dirs;
   std::string out;
+  bool allow_partial = false;
 };
 int run_merge(const MergeArgs& args);
 

@@ -26,6 +26,7 @@ struct Problem {
   Vehicle vehicle;          ///< the rover at the file's design and payload
   std::vector<Substrate> substrates;  ///< every substrate the file lists, in order
   std::shared_ptr<const ProblemDocument> document;  ///< the document after --set overrides
+  std::vector<std::string> sources;  ///< every file read: the problem file, then its substrate files
 };
 
 /// Loads `path`, applies `overrides` ("key=value", dotted keys) and checks everything. Throws ConfigError.

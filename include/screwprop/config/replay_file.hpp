@@ -17,6 +17,7 @@ struct ReplayFile {
   Expectation expect = Expectation::any;
   std::string payload_source;  ///< how the payload was chosen, for the report
   double reference_payload = 0;  ///< the design's maximum payload on the substrate (`payload`) [kg]
+  std::vector<std::string> sources;  ///< every file read: the replay file, the problem's files, the design JSON
 };
 
 /// Loads a replay file; `overrides` are "key=value" with dotted keys of the replay file (e.g. duration=5s,

@@ -16,7 +16,8 @@ nlohmann::json to_json(const PayloadResult& r);
 /// One optimisation result, `label` its substrate or "all_terrain".
 nlohmann::json to_json(const DesignResult& r, const std::string& label);
 nlohmann::json options_json(const ModelOptions& o);
-/// The envelope every --json answer shares: command, problem, version, options, results.
-nlohmann::json envelope(const std::string& command, const Problem& p, const Vehicle& v);
+/// The envelope every --json answer shares: command, problem, the --set overrides it was loaded with,
+/// version, options, results.
+nlohmann::json envelope(const std::string& command, const Problem& p, const Vehicle& v, const std::vector<std::string>& overrides);
 
 }  // namespace screwprop

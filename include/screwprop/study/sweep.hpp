@@ -1,6 +1,8 @@
 #pragma once
 // A two-axis grid of maximum payloads (`screwprop sweep`, the paper's Figs 7-10).
+#include <atomic>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "screwprop/config/problem_file.hpp"
@@ -18,15 +20,21 @@ struct SweepAxis {
 /// Parses an axis against the problem's vehicle. Throws ConfigError naming `option` (e.g. "--x").
 SweepAxis parse_axis(const std::string& text, const Vehicle& base, const std::string& option);
 
+/// What one grid point gave: the payload's status, or `invalid` for a design outside the model's domain.
+enum class SweepStatus { ok, infeasible, unbounded, invalid };
+std::string_view sweep_status_name(SweepStatus s);
+
 struct SweepPoint {
   double x = 0, y = 0, x_factor = 0, y_factor = 0;
-  std::string status;  ///< ok | infeasible | unbounded | invalid
+  SweepStatus status = SweepStatus::invalid;
   PayloadResult payload;
   std::string message;  ///< why a point is invalid
 };
 
-/// Maximum payload at every (x, y) of the grid, x varying fastest.
-std::vector<SweepPoint> run_sweep(const Vehicle& base, const Substrate& sub, const SweepAxis& x, const SweepAxis& y);
+/// Maximum payload at every (x, y) of the grid, x varying fastest. `cancel`, when given and set, stops the
+/// sweep between two points by throwing std::runtime_error (a batch case past its time limit).
+std::vector<SweepPoint> run_sweep(const Vehicle& base, const Substrate& sub, const SweepAxis& x, const SweepAxis& y,
+                                  const std::atomic<bool>* cancel = nullptr);
 
 /// CSV text of a sweep: one row per point.
 std::string sweep_csv(const SweepAxis& x, const SweepAxis& y, const std::vector<SweepPoint>& points);

@@ -1,0 +1,118 @@
+// Content-addressed cases: a case's id hashes the content of every file it reads and every setting that
+// changes its result, so a resumed batch can tell a finished case from one whose inputs have changed since.
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "screwprop/batch/manifest.hpp"
+#include "screwprop/config/errors.hpp"
+#include "screwprop/config/problem_file.hpp"
+#include "screwprop/config/replay_file.hpp"
+#include "screwprop/version.hpp"
+
+namespace screwprop {
+namespace fs = std::filesystem;
+
+std::string BatchCase::substrate_label() const { return fmt::format("{}", fmt::join(substrates, "+")); }
+
+std::string BatchCase::solver_name() const { return solver ? std::string(solver_info(*solver).name) : ""; }
+
+std::vector<std::string> BatchCase::overrides() const {
+  std::vector<std::string> out;
+  for (const auto& [k, v] : sets) out.push_back(k + "=" + v);
+  return out;
+}
+
+namespace {
+std::string file_hash(const std::string& path, const std::string& manifest) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw ConfigError(manifest, "", 0, fmt::format("cannot read {}, an input of the batch", path));
+  std::stringstream s;
+  s << f.rdbuf();
+  return fmt::format("{:016x}", fnv1a(s.str()));
+}
+
+// Every setting of the uncertainty block, in full precision.
+std::string uncertainty_text(const UncertaintySpec& u) {
+  std::string out = fmt::format("samples={};seed={};reliability={:.17g}", u.samples, u.seed, u.reliability);
+  for (const auto& [key, d] : u.distributions)
+    out += fmt::format(";{}:{}:{:.17g}:{:.17g}", key, static_cast<int>(d.shape), d.cv, d.sd);
+  return out;
+}
+}  // namespace
+
+namespace {
+// The files behind one problem or replay file: a replay reads all of them; a problem case reads the problem
+// file and the files of its own substrates (a change to another substrate's file does not change its result).
+struct FileInputs {
+  std::vector<std::string> all;
+  std::map<std::string, std::string> substrate_files;  ///< substrate name -> its file
+};
+
+FileInputs file_inputs(const BatchCase& c) {
+  FileInputs in;
+  if (c.kind == StudyKind::replay) {
+    in.all = load_replay(c.file).sources;
+    return in;
+  }
+  const Problem p = load_problem(c.file);
+  in.all = p.sources;
+  for (std::size_t k = 0; k < p.substrates.size() && k + 1 < p.sources.size(); ++k) in.substrate_files[p.substrates[k].name] = p.sources[k + 1];
+  return in;
+}
+}  // namespace
+
+void address_cases(Manifest& m) {
+  std::map<std::string, std::string> hashes;  // path -> fnv1a of its content
+  std::map<std::string, FileInputs> inputs;   // case file -> the files behind it
+  for (auto& c : m.cases) {
+    auto it = inputs.find(c.file);
+    if (it == inputs.end()) {
+      try {
+        it = inputs.emplace(c.file, file_inputs(c)).first;
+      } catch (const ConfigError& e) {
+        throw ConfigError(m.path, "studies." + c.study, 0, e.what());
+      }
+    }
+    std::vector<std::string> files = it->second.all;
+    if (c.kind != StudyKind::replay) {
+      files = {c.file};
+      for (const auto& s : c.substrates) {
+        const auto f = it->second.substrate_files.find(s);
+        if (f == it->second.substrate_files.end()) throw ConfigError(m.path, "studies." + c.study + ".substrates", 0, fmt::format("{} lists no substrate '{}'", c.file, s));
+        files.push_back(f->second);
+      }
+    }
+    c.input_files.clear();
+    std::string text = fmt::format("screwprop {} {}|{}", kVersion, kGitRevision, study_kind_name(c.kind));
+    for (const auto& f : files) {
+      auto h = hashes.find(f);
+      if (h == hashes.end()) h = hashes.emplace(f, file_hash(f, m.path)).first;
+      c.input_files.emplace_back(f, h->second);
+      text += "|" + h->second;
+    }
+    text += fmt::format("|{}|{}|{}|{}|{}|{}", c.substrate_label(), c.solver_name(), c.all_terrain, fmt::join(c.overrides(), ";"),
+                        c.sweep_x, c.sweep_y);
+    if (c.kind == StudyKind::uncertainty) text += "|" + uncertainty_text(c.uncertainty);
+    c.id = fmt::format("{}-{:016x}", c.slot, fnv1a(text));
+  }
+}
+
+std::string manifest_digest(const Manifest& m) {
+  std::string text = m.name;
+  for (const auto& c : m.cases) text += "|" + c.id;
+  return fmt::format("{:016x}", fnv1a(text));
+}
+
+Manifest prepare_manifest(const std::string& path, const ManifestLimits& limits) {
+  Manifest m = load_manifest(path, limits);
+  validate_manifest(m, limits);
+  address_cases(m);
+  return m;
+}
+
+}  // namespace screwprop

@@ -1,0 +1,187 @@
+// Checks on an expanded manifest, before the first case runs: a mistake in a manifest is exit 2 at load,
+// naming the study and the key, not a column of failed cases (exit 3) an hour later. Runs on the parsed
+// Manifest, not on its YAML, so it does not care who reads the file.
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <set>
+
+#include "screwprop/batch/limits.hpp"
+#include "screwprop/batch/manifest.hpp"
+#include "screwprop/config/errors.hpp"
+#include "screwprop/config/optimize_section.hpp"
+#include "screwprop/config/problem_file.hpp"
+#include "screwprop/config/quantity.hpp"
+#include "screwprop/config/replay_file.hpp"
+#include "screwprop/model/options.hpp"
+#include "screwprop/study/sweep.hpp"
+
+namespace screwprop {
+
+namespace {
+// The names an option key takes, or nullopt when `key` is not an option key.
+std::optional<std::string> option_choices(const std::string& key, const std::string& value, bool& ok) {
+  auto check = [&]<class E>(E) -> std::optional<std::string> {
+    if (key != OptionTable<E>::key) return std::nullopt;
+    ok = parse_option<E>(value).has_value();
+    return option_names<E>();
+  };
+  if (auto r = check(PitchMode{})) return r;
+  if (auto r = check(SinkageReference{})) return r;
+  if (auto r = check(LoadSharing{})) return r;
+  if (auto r = check(FailureCriterion{})) return r;
+  if (auto r = check(DriveMassModel{})) return r;
+  return std::nullopt;
+}
+
+bool in_range(const KeySpec& spec, double v) {
+  switch (spec.range) {
+    case KeySpec::Range::positive: return v > 0;
+    case KeySpec::Range::non_negative: return v >= 0;
+    case KeySpec::Range::angle_open_90: return v > 0 && v < std::numbers::pi / 2;
+  }
+  return false;
+}
+
+// One parameter value of a problem study: the key exists, the value reads with its unit and lies in range.
+void check_problem_parameter(const std::string& manifest, const std::string& where, const std::string& key,
+                             const std::string& value) {
+  const std::string origin = fmt::format("{} ({})", manifest, where);
+  if (find_problem_key(key)) {
+    (void)parse_value(key, value, origin);  // throws ConfigError: unit, number, range
+    return;
+  }
+  bool ok = false;
+  if (const auto names = option_choices(key, value, ok)) {
+    if (!ok) throw ConfigError(origin, key, 0, fmt::format("'{}' is not one of {}", value, *names));
+    return;
+  }
+  if (key.rfind("substrate.", 0) == 0) {
+    for (const auto& spec : substrate_keys()) {
+      if (spec.key != key.substr(10)) continue;
+      double v = 0;
+      try {
+        v = parse_quantity(value, spec.dimension);
+      } catch (const std::exception& e) {
+        throw ConfigError(origin, key, 0, e.what());
+      }
+      if (!std::isfinite(v) || !in_range(spec, v)) throw ConfigError(origin, key, 0, fmt::format("'{}' is out of range", value));
+      return;
+    }
+    std::vector<std::string> names;
+    for (const auto& spec : substrate_keys()) names.push_back("substrate." + std::string(spec.key));
+    const std::string guess = closest_match(key, names);
+    throw ConfigError(origin, key, 0, guess.empty() ? "unknown substrate key" : fmt::format("unknown substrate key; did you mean '{}'?", guess));
+  }
+  auto names = all_problem_key_names();
+  const std::string guess = closest_match(key, names);
+  throw ConfigError(origin, key, 0, guess.empty() ? "unknown parameter key" : fmt::format("unknown parameter key; did you mean '{}'?", guess));
+}
+
+void check_distribution(const std::string& origin, const std::string& key, const Distribution& d) {
+  if (!std::isfinite(d.cv) || d.cv < 0 || d.cv > kMaxCoefficientOfVariation)
+    throw ConfigError(origin, key + ".cv", 0, fmt::format("{} is not a coefficient of variation in [0, {}]", d.cv, kMaxCoefficientOfVariation));
+  if (!std::isfinite(d.sd) || d.sd < 0) throw ConfigError(origin, key + ".sd", 0, fmt::format("{} is not a standard deviation >= 0", d.sd));
+  if (!(d.cv > 0 || d.sd > 0)) throw ConfigError(origin, key, 0, "needs cv > 0 (relative) or sd > 0");
+  if (key.ends_with("friction_angle") && d.sd >= std::numbers::pi / 2)
+    throw ConfigError(origin, key + ".sd", 0, "a friction-angle spread of 90 deg or more leaves no draw in the model's domain");
+}
+
+void check_replay_size(const std::string& origin, const ReplayFile& rf) {
+  const double n = rf.input.settings.duration / rf.input.settings.output_interval;
+  if (!(n <= static_cast<double>(kMaxReplaySamples)))
+    throw ConfigError(origin, "output_interval", 0,
+                      fmt::format("duration / output_interval = {:.0f} samples, more than the limit of {}", n, kMaxReplaySamples));
+}
+}  // namespace
+
+void validate_manifest(const Manifest& m, const ManifestLimits& limits) {
+  if (m.cases.size() > limits.max_cases)
+    throw ConfigError(m.path, "studies", 0, fmt::format("expands to {} cases, more than the limit of {} (--max-cases)", m.cases.size(), limits.max_cases));
+  std::map<std::string, std::size_t> per_study;
+  for (const auto& c : m.cases) ++per_study[c.study];
+  for (const auto& s : m.studies)
+    if (!per_study.count(s))
+      throw ConfigError(m.path, "studies." + s, 0, "expands to no case (an empty list of parameter values, substrates or files)");
+
+  std::map<std::string, Problem> problems;  // each problem file loaded once
+  auto problem = [&](const BatchCase& c) -> const Problem& {
+    auto it = problems.find(c.file);
+    if (it == problems.end()) {
+      try {
+        it = problems.emplace(c.file, load_problem(c.file)).first;
+      } catch (const ConfigError& e) {
+        throw ConfigError(m.path, "studies." + c.study, 0, e.what());
+      }
+    }
+    return it->second;
+  };
+  // Each distinct thing once: (study, key, value), (study, file), (study, file, substrate).
+  std::set<std::string> seen;
+  auto first = [&](const std::string& what) { return seen.insert(what).second; };
+  for (const auto& c : m.cases) {
+    const std::string where = "studies." + c.study;
+    if (c.kind == StudyKind::replay) {
+      for (const auto& [k, v] : c.sets) {
+        if (!first(fmt::format("{}|{}|{}={}", c.study, c.file, k, v))) continue;
+        try {
+          check_replay_size(m.path, load_replay(c.file, {k + "=" + v}));
+        } catch (const ConfigError& e) {
+          throw ConfigError(m.path, where + ".parameters." + k, 0, e.what());
+        }
+      }
+      if (first(c.study + "|" + c.file)) {
+        try {
+          check_replay_size(m.path, load_replay(c.file));
+        } catch (const ConfigError& e) {
+          throw ConfigError(m.path, where + ".replays", 0, e.what());
+        }
+      }
+      continue;
+    }
+    for (const auto& [k, v] : c.sets)
+      if (first(fmt::format("{}|{}={}", c.study, k, v))) check_problem_parameter(m.path, where + ".parameters", k, v);
+    const Problem& p = problem(c);
+    for (const auto& s : c.substrates) {
+      if (!first(fmt::format("{}|{}|substrate {}", c.study, c.file, s))) continue;
+      try {
+        (void)select_substrates(p, {s});
+      } catch (const ConfigError& e) {
+        throw ConfigError(m.path, where + ".substrates", 0, e.what());
+      }
+    }
+    if (!first(c.study + "|" + c.file)) continue;
+    if (c.kind == StudyKind::optimize) {
+      std::optional<int> starts;
+      try {
+        starts = read_optimize_section(p).starts;
+      } catch (const ConfigError& e) {
+        throw ConfigError(m.path, where + ".problems", 0, e.what());
+      }
+      if (starts && *starts > kMaxStarts)
+        throw ConfigError(m.path, where + ".problems", 0, fmt::format("{}: optimize.starts = {} is more than the limit of {}", c.file, *starts, kMaxStarts));
+    }
+    if (c.kind == StudyKind::sweep) {
+      try {
+        const SweepAxis x = parse_axis(c.sweep_x, p.vehicle, where + ".x"), y = parse_axis(c.sweep_y, p.vehicle, where + ".y");
+        const std::size_t points = x.values.size() * y.values.size();
+        if (points > kMaxSweepPoints)
+          throw ConfigError(m.path, where, 0, fmt::format("a sweep of {} points, more than the limit of {}", points, kMaxSweepPoints));
+      } catch (const ConfigError& e) {
+        if (e.file() == m.path) throw;
+        throw ConfigError(m.path, where, 0, e.what());
+      }
+    }
+    if (c.kind == StudyKind::uncertainty) {
+      const auto& u = c.uncertainty;
+      if (u.samples > kMaxUncertaintySamples)
+        throw ConfigError(m.path, where + ".uncertainty.samples", 0, fmt::format("{} is more than the limit of {}", u.samples, kMaxUncertaintySamples));
+      for (const auto& [key, d] : u.distributions) check_distribution(m.path, where + ".uncertainty.distributions." + key, d);
+    }
+  }
+}
+
+}  // namespace screwprop
