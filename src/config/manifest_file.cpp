@@ -29,6 +29,16 @@ std::uint64_t fnv1a(const std::string& text) {
   return h;
 }
 
+std::string BatchCase::substrate_label() const { return fmt::format("{}", fmt::join(substrates, "+")); }
+
+std::string BatchCase::solver_name() const { return solver ? std::string(solver_info(*solver).name) : ""; }
+
+std::vector<std::string> BatchCase::overrides() const {
+  std::vector<std::string> out;
+  for (const auto& [k, v] : sets) out.push_back(k + "=" + v);
+  return out;
+}
+
 std::string BatchCase::label() const {
   std::string out;
   for (const auto& [k, v] : sets) out += (out.empty() ? "" : ";") + k + "=" + v;
@@ -43,6 +53,7 @@ const std::vector<std::string> kStudyKeys{"name", "kind", "problems", "replays",
                                           "parameters", "samples", "x", "y", "uncertainty"};
 const std::vector<std::string> kUncertainKeys{"cohesion", "friction_angle", "density", "mu_drive", "mu_substrate"};
 constexpr std::uint64_t kMaxCount = 1000000;  // a cap on every count of a manifest (ranges, samples)
+constexpr std::uint64_t kMaxUncertaintyDraws = 10'000'000;  // what an int holds comfortably; batch limits the rest
 
 // A value of a parameter as --set text (angles in radians, so that the text needs no unit guessing).
 std::string set_text(const KeySpec& spec, double v) {
@@ -58,7 +69,15 @@ struct Study {
   std::vector<ParameterSet> sets{{}};
   UncertaintySpec uncertainty;
   std::string sweep_x, sweep_y;
+  std::size_t max_cases = 0;  // ManifestLimits::max_cases, for the expansion checks
 };
+
+// The expansion limit, checked on a count before the product is built.
+void check_count(const Study& s, std::size_t count, const std::string& key, const YAML::Node& at, const Origin& o) {
+  if (count > s.max_cases)
+    o.fail(s.where + "." + key, at,
+           fmt::format("expands to {} cases, more than the limit of {} (--max-cases)", count, s.max_cases));
+}
 
 // A value of `dimension`, as parse_quantity reads it (no range: the reader of the key checks that).
 double read_value(const Dimension& dimension, const YAML::Node& n, const Origin& o, const std::string& key) {
@@ -163,6 +182,7 @@ void read_parameters(const YAML::Node& st, Study& s, const Origin& o) {
   for (const auto& kv : params) {
     const std::string key = read_text(kv.first, o, s.where + ".parameters");
     const auto values = axis_values(key, kv.second, s.where + ".parameters." + key, o);
+    check_count(s, s.sets.size() * values.size(), "parameters", params, o);
     std::vector<ParameterSet> next;
     for (const auto& set : s.sets)
       for (const auto& v : values) {
@@ -185,8 +205,10 @@ std::vector<std::pair<const KeySpec*, std::pair<double, double>>> read_sample_ke
     const KeySpec* spec = find_problem_key(key);
     if (!spec || !kv.second.IsSequence() || kv.second.size() != 2)
       o.fail(where + "." + key, kv.second, "needs a numeric problem key and [lo, hi]");
-    out.push_back({spec, {read_value(spec->dimension, kv.second[0], o, where + "." + key),
-                          read_value(spec->dimension, kv.second[1], o, where + "." + key)}});
+    const double lo = read_value(spec->dimension, kv.second[0], o, where + "." + key),
+                 hi = read_value(spec->dimension, kv.second[1], o, where + "." + key);
+    if (!(lo <= hi)) o.fail(where + "." + key, kv.second, fmt::format("bad bounds [{}, {}]: need lo <= hi", lo, hi));
+    out.push_back({spec, {lo, hi}});
   }
   return out;
 }
@@ -200,6 +222,7 @@ void read_samples(const YAML::Node& st, Study& s, const Origin& o) {
   const auto count = static_cast<int>(read_unsigned(smp["count"], o, s.where + ".samples.count", 1, kMaxCount));
   std::mt19937_64 rng(smp["seed"] ? read_unsigned(smp["seed"], o, s.where + ".samples.seed", 0, UINT64_MAX) : 1);
   const auto keys = read_sample_keys(smp["keys"], s.where + ".samples.keys", o);
+  check_count(s, s.sets.size() * static_cast<std::size_t>(count), "samples", smp, o);
   std::vector<ParameterSet> next;
   for (const auto& set : s.sets)
     for (int i = 0; i < count; ++i) {
@@ -220,7 +243,8 @@ void read_uncertainty(const YAML::Node& st, Study& s, const Origin& o) {
   if (!u) o.fail(where, st, "missing key: samples, seed, reliability, distributions");
   if (!u.IsMap()) o.fail(where, u, "must be a map: samples, seed, reliability, distributions");
   UncertaintySpec& unc = s.uncertainty;
-  if (u["samples"]) unc.samples = static_cast<int>(read_unsigned(u["samples"], o, where + ".samples", 0, kMaxCount));
+  // The batch layer's limit on draws (batch/limits.hpp: kMaxUncertaintySamples) is checked after loading.
+  if (u["samples"]) unc.samples = static_cast<int>(read_unsigned(u["samples"], o, where + ".samples", 0, kMaxUncertaintyDraws));
   if (unc.samples < 10) o.fail(where + ".samples", u["samples"], "needs at least 10 samples");
   if (u["seed"]) unc.seed = read_unsigned(u["seed"], o, where + ".seed", 0, UINT64_MAX);
   if (u["reliability"]) unc.reliability = read_value(dim::none, u["reliability"], o, where + ".reliability");
@@ -235,8 +259,10 @@ void read_uncertainty(const YAML::Node& st, Study& s, const Origin& o) {
   }
 }
 
-Study read_study(const YAML::Node& st, std::set<std::string>& names, std::set<std::string>& inputs, const Origin& o) {
+Study read_study(const YAML::Node& st, std::set<std::string>& names, std::set<std::string>& inputs,
+                 const ManifestLimits& limits, const Origin& o) {
   Study s;
+  s.max_cases = limits.max_cases;
   read_study_header(st, s, names, o);
   read_study_inputs(st, s, inputs, o);
   read_parameters(st, s, o);
@@ -252,7 +278,8 @@ Study read_study(const YAML::Node& st, std::set<std::string>& names, std::set<st
 
 // The substrates of one file's cases: the named ones, or each one the problem lists (all at once for
 // all-terrain; none for replays, which name their own).
-std::vector<std::string> case_substrates(const Study& s, const std::string& file, const YAML::Node& st, const Origin& o) {
+std::vector<std::vector<std::string>> case_substrates(const Study& s, const std::string& file, const YAML::Node& st,
+                                                     const Origin& o) {
   std::vector<std::string> subs = s.substrates;
   if (s.kind != StudyKind::replay && subs.empty()) {
     try {
@@ -261,15 +288,21 @@ std::vector<std::string> case_substrates(const Study& s, const std::string& file
       o.fail(s.where + ".problems", st["problems"], e.what());
     }
   }
-  if (s.kind == StudyKind::replay) return {""};
-  if (s.kind == StudyKind::optimize && s.all_terrain) return {fmt::format("{}", fmt::join(subs, "+"))};
-  return subs;
+  if (s.kind == StudyKind::replay) return {{}};
+  if (s.kind == StudyKind::optimize && s.all_terrain) return {subs};
+  std::vector<std::vector<std::string>> lists;
+  for (const auto& sub : subs) lists.push_back({sub});
+  return lists;
 }
 
-// Expand: file, substrate, solver, parameter set, in this order; each case gets its index and id.
+// Expand: file, substrate, solver, parameter set, in this order; each case gets its index and slot (the
+// batch layer adds the content part of its id).
 void expand(const Study& s, const YAML::Node& st, const Origin& o, Manifest& m) {
-  for (const auto& file : s.files)
-    for (const auto& sub : case_substrates(s, file, st, o))
+  m.studies.push_back(s.name);
+  for (const auto& file : s.files) {
+    const auto sub_lists = case_substrates(s, file, st, o);
+    check_count(s, m.cases.size() + sub_lists.size() * s.solvers.size() * s.sets.size(), "problems", st["problems"], o);
+    for (const auto& subs : sub_lists)
       for (const auto& solver : s.solvers)
         for (const auto& set : s.sets) {
           BatchCase c;
@@ -277,21 +310,22 @@ void expand(const Study& s, const YAML::Node& st, const Origin& o, Manifest& m) 
           c.study = s.name;
           c.kind = s.kind;
           c.file = file;
-          c.substrate = sub;
-          c.solver = solver;
+          c.substrates = subs;
+          if (!solver.empty()) c.solver = parse_solver(solver);
           c.all_terrain = s.all_terrain;
           c.sets = set;
           c.sweep_x = s.sweep_x;
           c.sweep_y = s.sweep_y;
           c.uncertainty = s.uncertainty;
           const std::string canon = fmt::format("{}|{}|{}|{}|{}|{}|{}|{}|{}", s.name, s.kind_text, fs::path(file).filename().string(),
-                                                sub, solver, s.all_terrain, c.label(), s.sweep_x, s.sweep_y);
-          c.id = fmt::format("{:06d}-{:016x}", c.index, fnv1a(canon));
+                                                c.substrate_label(), solver, s.all_terrain, c.label(), s.sweep_x, s.sweep_y);
+          c.slot = fmt::format("{:06d}-{:016x}", c.index, fnv1a(canon));
           m.cases.push_back(std::move(c));
         }
+  }
 }
 
-Manifest read_manifest(const std::string& path) {
+Manifest read_manifest(const std::string& path, const ManifestLimits& limits) {
   Manifest m;
   m.path = path;
   const YAML::Node root = load_yaml(path);
@@ -302,14 +336,14 @@ Manifest read_manifest(const std::string& path) {
   const YAML::Node studies = root["studies"];
   if (!studies || !studies.IsSequence() || studies.size() == 0) o.fail("studies", studies ? studies : root, "needs a list of studies");
   std::set<std::string> inputs, names;
-  for (const auto& st : studies) expand(read_study(st, names, inputs, o), st, o, m);
+  for (const auto& st : studies) expand(read_study(st, names, inputs, limits, o), st, o, m);
   m.inputs.assign(inputs.begin(), inputs.end());
   return m;
 }
 }  // namespace
 
-Manifest load_manifest(const std::string& path) {
-  return guard_yaml(path, [&] { return read_manifest(path); });
+Manifest load_manifest(const std::string& path, const ManifestLimits& limits) {
+  return guard_yaml(path, [&] { return read_manifest(path, limits); });
 }
 
 }  // namespace screwprop

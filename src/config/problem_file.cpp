@@ -189,8 +189,9 @@ void check_domain(const Vehicle& v, const YAML::Node& root, const Origin& o) {
   }
 }
 
+// The substrates the problem lists; their files are appended to `sources`.
 std::vector<Substrate> read_substrates(const YAML::Node& root, const std::vector<std::string>& overrides,
-                                       const Origin& o) {
+                                       std::vector<std::string>& sources, const Origin& o) {
   const YAML::Node list = root["substrates"];
   if (!list) o.fail("substrates", root, "missing key: a list of substrate names");
   if (!list.IsSequence() || list.size() == 0) o.fail("substrates", list, "must be a non-empty list of substrate names");
@@ -203,7 +204,8 @@ std::vector<Substrate> read_substrates(const YAML::Node& root, const std::vector
              fmt::format("unknown substrate '{}': no substrates/{}.yaml beside {} or in the folders above it", name,
                          name, o.file));
     }
-    out.push_back(load_substrate(file->lexically_normal().string(), overrides));
+    sources.push_back(file->lexically_normal().string());
+    out.push_back(load_substrate(sources.back(), overrides));
   }
   return out;
 }
@@ -211,6 +213,7 @@ std::vector<Substrate> read_substrates(const YAML::Node& root, const std::vector
 Problem read_problem(const std::string& path, const std::vector<std::string>& overrides) {
   Problem p;
   p.path = path;
+  p.sources.push_back(path);
   YAML::Node root = load_yaml(path);
   Origin o{path, {}};
   if (!root.IsMap()) o.fail("", root, "a problem file is a map of sections (rover, drive, contact, ...)");
@@ -226,7 +229,7 @@ Problem read_problem(const std::string& path, const std::vector<std::string>& ov
   check_mass_keys(p.vehicle.drive, present, root["drive"], o);
   resolve_pitch(p.vehicle, present, file_radius(file_drive, path), root["drive"], o);
   check_domain(p.vehicle, root, o);
-  p.substrates = read_substrates(root, substrate_overrides, o);
+  p.substrates = read_substrates(root, substrate_overrides, p.sources, o);
   p.document = std::make_shared<const ProblemDocument>(ProblemDocument{root});
   return p;
 }

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "screwprop/config/choices.hpp"
+#include "screwprop/config/design_json.hpp"
 #include "screwprop/model/payload.hpp"
 #include "screwprop/model/units.hpp"
 #include "yaml_reading.hpp"
@@ -130,12 +131,12 @@ double apply_optimum(const std::string& json_path, const std::string& label, Veh
     if (!r.contains("status") || r.at("status") != "converged")
       o.fail("design.from_optimize", where, fmt::format("the optimum for {} in {} did not converge", label, json_path));
     const nlohmann::json d = r.contains("design") ? r.at("design") : nlohmann::json();
-    v.drive.ballast_diameter = json_number(d, "ballast_diameter_m", json_path, o, where);
-    v.drive.blade_height = json_number(d, "blade_height_m", json_path, o, where);
-    v.drive.pitch_angle = json_number(d, "pitch_angle_deg", json_path, o, where) * kRadiansPerDegree;
-    v.drive.pitch_length = json_number(d, "pitch_length_m", json_path, o, where);
-    v.drive.length = json_number(d, "length_m", json_path, o, where);
-    v.drive.sinkage = json_number(d, "sinkage_m", json_path, o, where);
+    try {
+      design_from_json(d, v.drive);
+    } catch (const nlohmann::json::exception& e) {
+      o.fail("design.from_optimize", where, fmt::format("{} is not an `optimize --out` result: its design block: {}",
+                                                         json_path, e.what()));
+    }
     return json_number(r, "max_payload_kg", json_path, o, where);
   }
   o.fail("design.result", where, fmt::format("{} has no result for '{}'", json_path, label));
@@ -166,6 +167,8 @@ double read_design(const YAML::Node& root, const std::vector<std::string>& probl
   if (!root["problem"]) o.fail("problem", root, "missing key: the problem file this replay runs");
   const fs::path dir = fs::path(o.file).parent_path();
   rf.problem = load_problem((dir / read_text(root["problem"], o, "problem")).lexically_normal().string(), problem_overrides);
+  rf.sources.push_back(o.file);
+  rf.sources.insert(rf.sources.end(), rf.problem.sources.begin(), rf.problem.sources.end());
   if (!root["substrate"]) o.fail("substrate", root, "missing key");
   const std::string sub = read_text(root["substrate"], o, "substrate");
   try {
@@ -181,6 +184,7 @@ double read_design(const YAML::Node& root, const std::vector<std::string>& probl
     const std::string json = (dir / read_text(d["from_optimize"], o, "design.from_optimize")).lexically_normal().string();
     const std::string label = d["result"] ? read_text(d["result"], o, "design.result") : sub;
     optimum = apply_optimum(json, label, v, o, d);
+    rf.sources.push_back(json);
   }
   try {
     check_vehicle(v, o.file);
