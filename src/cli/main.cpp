@@ -8,6 +8,7 @@
 #include "screwprop/cli/commands.hpp"
 #include "screwprop/config/errors.hpp"
 #include "screwprop/model/check.hpp"
+#include "screwprop/simulate/replay.hpp"
 #include "screwprop/version.hpp"
 
 int main(int argc, char** argv) {
@@ -91,6 +92,9 @@ int main(int argc, char** argv) {
   } catch (const screwprop::DesignError& e) {
     std::cerr << "screwprop: error: " << e.what() << "\n";
     return kExitBadInput;
+  } catch (const screwprop::IntegrationError& e) {
+    std::cerr << "screwprop: replay failed: " << e.what() << "\n";
+    return kExitNotConverged;
   } catch (const std::exception& e) {
     std::cerr << "screwprop: internal error: " << e.what() << "\n";
     return kExitInternal;

@@ -188,8 +188,22 @@ std::array<MotorCommand, 2> resolved_motors(const ReplayInput& in, const PlanarP
   return motors;
 }
 
+// CVODE's own name for the failures a replay can meet (CVodeGetReturnFlagName returns memory to free).
+const char* cvode_failure(int flag) {
+  switch (flag) {
+    case CV_TOO_MUCH_WORK: return "too much work: the step limit between two outputs";
+    case CV_TOO_MUCH_ACC: return "the accuracy asked for is below the machine's";
+    case CV_ERR_FAILURE: return "repeated error-test failures";
+    case CV_CONV_FAILURE: return "repeated Newton convergence failures";
+    default: return "failure";
+  }
+}
+
 void check(int flag, const char* what) {
-  if (flag < 0) throw std::runtime_error(fmt::format("CVODE: {} failed (flag {})", what, flag));
+  if (flag < 0)
+    throw IntegrationError(fmt::format("CVODE: {} failed ({}, flag {}): the tolerances, controller gains or time "
+                                       "scales of this replay are beyond what the integrator can follow",
+                                       what, cvode_failure(flag), flag));
 }
 
 struct Cvode {

@@ -68,3 +68,14 @@ TEST(ModelHardening, AReplayWithAnOverflowingPayloadStopsWithAnError) {
   }
   fs::remove_all(out);
 }
+
+TEST(ModelHardening, AnIntegratorFailureIsASolverFailureNotAnInternalError) {
+  // Gains far beyond what the integrator can follow: CVODE gives up, which is exit 3 with the reason.
+  const std::string replay = kSource + "/problems/replays/verify_snow_optimum.yaml";
+  const fs::path out = fs::temp_directory_path() / ("screwprop_replay_cvode_" + std::to_string(::getpid()));
+  const CmdResult r = run("replay " + replay + " --set \"motors.both.kp=1e12 N m s\" --out " + out.string(), "timeout 120 ");
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("CVODE"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+  fs::remove_all(out);
+}

@@ -1,4 +1,5 @@
 #pragma once
+#include <stdexcept>
 // A replay: the planar model integrated by SUNDIALS CVODE (BDF, error-controlled), with its root finding
 // locating every stick/slip switch.
 #include <array>
@@ -88,8 +89,15 @@ struct Linearization {
 /// limit keeps the controller from the steady state.
 Linearization linearize_straight(const ReplayInput& in);
 
-/// Integrates from rest (both drives sticking) for settings.duration. Throws std::runtime_error on a
-/// CVODE failure and DesignError for a vehicle outside the model's domain.
+/// The integrator gave up (CVODE's error-test or convergence failures, its step limit): a solver failure,
+/// exit code 3, not bad input and not an internal error.
+class IntegrationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Integrates from rest (both drives sticking) for settings.duration. Throws IntegrationError on a CVODE
+/// failure and DesignError for a vehicle outside the model's domain.
 ReplayResult run_replay(const ReplayInput& in);
 
 }  // namespace screwprop
