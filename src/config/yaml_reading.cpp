@@ -1,5 +1,7 @@
 #include "yaml_reading.hpp"
 
+#include <yaml-cpp/eventhandler.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
@@ -51,10 +53,20 @@ std::string read_file_text(const std::string& path) {
 
 namespace {
 // A key seen twice in one map: yaml-cpp keeps both and `map[key]` finds the first, so the second would be
-// silently ignored.
-void reject_duplicates(const YAML::Node& n, const std::string& path, const std::string& prefix) {
+// silently ignored. The walk is bounded: aliases can make a small file a huge (or, nested, an exponential)
+// tree, and no screwprop file needs more than a few hundred nodes or a nesting of ten.
+constexpr long kMaxYamlNodes = 100000;
+constexpr int kMaxYamlDepth = 64;
+
+void reject_duplicates(const YAML::Node& n, const std::string& path, const std::string& prefix, long& budget,
+                       int depth) {
+  if (--budget < 0 || depth > kMaxYamlDepth)
+    throw ConfigError(path, prefix, n.Mark().line >= 0 ? n.Mark().line + 1 : 0,
+                      fmt::format("the document is larger or deeper than a screwprop file can be (more than {} nodes "
+                                  "or {} levels, counting what its aliases repeat)",
+                                  kMaxYamlNodes, kMaxYamlDepth));
   if (n.IsSequence()) {
-    for (const auto& e : n) reject_duplicates(e, path, prefix);
+    for (const auto& e : n) reject_duplicates(e, path, prefix, budget, depth + 1);
     return;
   }
   if (!n.IsMap()) return;
@@ -69,25 +81,52 @@ void reject_duplicates(const YAML::Node& n, const std::string& path, const std::
     } else {
       throw ConfigError(path, prefix, line, "a key must be a plain name, not a list or a map");
     }
-    reject_duplicates(kv.second, path, full);
+    reject_duplicates(kv.second, path, full, budget, depth + 1);
   }
+}
+}  // namespace
+
+namespace {
+// Events of a document, ignored: the parser below only counts documents.
+struct IgnoreEvents : YAML::EventHandler {
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+// 0, 1 or 2 (= more than one). Counted with a cap rather than by YAML::LoadAll, which never returns on some
+// malformed streams (yaml-cpp 0.7 reports documents for ever on "!!sq,": found by the fuzzer).
+int count_documents(const std::string& text) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  IgnoreEvents events;
+  int n = 0;
+  while (n < 2 && parser.HandleNextDocument(events)) ++n;
+  return n;
 }
 }  // namespace
 
 YAML::Node load_yaml(const std::string& path) {
   const std::string text = read_file_text(path);
-  std::vector<YAML::Node> docs;
+  YAML::Node root;
   try {
-    docs = YAML::LoadAll(text);
+    const int documents = count_documents(text);
+    if (documents > 1)
+      throw ConfigError(path, "", 0, "holds more than one YAML document; a screwprop file is one document");
+    if (documents == 0) return YAML::Node();
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw ConfigError(path, "", e.mark.line >= 0 ? e.mark.line + 1 : 0, fmt::format("not valid YAML: {}", e.msg));
   }
-  if (docs.size() > 1)
-    throw ConfigError(path, "", docs[1].Mark().line >= 0 ? docs[1].Mark().line + 1 : 0,
-                      fmt::format("holds {} YAML documents; a screwprop file is one document", docs.size()));
-  if (docs.empty()) return YAML::Node();
-  reject_duplicates(docs.front(), path, "");
-  return docs.front();
+  long budget = kMaxYamlNodes;
+  reject_duplicates(root, path, "", budget, 0);
+  return root;
 }
 
 std::pair<std::string, std::string> split_override(const std::string& text, const std::string& file) {

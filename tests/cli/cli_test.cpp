@@ -234,7 +234,7 @@ TEST_F(CliFile, DuplicateKeysAndSeveralDocumentsAreRefused) {
   const CmdResult d = run("check " + dup);
   expect_bad_input(d, {dup + ":", "contact.mu_drive", "duplicate key"}, "duplicate");
   const std::string two = file(paper_text() + "---\nname: second\n");
-  expect_bad_input(run("check " + two), {two, "2 YAML documents"}, "two documents");
+  expect_bad_input(run("check " + two), {two, "more than one YAML document"}, "two documents");
 }
 
 TEST(Cli, NonFilesExitTwoSayingWhatTheyAre) {
