@@ -93,7 +93,8 @@ TEST(OptimizeHardening, EveryConvergedExampleCarriesAPassingVerification) {
   for (const std::string solver : {"ipopt", "slsqp"}) {
     const CmdResult r = run("optimize " + kDesign + " --solver " + solver + " --json");
     ASSERT_EQ(r.code, 0) << solver << r.err;
-    for (const auto& res : nlohmann::json::parse(r.out).at("results")) {
+    const nlohmann::json all = nlohmann::json::parse(r.out);  // kept alive: the loop below refers into it
+    for (const auto& res : all.at("results")) {
       ASSERT_EQ(res.at("status"), "converged");
       ASSERT_FALSE(res.at("verification").empty());
       for (const auto& v : res.at("verification")) EXPECT_TRUE(v.at("holds").get<bool>()) << solver << " " << v.dump();
