@@ -61,7 +61,7 @@ screwprop_area(batch
   SOURCES batch/manifest_validation.cpp batch/case_inputs.cpp batch/case_file.cpp batch/uncertainty.cpp
           batch/batch_runner.cpp
   PUBLIC screwprop_config
-  PRIVATE screwprop_study screwprop_report screwprop_io fmt::fmt yaml-cpp nlohmann_json::nlohmann_json Boost::headers
+  PRIVATE screwprop_study screwprop_report screwprop_io fmt::fmt nlohmann_json::nlohmann_json Boost::headers
           Threads::Threads
   VERSION)
 
