@@ -96,28 +96,29 @@ std::vector<VerifiedRow> verify_design(const DesignProblem& problem, const Desig
   for (const auto& dv : spec.variables) add("bound " + dv.key, get_value(v, dv.key), dv.lower, dv.upper, "SI");
   add("bound rover.payload", r.max_payload, spec.payload_lower, spec.payload_upper, "kg");
 
-  const Geometry g = compute_geometry(v.drive, v.options);
-  CheckResult c;
+  // U per substrate is optimize_design's check at the design (r.utilization); the steady state is the closed
+  // form of eq 50-51 there, the same on every substrate.
   for (std::size_t k = 0; k < r.substrates.size(); ++k) {
-    c = check_design(g, v, r.substrates[k]);
-    add("substrate." + r.substrates[k].name, c.utilization * spec.safety_factor, -inf, 1.0, "U x SF");
+    add("substrate." + r.substrates[k].name, r.utilization[k] * spec.safety_factor, -inf, 1.0, "U x SF");
     const PayloadResult& p = r.payload_check[k];
     const double most = p.status == PayloadStatus::ok ? p.max_payload : p.status == PayloadStatus::unbounded ? inf : 0.0;
     add("payload_recheck." + r.substrates[k].name, r.max_payload, -inf, most, "kg");
   }
-  // c now holds the closed-form steady state at the design (the same on every substrate).
+  const Geometry g = compute_geometry(v.drive, v.options);
+  const SteadyState steady = steady_state(rover_mass(v.rover.payload, r.drive_mass), g.pitch_angle, g.effective_radius,
+                                          g.pitch_length, v.contact.mu_drive);
   if (r.formulation == Formulation::simultaneous) {
-    add("eq51_thrust_balance", r.normal_force, c.steady.normal_force, c.steady.normal_force, "N");
-    add("eq50_torque_balance", r.motor_torque, c.steady.motor_torque, c.steady.motor_torque, "N m");
+    add("eq51_thrust_balance", r.normal_force, steady.normal_force, steady.normal_force, "N");
+    add("eq50_torque_balance", r.motor_torque, steady.motor_torque, steady.motor_torque, "N m");
   }
-  if (spec.motor_torque_max) add("motor_torque_max", c.steady.motor_torque, -inf, *spec.motor_torque_max, "N m");
+  if (spec.motor_torque_max) add("motor_torque_max", steady.motor_torque, -inf, *spec.motor_torque_max, "N m");
   if (spec.motor_power_max) {
     const double omega = 2 * std::numbers::pi * spec.target_speed / g.pitch_length;  // v = P omega / 2 pi
-    add("motor_power_max", c.steady.motor_torque * omega, -inf, *spec.motor_power_max, "W");
+    add("motor_power_max", steady.motor_torque * omega, -inf, *spec.motor_power_max, "W");
   }
   if (spec.flotation_reserve) {
     const double displaced = displaced_water_mass(g, v.drive.length, spec.water_density);
-    add("flotation", *spec.flotation_reserve * c.steady.rover_mass, -inf, displaced, "kg");
+    add("flotation", *spec.flotation_reserve * steady.rover_mass, -inf, displaced, "kg");
   }
   if (spec.envelope_max) add("envelope_max", outer_diameter(v.drive.ballast_diameter, v.drive.blade_height), -inf, *spec.envelope_max, "m");
 
