@@ -33,6 +33,7 @@
 #include "screwprop/report/json.hpp"
 #include "screwprop/simulate/replay.hpp"
 #include "screwprop/simulate/verification.hpp"
+#include "screwprop/study/design_points.hpp"
 #include "screwprop/study/sweep.hpp"
 #include "screwprop/version.hpp"
 
@@ -179,27 +180,14 @@ py::object per_substrate(const PyProblem& p, const py::object& substrate, F&& f)
 
 // One input axis of payload_grid / payload_points: a problem key (set on the vehicle, as sweeps do) or
 // substrate.KEY (set on the substrate).
-struct InputKey {
-  std::string key;
-  const VehicleField* vehicle = nullptr;
-  const SubstrateField* substrate = nullptr;
-};
-
-InputKey input_key(const std::string& key, const Vehicle& base, const std::string& origin) {
-  InputKey k{key};
-  if (key.rfind("substrate.", 0) == 0) {
-    for (const auto& f : substrate_fields())
-      if (f.spec.key == key.substr(10)) k.substrate = &f;
-    if (!k.substrate) {
-      std::vector<std::string> names;
-      for (const auto& f : substrate_fields()) names.emplace_back(f.spec.key);
-      throw ConfigError(origin, key, 0, unknown_message("unknown substrate key", key.substr(10), names, "substrate."));
-    }
-    return k;
+BatchKey input_key(const std::string& key, const Vehicle& base, const std::string& origin) {
+  std::optional<BatchKey> k = batch_key(key);
+  if (!k && key.rfind("substrate.", 0) == 0) {
+    std::vector<std::string> names;
+    for (const auto& f : substrate_fields()) names.emplace_back(f.spec.key);
+    throw ConfigError(origin, key, 0, unknown_message("unknown substrate key", key.substr(10), names, "substrate."));
   }
-  for (const auto& f : vehicle_fields())
-    if (f.spec.key == key) k.vehicle = &f;
-  if (!k.vehicle) {
+  if (!k) {
     parse_value(key, "0", origin);  // throws the unknown-key message with a did-you-mean
     throw ConfigError(origin, key, 0, "is not a numeric key: it cannot take an array of values");
   }
@@ -208,72 +196,15 @@ InputKey input_key(const std::string& key, const Vehicle& base, const std::strin
     throw ConfigError(origin, key, 0,
                       fmt::format("does not hold under model.pitch_mode = {}; set the other pitch mode",
                                   option_name(base.options.pitch_mode)));
-  return k;
+  return *k;
 }
 
-// What one point gave, in the sweep's status codes (study/sweep.hpp: ok 0, infeasible 1, unbounded 2,
-// invalid 3, buried 4, immobile 5).
-struct PointResult {
-  SweepStatus status = SweepStatus::invalid;
-  PayloadResult payload;
-  std::string message;
-};
-
-// The maximum payload at n points, point i taking values[k][i] for key k; `threads` workers (0: hardware).
-// Runs without the GIL. A design outside the model's domain is an `invalid` point with its message, as in a
-// sweep; any other error is rethrown after the workers have stopped.
-std::vector<PointResult> payload_at_points(const Vehicle& base, const Substrate& sub, const std::vector<InputKey>& keys,
-                                           const std::vector<const double*>& values, std::size_t n, int threads) {
-  std::vector<PointResult> out(n);
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> stop{false};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto work = [&] {
-    for (std::size_t i = next.fetch_add(1); i < n && !stop.load(); i = next.fetch_add(1)) {
-      try {
-        Vehicle v = base;
-        Substrate s = sub;
-        PointResult& r = out[i];
-        // The readers' check of each value against its key's range (a file or --set could not give it).
-        bool in_domain = true;
-        for (std::size_t k = 0; k < keys.size() && in_domain; ++k) {
-          const KeySpec& spec = keys[k].vehicle ? keys[k].vehicle->spec : keys[k].substrate->spec;
-          const double x = values[k][i];
-          if (!std::isfinite(x) || !in_range(spec, x)) {
-            in_domain = false;
-            r.message = fmt::format("{}: {} and finite (got {})", keys[k].key, range_requirement(spec.range), x);
-          }
-          if (keys[k].vehicle) keys[k].vehicle->field(v) = x;
-          else keys[k].substrate->set(s, x);
-        }
-        if (!in_domain) continue;
-        try {
-          r.payload = max_payload(v, s);
-          r.status = sweep_status(r.payload.status);
-        } catch (const DesignError& e) {
-          r.status = SweepStatus::invalid;
-          r.message = e.what();
-        }
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-        stop = true;
-      }
-    }
-  };
-  unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  const std::size_t workers = std::max<std::size_t>(1, std::min<std::size_t>(threads > 0 ? threads : hw, std::max<std::size_t>(n, 1)));
-  std::vector<std::thread> pool;
-  pool.reserve(workers - 1);
-  try {
-    for (std::size_t t = 1; t < workers; ++t) pool.emplace_back(work);
-  } catch (...) {  // could not start a thread: the ones started and this one do the work
-  }
-  work();
-  for (auto& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
-  return out;
+// The maximum payload at n points, point i taking values[k][i] for key k; `threads` workers (0: hardware),
+// through the library's batch evaluation (study/design_points.hpp). Called without the GIL.
+std::vector<PayloadPoint> payload_at_points(const Vehicle& base, const Substrate& sub, const std::vector<BatchKey>& keys,
+                                            const std::vector<const double*>& values, std::size_t n, int threads) {
+  const DesignBatch batch{&base, &sub, keys, values, n};
+  return payload_points(batch, threads);
 }
 
 // A field of a payload's JSON by dotted path ("at_max.sinkage_m" style paths through nested objects).
@@ -291,7 +222,7 @@ const nlohmann::json* json_field(const nlohmann::json& j, const std::string& pat
 }
 
 // The arrays of a vectorised call, shaped `shape`.
-py::dict point_arrays(const std::vector<PointResult>& r, const std::vector<py::ssize_t>& shape,
+py::dict point_arrays(const std::vector<PayloadPoint>& r, const std::vector<py::ssize_t>& shape,
                       const std::vector<std::string>& fields) {
   const std::size_t n = r.size();
   py::array_t<double> payload(shape), utilization(shape);
@@ -301,10 +232,11 @@ py::dict point_arrays(const std::vector<PointResult>& r, const std::vector<py::s
   std::int8_t* sm = status.mutable_data();
   constexpr double nan = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t i = 0; i < n; ++i) {
-    const bool ok = r[i].status == SweepStatus::ok;
+    const SweepStatus st = point_status(r[i]);
+    const bool ok = st == SweepStatus::ok;
     pm[i] = ok ? r[i].payload.max_payload : nan;
     um[i] = ok ? r[i].payload.utilization_at_max : nan;
-    sm[i] = static_cast<std::int8_t>(r[i].status);
+    sm[i] = static_cast<std::int8_t>(st);
   }
   py::dict out;
   out["max_payload_kg"] = payload;
@@ -320,7 +252,7 @@ py::dict point_arrays(const std::vector<PointResult>& r, const std::vector<py::s
     std::vector<nlohmann::json> values(n);
     bool numeric = true, found = false;
     for (std::size_t i = 0; i < n; ++i) {
-      if (r[i].status == SweepStatus::invalid) continue;
+      if (r[i].invalid) continue;
       const nlohmann::json j = to_json(r[i].payload);
       if (const nlohmann::json* v = json_field(j, f)) {
         found = true;
@@ -357,7 +289,7 @@ py::dict payload_grid(const PyProblem& p, const std::optional<std::string>& subs
   if (axes.size() != 2) throw py::value_error("payload_grid takes two axes: {key_x: values, key_y: values}");
   const Problem& pr = *p.problem;
   const Substrate sub = one_substrate(pr, substrate);
-  std::vector<InputKey> keys;
+  std::vector<BatchKey> keys;
   std::vector<std::vector<double>> axis_values;
   for (const auto& [k, v] : axes) {
     keys.push_back(input_key(k.cast<std::string>(), pr.vehicle, "payload_grid"));
@@ -368,7 +300,7 @@ py::dict payload_grid(const PyProblem& p, const std::optional<std::string>& subs
   std::vector<double> xs(n), ys(n);
   for (std::size_t j = 0; j < ny; ++j)
     for (std::size_t i = 0; i < nx; ++i) xs[j * nx + i] = axis_values[0][i], ys[j * nx + i] = axis_values[1][j];
-  std::vector<PointResult> r;
+  std::vector<PayloadPoint> r;
   {
     py::gil_scoped_release release;
     r = payload_at_points(pr.vehicle, sub, keys, {xs.data(), ys.data()}, n, threads);
@@ -379,11 +311,11 @@ py::dict payload_grid(const PyProblem& p, const std::optional<std::string>& subs
   return out;
 }
 
-py::dict payload_points(const PyProblem& p, const std::optional<std::string>& substrate, const py::dict& inputs,
+py::dict payload_points_py(const PyProblem& p, const std::optional<std::string>& substrate, const py::dict& inputs,
                         int threads, const std::vector<std::string>& fields) {
   const Problem& pr = *p.problem;
   const Substrate sub = one_substrate(pr, substrate);
-  std::vector<InputKey> keys;
+  std::vector<BatchKey> keys;
   std::vector<std::vector<double>> values;
   for (const auto& [k, v] : inputs) {
     keys.push_back(input_key(k.cast<std::string>(), pr.vehicle, "payload_points"));
@@ -397,7 +329,7 @@ py::dict payload_points(const PyProblem& p, const std::optional<std::string>& su
                         fmt::format("has {} values where {} has {}", values[k].size(), keys[0].key, n));
   std::vector<const double*> ptrs;
   for (const auto& v : values) ptrs.push_back(v.data());
-  std::vector<PointResult> r;
+  std::vector<PayloadPoint> r;
   {
     py::gil_scoped_release release;
     r = payload_at_points(pr.vehicle, sub, keys, ptrs, n, threads);
@@ -731,7 +663,7 @@ PYBIND11_MODULE(screwprop, m) {
         "of shape (len(y), len(x)): max_payload_kg (NaN unless ok), status (STATUS_NAMES codes), "
         "utilization_at_max, the axes, and each of `fields` (a payload --json field, or 'message'). "
         "One C++ call without the GIL on `threads` threads (0: every core).");
-  m.def("payload_points", &payload_points, py::arg("p"), py::arg("substrate"), py::arg("inputs"), py::arg("threads") = 0,
+  m.def("payload_points", &payload_points_py, py::arg("p"), py::arg("substrate"), py::arg("inputs"), py::arg("threads") = 0,
         py::arg("fields") = std::vector<std::string>{},
         "Maximum payload at points {key: values, ...} (SI, equal lengths): 1-D arrays as payload_grid's.");
   m.def("payload_gradient", &payload_gradient, py::arg("p"), py::arg("substrate"), py::arg("keys"),

@@ -31,7 +31,7 @@ find_package(Threads REQUIRED)
 
 screwprop_area(model
   SOURCES model/keys.cpp model/geometry.cpp model/stress.cpp model/check.cpp model/payload.cpp
-          model/terramechanics.cpp model/traction_curve.cpp
+          model/terramechanics.cpp model/traction_curve.cpp model/design_batch.cpp
   PUBLIC Eigen3::Eigen
   PRIVATE fmt::fmt Boost::headers)
 screwprop_area(optimize
@@ -51,7 +51,7 @@ screwprop_area(config
   PRIVATE fmt::fmt yaml-cpp)
 screwprop_area(io SOURCES io/atomic_file.cpp)
 screwprop_area(study
-  SOURCES study/sweep.cpp study/substrate_fit.cpp
+  SOURCES study/sweep.cpp study/substrate_fit.cpp study/design_points.cpp
   PUBLIC screwprop_config
   PRIVATE fmt::fmt Boost::headers)
 screwprop_area(report

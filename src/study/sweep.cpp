@@ -8,6 +8,7 @@
 #include "screwprop/config/problem_file.hpp"
 #include "screwprop/model/check.hpp"
 #include "screwprop/model/units.hpp"
+#include "screwprop/study/design_points.hpp"
 
 namespace screwprop {
 
@@ -103,25 +104,26 @@ SweepAxis parse_axis(const std::string& text, const Vehicle& base, const std::st
 
 std::vector<SweepPoint> run_sweep(const Vehicle& base, const Substrate& sub, const SweepAxis& x, const SweepAxis& y,
                                   const std::atomic<bool>* cancel) {
+  const std::size_t nx = x.values.size(), n = nx * y.values.size();
+  std::vector<double> xs(n), ys(n);
+  for (std::size_t i = 0; i < n; ++i) xs[i] = x.values[i % nx], ys[i] = y.values[i / nx];
+  const std::optional<BatchKey> kx = batch_key(x.key), ky = batch_key(y.key);
+  if (!kx || !ky) throw std::logic_error("run_sweep: an axis is not a numeric key");  // parse_axis checked them
+  const BatchKey keys[] = {*kx, *ky};
+  const double* values[] = {xs.data(), ys.data()};
+  const DesignBatch batch{&base, &sub, keys, values, n};
   std::vector<SweepPoint> out;
-  out.reserve(x.values.size() * y.values.size());
-  for (std::size_t j = 0; j < y.values.size(); ++j) {
-    for (std::size_t i = 0; i < x.values.size(); ++i) {
-      if (cancel && cancel->load()) throw std::runtime_error("sweep cancelled");
-      Vehicle v = base;
-      set_value(v, x.key, x.values[i]);
-      set_value(v, y.key, y.values[j]);
-      SweepPoint pt{x.values[i], y.values[j], x.factors[i], y.factors[j], SweepStatus::invalid, {}, ""};
-      try {
-        pt.payload = max_payload(v, sub);
-        pt.status = sweep_status(pt.payload.status);
-      } catch (const DesignError& e) {
-        pt.status = SweepStatus::invalid;
-        pt.message = e.what();
-      }
-      out.push_back(std::move(pt));
-    }
-  }
+  out.reserve(n);
+  for_each_payload_chunk(
+      batch, 1,
+      [&](std::size_t first, std::span<const PayloadPoint> pts) {
+        for (std::size_t k = 0; k < pts.size(); ++k) {
+          const std::size_t i = first + k;
+          out.push_back({xs[i], ys[i], x.factors[i % nx], y.factors[i / nx], point_status(pts[k]), pts[k].payload,
+                         pts[k].message});
+        }
+      },
+      cancel);
   return out;
 }
 

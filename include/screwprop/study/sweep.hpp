@@ -34,7 +34,7 @@ struct SweepPoint {
 };
 
 /// Maximum payload at every (x, y) of the grid, x varying fastest. `cancel`, when given and set, stops the
-/// sweep between two points by throwing std::runtime_error (a batch case past its time limit).
+/// sweep between two chunks of points (study/design_points.hpp) by throwing std::runtime_error (a batch case past its time limit).
 std::vector<SweepPoint> run_sweep(const Vehicle& base, const Substrate& sub, const SweepAxis& x, const SweepAxis& y,
                                   const std::atomic<bool>* cancel = nullptr);
 

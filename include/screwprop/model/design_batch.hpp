@@ -1,0 +1,66 @@
+#pragma once
+// Check and maximum payload for many designs at once: a base vehicle and substrate with some numeric keys
+// taking one value per design (a sweep's grid, a batch's cases, an uncertainty study's draws, a Python array).
+// The scalar functions of check.hpp and payload.hpp are the reference: every batch answer equals theirs for
+// the same design (docs/performance.md says how the batched kernel keeps to it).
+#include <cstddef>
+#include <optional>
+#include <span>
+#include <string>
+
+#include "screwprop/model/check.hpp"
+#include "screwprop/model/keys.hpp"
+#include "screwprop/model/payload.hpp"
+
+namespace screwprop {
+
+/// One input that varies across a batch: a problem key ("drive.blade_height") or "substrate.KEY".
+struct BatchKey {
+  std::string key;
+  const VehicleField* vehicle = nullptr;      ///< set for a problem key
+  const SubstrateField* substrate = nullptr;  ///< set for a substrate key
+  const KeySpec& spec() const { return vehicle ? vehicle->spec : substrate->spec; }
+};
+
+/// The batch key of a numeric problem key or "substrate.KEY"; nullopt when there is no such numeric key.
+std::optional<BatchKey> batch_key(const std::string& key);
+
+/// n designs: design i is `base` on `substrate` with keys[k] set to values[k][i] (SI).
+struct DesignBatch {
+  const Vehicle* base = nullptr;
+  const Substrate* substrate = nullptr;
+  std::span<const BatchKey> keys;
+  std::span<const double* const> values;  ///< one array of `size` values per key
+  std::size_t size = 0;
+
+  /// Design i as a vehicle and substrate; false with `why` when a value is outside its key's range.
+  bool design(std::size_t i, Vehicle& v, Substrate& s, std::string& why) const;
+};
+
+/// What one design of a batch gave.
+struct PayloadPoint {
+  PayloadResult payload;
+  bool invalid = false;  ///< outside the model's domain (a value out of range, a DesignError): see message
+  std::string message;
+};
+
+/// The failure check of one design of a batch (the fields of CheckResult a map needs).
+struct CheckPoint {
+  bool invalid = false;
+  std::string message;
+  bool fails = false;              ///< check_design's verdict (every enabled limit, with the tier)
+  double utilization = 0;          ///< U [-]
+  double tau_max = 0;              ///< eq 64 [Pa]
+  double strength = 0;             ///< eq 65 [Pa]
+  double sigma_at_max_shear = 0;   ///< eq 66 [Pa]
+  double drive_mass = 0;           ///< m_HD [kg]
+  double normal_force = 0;         ///< N per drive, eq 51 [N]
+  double motor_torque = 0;         ///< tau per drive, eq 50 [N m]
+};
+
+/// max_payload of designs [first, first + count) of the batch into out[0 .. count).
+void payload_batch(const DesignBatch& batch, std::size_t first, std::size_t count, PayloadPoint* out);
+/// check_design (at each design's own rover.payload) of designs [first, first + count) into out[0 .. count).
+void check_batch(const DesignBatch& batch, std::size_t first, std::size_t count, CheckPoint* out);
+
+}  // namespace screwprop
