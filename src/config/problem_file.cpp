@@ -20,6 +20,8 @@ namespace fs = std::filesystem;
 namespace {
 
 using Range = KeySpec::Range;
+// --set values for substrates: (the substrate's name in the problem's list, or "" for all; "KEY=VALUE").
+using SubstrateOverrides = std::vector<std::pair<std::string, std::string>>;
 using namespace config_detail;
 
 const std::vector<std::string>& option_keys() {
@@ -91,21 +93,94 @@ std::vector<std::string> substrate_key_names() {
   return out;
 }
 
-// --set: problem keys are written into the document; substrate.<key> is returned, for every substrate.
-std::vector<std::string> apply_overrides(YAML::Node root, const std::vector<std::string>& overrides, Origin& o) {
+// A --set value "Fx" (F a finite number): a factor of the value the document holds; nullopt for any other text.
+std::optional<double> override_factor(const std::string& value) {
+  if (value.size() < 2 || (value.back() != 'x' && value.back() != 'X')) return std::nullopt;
+  try {
+    std::size_t used = 0;
+    const double f = std::stod(value.substr(0, value.size() - 1), &used);
+    if (used != value.size() - 1 || !std::isfinite(f)) return std::nullopt;
+    return f;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+// The text of `factor` times the value of numeric key `spec` that `node` holds: SI, every digit, rad for an
+// angle (a bare number there would be refused). `where` names the file for the error of a missing value.
+std::string scaled_value(const KeySpec& spec, const YAML::Node& node, double factor, const Origin& o,
+                         const std::string& key, const std::string& where) {
+  if (!node)
+    throw ConfigError(where, key, 0,
+                      fmt::format("a factor ({}x) scales the file's value, and {} does not set {}", factor, o.file, key));
+  const double si = read_value(spec.dimension, node, o, key) * factor;
+  return fmt::format("{:.17g}{}", si, spec.dimension == dim::angle ? " rad" : "");
+}
+
+// The node at dotted `key` of `root`, or an undefined node.
+YAML::Node dotted_node(const YAML::Node& root, const std::string& key) {
+  YAML::Node at = YAML::Clone(root);
+  std::size_t start = 0;
+  for (auto dot = key.find('.'); ; dot = key.find('.', start)) {
+    const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (!at.IsMap() || !at[part]) return YAML::Node(YAML::NodeType::Undefined);
+    at = at[part];
+    if (dot == std::string::npos) return at;
+    start = dot + 1;
+  }
+}
+
+// --set: problem keys are written into the document; "substrate.KEY=V" is returned for every substrate and
+// "NAME.KEY=V" for the substrate the problem lists as NAME (first: the name, or "" for every substrate).
+// A value "Fx" scales the value the file holds (the substrate's file, for substrate keys: see
+// load_substrate_file).
+SubstrateOverrides apply_overrides(YAML::Node root, const std::vector<std::string>& overrides, Origin& o) {
   const auto names = all_problem_key_names();
-  std::vector<std::string> substrate_overrides;
+  SubstrateOverrides substrate_overrides;
+  std::vector<std::pair<std::string, std::string>> per_substrate;  // NAME.KEY, value: once the list is final
   for (const auto& text : overrides) {
     auto [key, value] = split_override(text, o.file);
     if (key.rfind("substrate.", 0) == 0) {
-      substrate_overrides.push_back(key.substr(10) + "=" + value);
+      substrate_overrides.emplace_back("", text);
       continue;
     }
     const bool optimize_key = key.rfind("optimize.", 0) == 0 && key.find('.', 9) == std::string::npos;
-    if (!optimize_key && std::find(names.begin(), names.end(), key) == names.end())
+    const bool known = std::find(names.begin(), names.end(), key) != names.end();
+    if (!optimize_key && !known) {
+      const auto dot = key.find('.');
+      const std::string section = key.substr(0, dot);
+      const bool problem_section = std::any_of(names.begin(), names.end(),
+                                               [&](const std::string& n) { return n.rfind(section + ".", 0) == 0; });
+      if (dot != std::string::npos && !problem_section) {
+        per_substrate.emplace_back(key, value);
+        continue;
+      }
       throw ConfigError(o.file + " (--set)", key, 0, unknown_message("unknown key", key, names));
+    }
+    if (const auto factor = override_factor(value); factor && !optimize_key) {
+      const KeySpec* spec = find_problem_key(key);
+      if (!spec) throw ConfigError(o.file + " (--set " + key + ")", key, 0, "a factor (Fx) applies to numeric keys only");
+      value = scaled_value(*spec, dotted_node(root, key), *factor, o, key, o.file + " (--set " + key + ")");
+    }
     set_dotted(root, key, override_value(value), o);  // optimize.* is checked by the optimize-section reader
     if (!optimize_key) o.overridden.insert(key);
+  }
+  // NAME.KEY: NAME must be one of the substrates the (overridden) document lists.
+  std::vector<std::string> listed;
+  if (root["substrates"] && root["substrates"].IsSequence())
+    for (const auto& e : root["substrates"])
+      if (e.IsScalar()) listed.push_back(e.as<std::string>());
+  for (const auto& [key, value] : per_substrate) {
+    const auto dot = key.find('.');
+    const std::string name = key.substr(0, dot);
+    if (std::find(listed.begin(), listed.end(), name) == listed.end()) {
+      std::vector<std::string> candidates = names;
+      for (const auto& n : listed) candidates.push_back(n + "." + key.substr(dot + 1));
+      throw ConfigError(o.file + " (--set)", key, 0,
+                        fmt::format("{} ('{}' is neither a section of the problem file nor one of its substrates: {})",
+                                    unknown_message("unknown key", key, candidates), name, fmt::join(listed, ", ")));
+    }
+    substrate_overrides.emplace_back(name, key + "=" + value);
   }
   // A --set of one pitch key makes the file's other one stale: drop it, it is derived again.
   if (o.overridden.count("drive.pitch_angle") != o.overridden.count("drive.pitch_length") && root["drive"].IsMap())
@@ -249,7 +324,7 @@ void check_domain(const Vehicle& v, const YAML::Node& root, const Origin& o) {
 }
 
 // The substrates the problem lists; their files are appended to `sources`.
-std::vector<Substrate> read_substrates(const YAML::Node& root, const std::vector<std::string>& overrides,
+std::vector<Substrate> read_substrates(const YAML::Node& root, const SubstrateOverrides& overrides,
                                        std::vector<std::string>& sources,
                                        std::map<std::string, std::map<std::string, Distribution>>& distributions,
                                        const Origin& o) {
@@ -266,7 +341,12 @@ std::vector<Substrate> read_substrates(const YAML::Node& root, const std::vector
                          name, o.file));
     }
     sources.push_back(file->lexically_normal().string());
-    auto loaded = load_substrate_file(sources.back(), overrides);
+    std::vector<std::string> mine;  // substrate.KEY for all, then NAME.KEY for this one: the later wins
+    for (const auto& [who, text] : overrides)
+      if (who.empty()) mine.push_back(text);
+    for (const auto& [who, text] : overrides)
+      if (who == name) mine.push_back(text);
+    auto loaded = load_substrate_file(sources.back(), mine);
     distributions[loaded.substrate.name] = loaded.distributions;
     out.push_back(std::move(loaded.substrate));
   }
@@ -335,11 +415,25 @@ SubstrateFile load_substrate_file(const std::string& path, const std::vector<std
     Origin o{path, {}};
     const auto allowed = substrate_key_names();
     for (const auto& text : overrides) {
-      auto [key, value] = split_override(text, path);
+      // "KEY=VALUE", or "PREFIX.KEY=VALUE" as the command line spelled it (substrate.KEY, NAME.KEY): the
+      // messages name the key that way.
+      auto [given, value] = split_override(text, path);
+      const auto dot = given.rfind('.');
+      const std::string key = dot == std::string::npos ? given : given.substr(dot + 1);
+      const std::string shown = dot == std::string::npos ? "substrate." + key : given;
+      const std::string where = path + " (--set " + shown + ")";
+      const auto field = std::find_if(substrate_fields().begin(), substrate_fields().end(),
+                                      [&](const SubstrateField& f) { return f.spec.key == key; });
       if (std::find(allowed.begin(), allowed.end(), key) == allowed.end())
-        throw ConfigError(path + " (--set)", "substrate." + key, 0,
-                          unknown_message("unknown substrate key", key, allowed, "substrate."));
-      if (root.IsMap()) root[key] = value;
+        throw ConfigError(path + " (--set)", shown, 0,
+                          unknown_message("unknown substrate key", key, allowed, shown.substr(0, shown.size() - key.size())));
+      if (const auto factor = override_factor(value); factor && root.IsMap()) {
+        if (field == substrate_fields().end())
+          throw ConfigError(where, shown, 0, "a factor (Fx) applies to numeric keys only");
+        root[key] = scaled_value(field->spec, root[key], *factor, o, key, where);
+      } else if (root.IsMap()) {
+        root[key] = value;
+      }
       o.overridden.insert(key);
     }
     return parse_substrate(root, o, allowed);

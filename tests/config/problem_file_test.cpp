@@ -130,3 +130,56 @@ TEST(SubstrateFile, ReadsItsDistributionsBlock) {
   EXPECT_THROW(load_substrate_file(path), ConfigError);  // no draw would stay in the model's domain
   std::remove(path.c_str());
 }
+
+// --set KEY=Fx scales the file's value; NAME.KEY changes one substrate, substrate.KEY all of them.
+TEST(ProblemFile, FactorsScaleTheFilesValue) {
+  const Problem base = load_problem(kPaper);
+  const Problem scaled = load_problem(kPaper, {"drive.blade_height=1.5x", "drive.pitch_angle=0.5x", "contact.mu_drive=2x"});
+  EXPECT_DOUBLE_EQ(scaled.vehicle.drive.blade_height, 1.5 * base.vehicle.drive.blade_height);
+  EXPECT_DOUBLE_EQ(scaled.vehicle.drive.pitch_angle, 0.5 * base.vehicle.drive.pitch_angle);
+  EXPECT_DOUBLE_EQ(scaled.vehicle.contact.mu_drive, 2 * base.vehicle.contact.mu_drive);
+  // The same as the value in units.
+  const Problem typed = load_problem(kPaper, {"drive.blade_height=13.5 mm", "drive.pitch_angle=5 deg", "contact.mu_drive=0.7"});
+  EXPECT_DOUBLE_EQ(scaled.vehicle.drive.blade_height, typed.vehicle.drive.blade_height);
+  EXPECT_DOUBLE_EQ(scaled.vehicle.drive.pitch_length, typed.vehicle.drive.pitch_length);
+}
+
+TEST(ProblemFile, PerSubstrateKeysChangeThatSubstrateOnly) {
+  const Problem base = load_problem(kPaper);
+  const Problem p = load_problem(kPaper, {"snow.cohesion=0.7x", "substrate.density=1.1x", "dry_sand.friction_angle=30 deg"});
+  ASSERT_EQ(p.substrates.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) {
+    const bool snow = p.substrates[i].name == "snow", sand = p.substrates[i].name == "dry_sand";
+    EXPECT_DOUBLE_EQ(p.substrates[i].cohesion, (snow ? 0.7 : 1.0) * base.substrates[i].cohesion) << p.substrates[i].name;
+    EXPECT_DOUBLE_EQ(p.substrates[i].density, 1.1 * base.substrates[i].density);
+    EXPECT_DOUBLE_EQ(p.substrates[i].friction_angle,
+                     sand ? 30 * std::numbers::pi / 180 : base.substrates[i].friction_angle);
+  }
+  // NAME.KEY after substrate.KEY wins for that substrate, whatever the order on the command line.
+  const Problem q = load_problem(kPaper, {"snow.cohesion=100 Pa", "substrate.cohesion=2x"});
+  for (const auto& s : q.substrates)
+    if (s.name == "snow") EXPECT_DOUBLE_EQ(s.cohesion, 100);
+}
+
+TEST(ProblemFile, PerSubstrateAndFactorErrorsNameTheFileAndKey) {
+  auto error = [](const std::vector<std::string>& sets) -> std::pair<std::string, std::string> {
+    try {
+      load_problem(kPaper, sets);
+    } catch (const ConfigError& e) {
+      return {e.key(), e.what()};
+    }
+    return {"(no error)", ""};
+  };
+  auto [k1, m1] = error({"snw.cohesion=0.7x"});
+  EXPECT_EQ(k1, "snw.cohesion");
+  EXPECT_NE(m1.find("did you mean 'snow.cohesion'"), std::string::npos) << m1;
+  auto [k2, m2] = error({"snow.cohesio=3 Pa"});
+  EXPECT_EQ(k2, "snow.cohesio");
+  EXPECT_NE(m2.find("substrates/snow.yaml"), std::string::npos) << m2;
+  auto [k3, m3] = error({"snow.friction_angle=9x"});  // 9 x the file's angle leaves (0, 90) deg
+  EXPECT_NE(m3.find("substrates/snow.yaml"), std::string::npos) << m3;
+  auto [k4, m4] = error({"rover.drawbar_pull=1.1x"});  // the file does not set it (its default is 0)
+  EXPECT_EQ(k4, "rover.drawbar_pull");
+  EXPECT_NE(m4.find("does not set rover.drawbar_pull"), std::string::npos) << m4;
+  EXPECT_EQ(error({"model.load_sharing=2x"}).first, "model.load_sharing");
+}
