@@ -51,7 +51,7 @@ screwprop_area(config
   PRIVATE fmt::fmt yaml-cpp)
 screwprop_area(io SOURCES io/atomic_file.cpp)
 screwprop_area(study
-  SOURCES study/sweep.cpp study/substrate_fit.cpp study/design_points.cpp
+  SOURCES study/sweep.cpp study/substrate_fit.cpp study/design_points.cpp study/tradeoff.cpp
   PUBLIC screwprop_config
   PRIVATE fmt::fmt Boost::headers)
 screwprop_area(report
@@ -76,7 +76,7 @@ add_executable(screwprop
   cli/main.cpp
   cli/command_check.cpp
   cli/command_sweep.cpp
-  cli/command_optimize.cpp
+  cli/command_optimize.cpp cli/command_tradeoff.cpp
   cli/command_replay.cpp
   cli/command_batch.cpp
   cli/command_traction.cpp

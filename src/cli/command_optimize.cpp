@@ -5,9 +5,6 @@
 #include <iostream>
 #include <numbers>
 
-namespace {
-}
-
 #include "screwprop/cli/commands.hpp"
 #include "screwprop/report/json.hpp"
 #include "screwprop/report/table.hpp"
@@ -19,21 +16,28 @@ namespace {
 namespace screwprop::cli {
 
 
-int run_optimize(const CommonArgs& args, const OptimizeArgs& opt) {
-  const Problem p = load_problem(args.problem, args.sets);
-  const OptimizeSection section = read_optimize_section(p);
-  SolverKind solver = section.solver.value_or(SolverKind::ipopt);
-  if (!opt.solver.empty()) {
-    const auto k = parse_solver(opt.solver);
-    if (!k) throw ConfigError("--solver", "--solver", 0, fmt::format("'{}' is not one of {}", opt.solver, solver_names()));
-    solver = *k;
-  }
+SolverKind chosen_solver(const OptimizeSection& section, const OptimizeArgs& opt) {
+  if (opt.solver.empty()) return section.solver.value_or(SolverKind::ipopt);
+  const auto k = parse_solver(opt.solver);
+  if (!k) throw ConfigError("--solver", "--solver", 0, fmt::format("'{}' is not one of {}", opt.solver, solver_names()));
+  return *k;
+}
+
+SolveOptions chosen_solve_options(const OptimizeSection& section, const OptimizeArgs& opt) {
   SolveOptions so;
   so.starts = opt.starts > 0 ? opt.starts : section.starts.value_or(1);
   so.seed = opt.seed >= 0 ? static_cast<unsigned>(opt.seed) : section.seed.value_or(1u);
   if (!opt.hessian.empty() && opt.hessian != "exact" && opt.hessian != "lbfgs")
     throw ConfigError("--hessian", "--hessian", 0, fmt::format("'{}' is not one of exact | lbfgs", opt.hessian));
   so.exact_hessian = opt.hessian.empty() ? section.exact_hessian.value_or(true) : opt.hessian == "exact";
+  return so;
+}
+
+int run_optimize(const CommonArgs& args, const OptimizeArgs& opt) {
+  const Problem p = load_problem(args.problem, args.sets);
+  const OptimizeSection section = read_optimize_section(p);
+  const SolverKind solver = chosen_solver(section, opt);
+  const SolveOptions so = chosen_solve_options(section, opt);
   const auto subs = select_substrates(p, args.substrates);
 
   std::vector<std::pair<std::string, DesignResult>> results;

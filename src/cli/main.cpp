@@ -52,6 +52,21 @@ int main(int argc, char** argv) {
   opt->add_option("--seed", optimize.seed, "seed of the multi-start points")->check(CLI::Range(0LL, 4294967295LL));
   opt->add_option("--hessian", optimize.hessian, "Ipopt: exact (default: AutoDiff + eigenvalue perturbation) | lbfgs");
 
+  CommonArgs tradeoff_args;
+  TradeoffArgs tradeoff;
+  auto* tro = app.add_subcommand("tradeoff", "trade-off front: the optimum re-found for each value of one key");
+  add_common_options(*tro, tradeoff_args);
+  tro->add_option("--vary", tradeoff.vary,
+                  "KEY=LO:HI:N: a problem key, substrate.KEY / NAME.KEY, or an optimize limit "
+                  "(optimize.motor_torque_max=2:6:9); LO, HI with units or as factors (0.8x)")
+      ->required();
+  tro->add_option("--solver", tradeoff.optimize.solver, "as for optimize");
+  tro->add_flag("--all-terrain", tradeoff.optimize.all_terrain, "one front for a design holding on every substrate");
+  tro->add_option("--out", tradeoff.optimize.out, "folder for tradeoff.csv and tradeoff.json")->check(non_empty);
+  tro->add_option("--starts", tradeoff.optimize.starts, "multi-start at every point")->check(CLI::Range(1, 100000));
+  tro->add_option("--seed", tradeoff.optimize.seed, "seed of the multi-start points")->check(CLI::Range(0LL, 4294967295LL));
+  tro->add_option("--hessian", tradeoff.optimize.hessian, "Ipopt: exact | lbfgs");
+
   ReplayArgs replay;
   auto* rep = app.add_subcommand("replay", "replay a design with the transient planar model and verify it");
   rep->add_option("file", replay.file, "replay file (YAML), e.g. problems/replays/verify_snow_optimum.yaml")->required();
@@ -107,6 +122,7 @@ int main(int argc, char** argv) {
     if (*fsub) return run_fit_substrate(fit);
     if (*sublist) return run_substrates(subs);
     if (*opt) return run_optimize(optimize_args, optimize);
+    if (*tro) return run_tradeoff(tradeoff_args, tradeoff);
     if (*rep) return run_replay(replay);
     if (*bat) return run_batch_command(batch);
     if (*mer) return run_merge(merge);

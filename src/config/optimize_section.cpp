@@ -114,3 +114,19 @@ OptimizeSection read_optimize_section(const Problem& p) {
 }
 
 }  // namespace screwprop
+
+namespace screwprop {
+
+std::optional<Dimension> optimize_limit_dimension(const std::string& key) {
+  // The numeric limits of read_limits, with the dimensions it reads them in.
+  static const std::vector<std::pair<std::string, Dimension>> limits{
+      {"optimize.safety_factor", dim::none},       {"optimize.motor_torque_max", dim::torque},
+      {"optimize.motor_power_max", dim::power},    {"optimize.target_speed", dim::speed},
+      {"optimize.flotation_reserve", dim::none},   {"optimize.water_density", dim::density},
+      {"optimize.envelope_max", dim::length}};
+  for (const auto& [k, d] : limits)
+    if (k == key) return d;
+  return std::nullopt;
+}
+
+}  // namespace screwprop

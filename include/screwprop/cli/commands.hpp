@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "screwprop/config/optimize_section.hpp"
+
 namespace screwprop::cli {
 
 inline constexpr int kExitOk = 0;
@@ -46,6 +48,17 @@ struct OptimizeArgs {
   std::string hessian;  ///< exact | lbfgs; empty: the file's, else exact
 };
 int run_optimize(const CommonArgs& args, const OptimizeArgs& opt);
+
+/// The solver and its options from the command line, else the file's optimize: section, else the defaults.
+SolverKind chosen_solver(const OptimizeSection& section, const OptimizeArgs& opt);
+SolveOptions chosen_solve_options(const OptimizeSection& section, const OptimizeArgs& opt);
+
+struct TradeoffArgs {
+  OptimizeArgs optimize;  ///< --solver, --all-terrain, --out, --starts, --seed, --hessian as for optimize
+  std::string vary;       ///< KEY=LO:HI:N
+};
+/// The optimum re-found along one key (docs/optimize.md#trade-off-fronts); exit 3 when a point did not converge.
+int run_tradeoff(const CommonArgs& args, const TradeoffArgs& t);
 
 struct ReplayArgs {
   std::string file;

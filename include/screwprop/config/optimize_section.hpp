@@ -21,4 +21,8 @@ struct OptimizeSection {
 /// section is an error too (there is nothing to optimise).
 OptimizeSection read_optimize_section(const Problem& p);
 
+/// The dimension of a numeric limit of the section ("optimize.motor_torque_max": torque), nullopt for any
+/// other key (a trade-off front varies these like problem keys).
+std::optional<Dimension> optimize_limit_dimension(const std::string& key);
+
 }  // namespace screwprop
