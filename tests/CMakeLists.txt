@@ -27,7 +27,8 @@ screwprop_test(simulate_tests simulate/replay_test.cpp)
 screwprop_test(study_tests study/substrate_fit_test.cpp study/tradeoff_test.cpp)
 screwprop_test(batch_tests batch/batch_test.cpp RUNS_BINARY SERIAL)  # kills and interrupts its own batches
 screwprop_test(cli_tests cli/cli_test.cpp cli/optimize_hardening_test.cpp cli/model_hardening_test.cpp
-               cli/tier_input_test.cpp cli/traction_test.cpp cli/fit_substrate_test.cpp RUNS_BINARY)
+               cli/tier_input_test.cpp cli/traction_test.cpp cli/fit_substrate_test.cpp cli/keys_and_tradeoff_test.cpp
+               RUNS_BINARY)
 
 # The CLI against an independent NumPy implementation of the spec (tests/reference/spec_reference.py).
 find_program(DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
@@ -43,6 +44,9 @@ if(DEBIAN_PYTHON)
   # The pure functions of scripts/validation_study.py (root finding, axis sensitivity, input parsing).
   add_test(NAME validation_study.pure_functions
            COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/validation/test_validation_study.py)
+  # docs/config.md's key tables are `screwprop keys --markdown` (scripts/docs_keys.py --write regenerates them).
+  add_test(NAME docs.config_key_tables
+           COMMAND ${DEBIAN_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/docs_keys.py --check --bin $<TARGET_FILE:screwprop>)
 endif()
 
 # The Python module (python/, docs/python.md) with pytest, one ctest per test file: every API call, the CLI's

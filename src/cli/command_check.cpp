@@ -7,6 +7,7 @@
 #include "screwprop/cli/commands.hpp"
 #include "screwprop/report/json.hpp"
 #include "screwprop/report/table.hpp"
+#include "screwprop/config/optimize_section.hpp"
 #include "screwprop/config/problem_file.hpp"
 #include "screwprop/model/payload.hpp"
 #include "screwprop/model/units.hpp"
@@ -28,6 +29,17 @@ void option_rows(Table& t) {
            std::string(c.meaning)});
 }
 std::string unit_hint(const Dimension& d) { return d == dim::none ? "-" : si_unit_name(d); }
+// A key's range as an interval (keys.hpp's in_range decides it).
+std::string range_interval(KeySpec::Range r) {
+  switch (r) {
+    case KeySpec::Range::positive: return "> 0";
+    case KeySpec::Range::non_negative: return ">= 0";
+    case KeySpec::Range::angle_open_90: return "(0, 90) deg";
+    case KeySpec::Range::fraction: return "(0, 1]";
+    case KeySpec::Range::exponent_0_2: return "(0, 2]";
+  }
+  return "?";
+}
 
 // The --json answer of check and payload: the envelope with one object per substrate.
 template <class Result>
@@ -43,18 +55,30 @@ nlohmann::json per_substrate_json(const std::string& command, const Problem& p, 
 }
 }  // namespace
 
-int run_keys() {
-  Table t({"problem key", "unit", "meaning"}, Table::Align::text);
-  for (const auto& k : problem_keys())
-    t.add({std::string(k.key), unit_hint(k.dimension), std::string(k.meaning) + (k.required ? "" : " (optional)")});
+int run_keys(bool markdown) {
+  // Numeric keys: unit, range (what the readers accept), whether a file must give it, meaning.
+  auto key_rows = [](Table& t, const std::vector<KeySpec>& keys) {
+    for (const auto& k : keys)
+      t.add({std::string(k.key), unit_hint(k.dimension), range_interval(k.range), k.required ? "required" : "optional",
+             std::string(k.meaning)});
+  };
+  Table t({"problem key", "unit", "range", "file", "meaning"}, Table::Align::text);
+  key_rows(t, problem_keys());
   Table o({"option", "value", "meaning"}, Table::Align::text);
   for_each_option_enum([&]<class E>(E) { option_rows<E>(o); });
-  Table s({"substrate key", "unit", "meaning"}, Table::Align::text);
-  for (const auto& k : substrate_keys())
-    s.add({std::string(k.key), unit_hint(k.dimension), std::string(k.meaning) + (k.required ? "" : " (optional)")});
-  std::cout << t.str() << "\n" << o.str() << "\n" << s.str()
+  Table s({"substrate key", "unit", "range", "file", "meaning"}, Table::Align::text);
+  key_rows(s, substrate_keys());
+  Table q({"optimize key", "unit", "default", "meaning"}, Table::Align::text);
+  for (const auto& k : optimize_section_keys()) q.add({k.key, k.unit, k.default_value, k.meaning});
+  if (markdown) {  // the tables of docs/config.md (tests/docs check that they are this output)
+    std::cout << "### Problem keys\n\n" << t.markdown() << "\n### Options\n\n" << o.markdown()
+              << "\n### Substrate keys\n\n" << s.markdown() << "\n### The optimize: section\n\n" << q.markdown();
+    return kExitOk;
+  }
+  std::cout << t.str() << "\n" << o.str() << "\n" << s.str() << "\n" << q.str()
             << "\nOne pitch key is required: drive.pitch_angle or drive.pitch_length (both if they agree).\n"
-               "--set substrate.KEY=VALUE changes KEY on every substrate of the run.\n"
+               "--set KEY=VALUE changes a problem key; --set substrate.KEY=VALUE a substrate key on every substrate of\n"
+               "the run, --set NAME.KEY=VALUE on substrate NAME only; VALUE may be a factor of the file's value (0.7x).\n"
                "A substrate file may also carry distributions: {cohesion | friction_angle | density: {dist: ..., cv: C | sd: SD}}\n"
                "(the uncertainty study's scatter; screwprop fit-substrate writes it).\n";
   return kExitOk;

@@ -110,6 +110,8 @@ int main(int argc, char** argv) {
   sublist->add_flag("--json", subs.json, "print one JSON object");
 
   auto* keys = app.add_subcommand("keys", "list every key of problem and substrate files, with units and options");
+  bool keys_markdown = false;
+  keys->add_flag("--markdown", keys_markdown, "print the tables in Markdown (as docs/config.md holds them)");
 
   try {
     app.parse(argc, argv);
@@ -118,7 +120,7 @@ int main(int argc, char** argv) {
     return code == 0 ? kExitOk : kExitBadInput;
   }
   try {
-    if (*keys) return run_keys();
+    if (*keys) return run_keys(keys_markdown);
     if (*fsub) return run_fit_substrate(fit);
     if (*sublist) return run_substrates(subs);
     if (*opt) return run_optimize(optimize_args, optimize);

@@ -13,11 +13,15 @@ using namespace config_detail;
 namespace {
 constexpr std::uint64_t kMaxStarts = 100000;  // a cap on the multi-start loop
 
-const std::vector<std::string> kOptimizeKeys{
-    "optimize.variables",        "optimize.payload",         "optimize.safety_factor", "optimize.formulation",
-    "optimize.motor_torque_max", "optimize.motor_power_max", "optimize.target_speed",  "optimize.flotation_reserve",
-    "optimize.water_density",    "optimize.envelope_max",    "optimize.solver",        "optimize.starts",
-    "optimize.seed",             "optimize.hessian"};
+// Every key of the section (the order of `screwprop keys`), for the unknown-key check.
+const std::vector<std::string>& optimize_key_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> k;
+    for (const auto& d : optimize_section_keys()) k.emplace_back(d.key);
+    return k;
+  }();
+  return names;
+}
 
 std::pair<double, double> read_interval(const YAML::Node& n, const Dimension& d, const Origin& o, const std::string& key) {
   if (!n.IsSequence() || n.size() != 2) o.fail(key, n, "must be a pair [lower, upper]");
@@ -103,7 +107,7 @@ OptimizeSection read_optimize_section(const Problem& p) {
     const YAML::Node sec = p.document->root["optimize"];
     if (!sec) o.fail("optimize", p.document->root, "the problem file has no optimize: section");
     if (!sec.IsMap()) o.fail("optimize", sec, "must be a map of keys");
-    reject_unknown(sec, "optimize", kOptimizeKeys, o);
+    reject_unknown(sec, "optimize", optimize_key_names(), o);
     OptimizeSection out;
     read_variables(sec, out.spec, o);
     read_limits(sec, out.spec, o);
@@ -116,6 +120,30 @@ OptimizeSection read_optimize_section(const Problem& p) {
 }  // namespace screwprop
 
 namespace screwprop {
+
+const std::vector<SectionKeyDoc>& optimize_section_keys() {
+  static const std::vector<SectionKeyDoc> keys = [] {
+    const OptimizeSpec d{};  // the defaults, as the reader leaves them
+    auto kg = [](double x) { return fmt::format("{:g} kg", x); };
+    return std::vector<SectionKeyDoc>{
+        {"optimize.variables", "per key", "(required)",
+         "design keys to [lower, upper]: drive.ballast_diameter, blade_height, pitch_angle | pitch_length, length, sinkage"},
+        {"optimize.payload", "kg", fmt::format("[{}, {}]", kg(d.payload_lower), kg(d.payload_upper)), "bounds of the payload variable"},
+        {"optimize.safety_factor", "-", fmt::format("{:g}", d.safety_factor), "SF >= 1: U <= 1/SF on every substrate"},
+        {"optimize.formulation", "choice", std::string(option_name(d.formulation)), "simultaneous | reduced (eq 50-51 as rows or eliminated)"},
+        {"optimize.motor_torque_max", "N m", "none", "motor torque limit per drive"},
+        {"optimize.motor_power_max", "W", "none", "motor power limit per drive at target_speed"},
+        {"optimize.target_speed", "m/s", "none", "the speed of the power limit (required with motor_power_max)"},
+        {"optimize.flotation_reserve", "-", "none", "k: the ballasts' displaced water 2 rho_w pi R_b^2 L >= k x the rover's mass"},
+        {"optimize.water_density", "kg/m^3", fmt::format("{:g}", d.water_density), "rho_w of the flotation limit"},
+        {"optimize.envelope_max", "m", "none", "outer diameter D + 2h <= this"},
+        {"optimize.solver", "choice", "ipopt", std::string(solver_names())},
+        {"optimize.starts", "count", "1", "multi-start: the file's design, then seeded points in the bounds"},
+        {"optimize.seed", "count", "1", "seed of the multi-start points"},
+        {"optimize.hessian", "choice", "exact", "Ipopt: exact (AutoDiff) | lbfgs"}};
+  }();
+  return keys;
+}
 
 std::optional<Dimension> optimize_limit_dimension(const std::string& key) {
   // The numeric limits of read_limits, with the dimensions it reads them in.

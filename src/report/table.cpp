@@ -7,6 +7,23 @@
 
 namespace screwprop {
 
+std::string Table::markdown() const {
+  auto line = [](const std::vector<std::string>& cells) {
+    std::string out = "|";
+    for (const auto& c : cells) {
+      std::string cell;
+      for (char ch : c) cell += ch == '|' ? std::string("\\|") : std::string(1, ch);
+      out += " " + cell + " |";
+    }
+    return out + "\n";
+  };
+  std::string out = line(header_) + "|";
+  for (std::size_t i = 0; i < header_.size(); ++i) out += "---|";
+  out += "\n";
+  for (const auto& r : rows_) out += line(r);
+  return out;
+}
+
 std::string Table::str() const {
   std::vector<std::size_t> width(header_.size(), 0);
   auto widen = [&](const std::vector<std::string>& row) {

@@ -23,7 +23,8 @@ struct CommonArgs {
 };
 void add_common_options(CLI::App& cmd, CommonArgs& args);
 
-int run_keys();
+/// Every key of every section; `markdown`: as the tables of docs/config.md.
+int run_keys(bool markdown = false);
 int run_check(const CommonArgs& args);
 int run_payload(const CommonArgs& args);
 

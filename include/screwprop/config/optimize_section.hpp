@@ -2,6 +2,7 @@
 // The `optimize:` section of a problem file.
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "screwprop/config/problem_file.hpp"
 #include "screwprop/optimize/design_problem.hpp"
@@ -20,6 +21,13 @@ struct OptimizeSection {
 /// Reads `optimize:` of a loaded problem. Throws ConfigError naming the key and line; a problem without the
 /// section is an error too (there is nothing to optimise).
 OptimizeSection read_optimize_section(const Problem& p);
+
+/// One key of the `optimize:` section as `screwprop keys` and docs/config.md list it.
+struct SectionKeyDoc {
+  std::string key, unit, default_value, meaning;
+};
+/// Every key of the section, with its default.
+const std::vector<SectionKeyDoc>& optimize_section_keys();
 
 /// The dimension of a numeric limit of the section ("optimize.motor_torque_max": torque), nullopt for any
 /// other key (a trade-off front varies these like problem keys).

@@ -14,6 +14,8 @@ class Table {
       : header_(std::move(header)), align_(align) {}
   void add(std::vector<std::string> row) { rows_.push_back(std::move(row)); }
   std::string str() const;
+  /// The same table in Markdown (`|`-separated, a `---` row under the header; `|` in a cell escaped).
+  std::string markdown() const;
 
  private:
   std::vector<std::string> header_;
