@@ -163,10 +163,17 @@ std::vector<Substrate> substrates_of(const Problem& p, const py::object& names) 
 
 // ------------------------------------------------------------------------------------- check, payload
 
-template <class Result, class F>
-py::object per_substrate(const PyProblem& p, const py::object& substrate, F&& f) {
+struct NoExtra {
+  template <class R>
+  void operator()(nlohmann::json&, const Substrate&, const R&) const {}
+};
+
+template <class Result, class F, class Extra = NoExtra>
+py::object per_substrate(const PyProblem& p, const py::object& substrate, F&& f, Extra&& extra = {}) {
   auto one = [&](const Substrate& s) {
-    nlohmann::json j = to_json(static_cast<const Result&>(f(s)));
+    const Result r = f(s);
+    nlohmann::json j = to_json(r);
+    extra(j, s, r);
     j["substrate"] = s.name;
     return to_python(j);
   };
@@ -652,7 +659,12 @@ PYBIND11_MODULE(screwprop, m) {
   m.def(
       "payload",
       [](const PyProblem& p, const py::object& substrate) {
-        return per_substrate<PayloadResult>(p, substrate, [&](const Substrate& s) { return max_payload(p.problem->vehicle, s); });
+        return per_substrate<PayloadResult>(
+            p, substrate, [&](const Substrate& s) { return max_payload(p.problem->vehicle, s); },
+            [&](nlohmann::json& j, const Substrate& s, const PayloadResult& r) {  // as `payload --json`
+              const auto tau = motor_torque_at_max(p.problem->vehicle, s, r);
+              j["motor_torque_at_max_nm"] = tau ? nlohmann::json(*tau) : nlohmann::json();
+            });
       },
       py::arg("p"), py::arg("substrate") = py::none(),
       "Maximum payload: the dict of `screwprop payload --json` for one substrate (a name), or the list for several.");

@@ -154,12 +154,18 @@ int run_payload(const CommonArgs& args) {
   const auto subs = select_substrates(p, args.substrates);
   std::vector<PayloadResult> results;
   for (const auto& s : subs) results.push_back(max_payload(p.vehicle, s));
+  std::vector<std::optional<double>> torque;
+  for (std::size_t i = 0; i < subs.size(); ++i) torque.push_back(motor_torque_at_max(p.vehicle, subs[i], results[i]));
   if (args.json) {
-    std::cout << per_substrate_json("payload", p, args.sets, subs, results).dump(2) << "\n";
+    auto out = per_substrate_json("payload", p, args.sets, subs, results);
+    for (std::size_t i = 0; i < subs.size(); ++i)
+      out["results"][i]["motor_torque_at_max_nm"] = torque[i] ? nlohmann::json(*torque[i]) : nlohmann::json();
+    std::cout << out.dump(2) << "\n";
     return kExitOk;
   }
   if (tier_on(p.vehicle)) {
-    Table t({"substrate", "status", "max payload [kg]", "limit", "U at max", "U_b at max", "slip at max", "sinkage [m]"});
+    Table t({"substrate", "status", "max payload [kg]", "limit", "U at max", "U_b at max", "slip at max", "sinkage [m]",
+             "tau at max [N m]"});
     std::vector<std::string> notes;
     for (std::size_t i = 0; i < subs.size(); ++i) {
       const auto& r = results[i];
@@ -167,19 +173,19 @@ int run_payload(const CommonArgs& args) {
       t.add({subs[i].name, std::string(status_name(r.status)), ok ? num(r.max_payload, 8) : "-",
              r.status == PayloadStatus::unbounded ? "-" : std::string(limit_name(r.limit)),
              ok ? num(r.utilization_at_max, 10) : "-", ok ? num(r.at_max->tier->bearing.utilization) : "-",
-             ok ? num(r.at_max->tier->slip) : "-", ok ? num(r.at_max->tier->sinkage) : "-"});
+             ok ? num(r.at_max->tier->slip) : "-", ok ? num(r.at_max->tier->sinkage) : "-", torque[i] ? num(*torque[i]) : "-"});
       if (!r.reason.empty()) notes.push_back(fmt::format("{}: {}", subs[i].name, r.reason));
     }
     std::cout << fmt::format("{}: maximum central-console payload (terramechanics tier)\n", p.name) << t.str();
     for (const auto& n : notes) std::cout << n << "\n";
     return kExitOk;
   }
-  Table t({"substrate", "status", "max payload [kg]", "U at max"});
+  Table t({"substrate", "status", "max payload [kg]", "U at max", "tau at max [N m]"});
   for (std::size_t i = 0; i < subs.size(); ++i) {
     const auto& r = results[i];
     const bool ok = r.status == PayloadStatus::ok;
     t.add({subs[i].name, std::string(status_name(r.status)), ok ? num(r.max_payload, 8) : "-",
-           ok ? num(r.utilization_at_max, 10) : "-"});
+           ok ? num(r.utilization_at_max, 10) : "-", torque[i] ? num(*torque[i]) : "-"});
   }
   std::cout << fmt::format("{}: maximum central-console payload\n", p.name) << t.str();
   return kExitOk;

@@ -385,4 +385,12 @@ BladeForceWindow blade_force_window(const Geometry& g, double drive_load, const 
   return w;
 }
 
+std::optional<double> motor_torque_at_max(const Vehicle& v, const Substrate& sub, const PayloadResult& r) {
+  if (r.status != PayloadStatus::ok) return std::nullopt;
+  if (r.at_max) return r.at_max->steady.motor_torque;
+  Vehicle at = v;
+  at.rover.payload = r.max_payload;
+  return check_design(at, sub).steady.motor_torque;
+}
+
 }  // namespace screwprop

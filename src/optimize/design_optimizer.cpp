@@ -61,6 +61,86 @@ ActiveSet active_set(const DesignProblem& problem, const Eigen::VectorXd& z) {
   return s;
 }
 
+// A sensitivity in the unit a designer reads: per mm for lengths, per degree for angles, SI otherwise; an
+// entry that is zero to rounding (elasticity below 1e-9) is exactly 0, never -0.
+Sensitivity in_physical_units(std::string name, const std::string& si_unit, double value, double derivative, double payload) {
+  double factor = 1;  // unit per SI unit
+  std::string unit = si_unit;
+  if (si_unit == "m") factor = 1e3, unit = "mm";
+  if (si_unit == "rad") factor = 180 / std::numbers::pi, unit = "deg";
+  double e = payload > 0 ? value / payload * derivative : 0.0;
+  if (!(std::abs(e) >= 1e-9) && !(value == 0 && std::abs(derivative) > 1e-9 * std::max(payload, 1e-300))) derivative = 0, e = 0;
+  return {std::move(name), unit, value * factor, derivative / factor + 0.0, e + 0.0};
+}
+
+// d m*/d limit for the numeric limits of the spec (motor torque and power, target speed, flotation reserve,
+// water density, envelope), by the envelope theorem: the rows' derivative in the limit comes from the problem
+// rebuilt with the limit moved either way and evaluated at the optimum (each row is affine in its limit, so the
+// central difference is exact to rounding), in physical units so that a row scale set by the limit does not
+// matter.
+std::vector<Sensitivity> limit_sensitivities(const Vehicle& base, const DesignProblem& problem, const ActiveSet& s,
+                                             const DesignResult& r) {
+  struct Limit {
+    const char* name;
+    const char* unit;
+    double* (*field)(OptimizeSpec&);
+  };
+  const Limit limits[] = {
+      {"optimize.motor_torque_max", "N m", [](OptimizeSpec& x) { return x.motor_torque_max ? &*x.motor_torque_max : nullptr; }},
+      {"optimize.motor_power_max", "W", [](OptimizeSpec& x) { return x.motor_power_max ? &*x.motor_power_max : nullptr; }},
+      {"optimize.target_speed", "m/s", [](OptimizeSpec& x) { return x.motor_power_max ? &x.target_speed : nullptr; }},
+      {"optimize.flotation_reserve", "-", [](OptimizeSpec& x) { return x.flotation_reserve ? &*x.flotation_reserve : nullptr; }},
+      {"optimize.water_density", "kg/m^3", [](OptimizeSpec& x) { return x.flotation_reserve ? &x.water_density : nullptr; }},
+      {"optimize.envelope_max", "m", [](OptimizeSpec& x) { return x.envelope_max ? &*x.envelope_max : nullptr; }},
+  };
+  auto physical_rows = [&](const OptimizeSpec& spec) {
+    // The same base as `problem`, so the same variable scaling: z is the optimum there too.
+    const DesignProblem p(base, problem.substrates(), spec);
+    Eigen::VectorXd g = p.constraints(r.solve.x);
+    for (int j = 0; j < g.size(); ++j) g[j] *= p.rows()[j].scale;
+    return g;
+  };
+  std::vector<Sensitivity> out;
+  for (const auto& limit : limits) {
+    OptimizeSpec hi = problem.spec(), lo = problem.spec();
+    double* up = limit.field(hi);
+    if (!up) continue;
+    const double value = *up, h = 1e-6 * std::abs(value);
+    *up += h;
+    *limit.field(lo) -= h;
+    const Eigen::VectorXd dg = (physical_rows(hi) - physical_rows(lo)) / (2 * h);
+    double df = 0;
+    for (std::size_t a = 0; a < s.rows.size(); ++a) df += s.lambda[a] * dg[s.rows[a]] / problem.rows()[s.rows[a]].scale;
+    out.push_back(in_physical_units(limit.name, limit.unit, value, -problem.payload_scale() * df, r.max_payload));
+  }
+  return out;
+}
+
+// d m*/d bound for every bound of every variable of the design (the payload's too): an active bound moves the
+// optimum by its multiplier, payload_scale sign lambda / scale in physical units; an inactive one not at all.
+std::vector<Sensitivity> bound_sensitivities(const DesignProblem& problem, const ActiveSet& s, const DesignResult& r) {
+  std::vector<Sensitivity> out;
+  const int na = static_cast<int>(s.rows.size());
+  for (int i = 0; i < problem.num_variables(); ++i) {
+    const VariableColumn& c = problem.columns()[i];
+    if (c.kind != VariableKind::geometry && c.kind != VariableKind::payload) continue;
+    const KeySpec* key = find_problem_key(c.name);
+    const std::string unit = c.kind == VariableKind::payload ? "kg"
+                             : key && key->dimension == dim::angle ? "rad"
+                             : key && key->dimension == dim::length ? "m" : "-";
+    for (double side : {-1.0, 1.0}) {
+      double d = 0;
+      for (std::size_t b = 0; b < s.bound_vars.size(); ++b)
+        if (s.bound_vars[b] == i && s.bound_sign[b] == side)
+          d = problem.payload_scale() * side * s.lambda[na + static_cast<int>(b)] / c.scale;
+      const double bound = (side > 0 ? c.upper : c.lower) * c.scale;
+      out.push_back(in_physical_units(fmt::format("bound {} ({})", c.name, side > 0 ? "upper" : "lower"), unit, bound, d,
+                                      r.max_payload));
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 Eigen::VectorXd payload_parameter_derivatives(const DesignProblem& problem, const Eigen::VectorXd& z,
@@ -215,9 +295,11 @@ DesignResult optimize_design(const Vehicle& base, const std::vector<Substrate>& 
   for (std::size_t k = 0; k < params.size(); ++k) {
     if (params[k].kind == ParameterKind::sinkage && (sinkage_is_variable || base.options.sinkage == SinkageModel::bekker))
       continue;  // a variable, or (Bekker) not used
-    const double e = r.max_payload > 0 ? params[k].value / r.max_payload * d[k] : 0.0;
-    r.sensitivities.push_back({params[k].name, params[k].unit, params[k].value, d[k], e});
+    r.sensitivities.push_back(in_physical_units(params[k].name, params[k].unit, params[k].value, d[k], r.max_payload));
   }
+  const ActiveSet active = active_set(problem, z);
+  for (auto& e : limit_sensitivities(base, problem, active, r)) r.sensitivities.push_back(std::move(e));
+  for (auto& e : bound_sensitivities(problem, active, r)) r.sensitivities.push_back(std::move(e));
   std::stable_sort(r.sensitivities.begin(), r.sensitivities.end(),
                    [](const Sensitivity& a, const Sensitivity& b) { return std::abs(a.elasticity) > std::abs(b.elasticity); });
   return r;

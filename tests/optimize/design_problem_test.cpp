@@ -28,6 +28,44 @@ Loaded load(const std::string& name, const std::vector<std::string>& sets = {}) 
   return {std::move(p), std::move(spec)};
 }
 
+// A reported sensitivity's step in SI: sensitivities are per mm for lengths and per degree for angles.
+double si_step(const Sensitivity& sens, double h) {
+  if (sens.unit == "mm") return h * 1e-3;
+  if (sens.unit == "deg") return h * std::numbers::pi / 180;
+  return h;
+}
+
+// The optimum with the named parameter, limit or bound of a sensitivity moved by `delta` (SI).
+double reoptimised_payload(Vehicle v, Substrate t, OptimizeSpec sp, const std::string& name, double delta) {
+  if (name == t.name + ".cohesion") t.cohesion += delta;
+  if (name == t.name + ".friction_angle") t.friction_angle += delta;
+  if (name == t.name + ".density") t.density += delta;
+  if (name == t.name + ".bekker_n") *t.bekker_n += delta;
+  if (name == t.name + ".bekker_k_c") *t.bekker_k_c += delta;
+  if (name == t.name + ".bekker_k_phi") *t.bekker_k_phi += delta;
+  if (name == t.name + ".shear_deformation_modulus") *t.shear_deformation_modulus += delta;
+  if (name == "rover.drawbar_pull") v.rover.drawbar_pull += delta;
+  if (name == "contact.mu_drive") v.contact.mu_drive += delta;
+  if (name == "contact.mu_substrate") v.contact.mu_substrate += delta;
+  if (name == "drive.sinkage") v.drive.sinkage += delta;
+  if (name == "optimize.safety_factor") sp.safety_factor += delta;
+  if (name == "optimize.motor_torque_max") *sp.motor_torque_max += delta;
+  if (name == "optimize.motor_power_max") *sp.motor_power_max += delta;
+  if (name == "optimize.target_speed") sp.target_speed += delta;
+  if (name == "optimize.flotation_reserve") *sp.flotation_reserve += delta;
+  if (name == "optimize.water_density") sp.water_density += delta;
+  if (name == "optimize.envelope_max") *sp.envelope_max += delta;
+  for (auto& dv : sp.variables) {
+    if (name == "bound " + dv.key + " (lower)") dv.lower += delta;
+    if (name == "bound " + dv.key + " (upper)") dv.upper += delta;
+  }
+  if (name == "bound rover.payload (lower)") sp.payload_lower += delta;
+  if (name == "bound rover.payload (upper)") sp.payload_upper += delta;
+  SolveOptions o;
+  o.tolerance = 1e-12;
+  return optimize_design(v, {t}, sp, SolverKind::ipopt, o).max_payload;
+}
+
 // Calls f(problem, file) for both example problems in both formulations.
 template <class F>
 void for_each_example_problem(F&& f) {
@@ -245,27 +283,47 @@ TEST(DesignOptimizer, SensitivitiesMatchReoptimisedFiniteDifferences) {
   const Substrate s = l.problem.substrates[0];
   const DesignResult r = optimize_design(l.problem.vehicle, {s}, spec, SolverKind::ipopt);
   ASSERT_EQ(r.solve.status, SolveStatus::converged) << r.solve.message;
-  auto reoptimised = [&](const std::string& name, double delta) {
-    Vehicle v = l.problem.vehicle;
-    Substrate t = s;
-    OptimizeSpec sp = spec;
-    if (name == s.name + ".cohesion") t.cohesion += delta;
-    if (name == s.name + ".friction_angle") t.friction_angle += delta;
-    if (name == s.name + ".density") t.density += delta;
-    if (name == "contact.mu_drive") v.contact.mu_drive += delta;
-    if (name == "contact.mu_substrate") v.contact.mu_substrate += delta;
-    if (name == "drive.sinkage") v.drive.sinkage += delta;
-    if (name == "optimize.safety_factor") sp.safety_factor += delta;
-    SolveOptions o;
-    o.tolerance = 1e-12;
-    return optimize_design(v, {t}, sp, SolverKind::ipopt, o).max_payload;
-  };
   ASSERT_FALSE(r.sensitivities.empty());
   for (const auto& sens : r.sensitivities) {
+    if (sens.parameter.rfind("bound rover.payload", 0) == 0) continue;  // inactive (0): a payload bound of 0 kg
     const double h = 1e-4 * std::max(std::abs(sens.value), 1e-2);
-    const double fd = (reoptimised(sens.parameter, h) - reoptimised(sens.parameter, -h)) / (2 * h);
+    const double fd = (reoptimised_payload(l.problem.vehicle, s, spec, sens.parameter, si_step(sens, h)) -
+                       reoptimised_payload(l.problem.vehicle, s, spec, sens.parameter, -si_step(sens, h))) / (2 * h);
     EXPECT_NEAR(sens.derivative, fd, 2e-3 * std::max(std::abs(fd), 1e-3 * r.max_payload / std::abs(sens.value)))
         << sens.parameter;
+  }
+}
+
+// The limits' and bounds' sensitivities in physical units (kg per N m, per mm, per degree) equal central
+// differences of re-optimised payloads to 1e-3: on maarco_design's snow optimum with a 3 N m motor (the
+// torque and flotation bind, blade height and helix angle at their lower bounds) and with its 5 N m motor
+// (the soil, flotation and envelope bind).
+TEST(DesignOptimizer, LimitAndBoundSensitivitiesMatchReoptimisedPayloads) {
+  for (const char* torque : {"3 N m", "5 N m"}) {
+    const Loaded l = load("maarco_design.yaml", {std::string("optimize.motor_torque_max=") + torque});
+    const Substrate s = select_substrates(l.problem, {"snow"}).front();
+    SolveOptions o;
+    o.tolerance = 1e-12;
+    const DesignResult r = optimize_design(l.problem.vehicle, {s}, l.spec, SolverKind::ipopt, o);
+    ASSERT_EQ(r.solve.status, SolveStatus::converged) << r.solve.message;
+    int nonzero = 0;
+    for (const auto& sens : r.sensitivities) {
+      if (sens.parameter.rfind("optimize.", 0) != 0 && sens.parameter.rfind("bound ", 0) != 0) continue;
+      if (sens.parameter == "optimize.safety_factor") continue;  // checked by the test above
+      if (sens.derivative == 0) EXPECT_FALSE(std::signbit(sens.derivative)) << sens.parameter << " is -0";
+      if (sens.derivative == 0 && sens.parameter.rfind("bound ", 0) == 0) continue;  // an inactive bound
+      // One-sided where a bound is active (the payload's slope changes there): the side away from it.
+      const double h = 1e-5 * std::max(std::abs(sens.value), 1.0);
+      const double plus = reoptimised_payload(l.problem.vehicle, s, l.spec, sens.parameter, si_step(sens, h));
+      const double minus = reoptimised_payload(l.problem.vehicle, s, l.spec, sens.parameter, -si_step(sens, h));
+      const double fd = (plus - minus) / (2 * h);
+      std::cout << "[limit sensitivity, " << torque << "] " << sens.parameter << ": " << sens.derivative << " kg/"
+                << sens.unit << ", re-optimised " << fd << "\n";
+      EXPECT_NEAR(sens.derivative, fd, 1e-3 * std::abs(fd) + 1e-6 * r.max_payload / std::max(std::abs(sens.value), 1e-3))
+          << torque << " " << sens.parameter;
+      nonzero += sens.derivative != 0;
+    }
+    EXPECT_GE(nonzero, 4) << torque;
   }
 }
 
@@ -593,15 +651,7 @@ TEST(DesignOptimizerTier, SensitivitiesMatchReoptimisedFiniteDifferences) {
   const DesignResult r = optimize_design(l.problem.vehicle, {s}, l.spec, SolverKind::ipopt, o);
   ASSERT_EQ(r.solve.status, SolveStatus::converged) << r.solve.message;
   auto reoptimised = [&](const std::string& name, double delta) {
-    Vehicle v = l.problem.vehicle;
-    Substrate t = s;
-    if (name == s.name + ".bekker_n") *t.bekker_n += delta;
-    if (name == s.name + ".bekker_k_c") *t.bekker_k_c += delta;
-    if (name == s.name + ".bekker_k_phi") *t.bekker_k_phi += delta;
-    if (name == s.name + ".shear_deformation_modulus") *t.shear_deformation_modulus += delta;
-    if (name == s.name + ".cohesion") t.cohesion += delta;
-    if (name == "rover.drawbar_pull") v.rover.drawbar_pull += delta;
-    return optimize_design(v, {t}, l.spec, SolverKind::ipopt, o).max_payload;
+    return reoptimised_payload(l.problem.vehicle, s, l.spec, name, delta);
   };
   int checked = 0;
   for (const auto& sens : r.sensitivities) {
@@ -610,7 +660,7 @@ TEST(DesignOptimizerTier, SensitivitiesMatchReoptimisedFiniteDifferences) {
       continue;
     ++checked;
     const double h = 1e-4 * std::max(std::abs(sens.value), 1e-2);
-    const double fd = (reoptimised(sens.parameter, h) - reoptimised(sens.parameter, -h)) / (2 * h);
+    const double fd = (reoptimised(sens.parameter, si_step(sens, h)) - reoptimised(sens.parameter, -si_step(sens, h))) / (2 * h);
     std::cout << "[tier sensitivity] " << sens.parameter << ": envelope " << sens.derivative << ", re-optimised " << fd << "\n";
     EXPECT_NEAR(sens.derivative, fd, 2e-3 * std::max(std::abs(fd), 1e-3 * r.max_payload / std::abs(sens.value)))
         << sens.parameter;

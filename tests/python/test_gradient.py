@@ -1,5 +1,7 @@
 """payload_gradient (exact: implicit function theorem on the binding element margin, AutoDiff) against central
 differences of payload()."""
+import math
+
 import pytest
 
 import screwprop
@@ -54,7 +56,9 @@ def test_gradient_at_the_optimum_is_the_optimisers_envelope_sensitivity(paper):
     names = {"snow.cohesion": "substrate.cohesion", "snow.friction_angle": "substrate.friction_angle",
              "snow.density": "substrate.density", "contact.mu_drive": "contact.mu_drive",
              "contact.mu_substrate": "contact.mu_substrate", "drive.sinkage": "drive.sinkage"}
-    exact = screwprop.payload_gradient(at, "snow", list(names.values()))
+    exact = screwprop.payload_gradient(at, "snow", list(names.values()))  # SI: per m, per rad
+    per_unit = {"mm": 1e-3, "deg": math.pi / 180}  # the optimiser's sensitivities are per mm and per degree
     for s in r["sensitivities"]:
         if s["parameter"] in names:
-            assert exact[names[s["parameter"]]] == pytest.approx(s["derivative_kg_per_unit"], rel=1e-5), s["parameter"]
+            assert exact[names[s["parameter"]]] * per_unit.get(s["unit"], 1.0) == pytest.approx(
+                s["derivative_kg_per_unit"], rel=1e-5), s["parameter"]

@@ -50,6 +50,10 @@ inline constexpr double kUnboundedPayload = 1e7;
 PayloadResult max_payload(const Vehicle& v, const Substrate& sub);
 PayloadResult max_payload(const Geometry& g, const Vehicle& v, const Substrate& sub);
 
+/// The motor torque per drive the rover needs at the result's maximum payload (eq 50; with the tier, with its
+/// thrust, docs/model.md §9.3) [N m]; nullopt unless the result is ok.
+std::optional<double> motor_torque_at_max(const Vehicle& v, const Substrate& sub, const PayloadResult& r);
+
 /// The blade forces an element holds under a drive load W (both per drive): U < 1 for N in (lower, upper).
 /// The blade force compresses the element along x (eq 54), which narrows Mohr's circle at first, so a
 /// weight that alone fails the element can be held once the blades push: `lower` may be above 0.
