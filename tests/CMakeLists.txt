@@ -44,9 +44,10 @@ if(DEBIAN_PYTHON)
   # The pure functions of scripts/validation_study.py (root finding, axis sensitivity, input parsing).
   add_test(NAME validation_study.pure_functions
            COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/validation/test_validation_study.py)
-  # docs/config.md's key tables are `screwprop keys --markdown` (scripts/docs_keys.py --write regenerates them).
-  add_test(NAME docs.config_key_tables
-           COMMAND ${DEBIAN_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/docs_keys.py --check --bin $<TARGET_FILE:screwprop>)
+  # docs/config.md's key tables are `screwprop keys --markdown`, README's exit codes `screwprop --help`'s
+  # (scripts/docs_tables.py --write regenerates them).
+  add_test(NAME docs.tables_from_the_program
+           COMMAND ${DEBIAN_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/docs_tables.py --check --bin $<TARGET_FILE:screwprop>)
 endif()
 
 # The Python module (python/, docs/python.md) with pytest, one ctest per test file: every API call, the CLI's

@@ -16,6 +16,9 @@ int main(int argc, char** argv) {
   CLI::App app{"screwprop: payload, substrate failure and design optimisation for helical-drive rovers"};
   app.set_version_flag("--version", fmt::format("screwprop {} ({})", screwprop::kVersion, screwprop::kGitRevision));
   app.require_subcommand(1);
+  std::string footer = "Exit codes:\n";
+  for (const auto& e : kExitCodes) footer += fmt::format("  {:>3}  {}\n", e.code, e.meaning);
+  app.footer(footer);
 
   // An empty --out would write into the working folder under a name the user did not give.
   const CLI::Validator non_empty([](std::string& text) { return text.empty() ? std::string("must not be empty") : std::string(); },

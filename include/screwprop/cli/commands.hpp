@@ -13,6 +13,24 @@ inline constexpr int kExitInternal = 1;
 inline constexpr int kExitBadInput = 2;
 inline constexpr int kExitNotConverged = 3;
 inline constexpr int kExitBatchStopped = 4;  ///< a batch stopped on an error of its own (its output, its threads)
+inline constexpr int kExitInterrupted = 130; ///< SIGINT / SIGTERM (128 + SIGINT, the shell's convention)
+
+/// One exit code and what it means: the one table of `--help` and the README (tests/docs checks they agree).
+struct ExitCode {
+  int code;
+  const char* meaning;
+};
+inline constexpr ExitCode kExitCodes[] = {
+    {kExitOk, "success; `check` and `payload` also exit 0 for a design that fails or carries nothing: the verdict "
+              "is in the report"},
+    {kExitInternal, "internal error (a bug: please report it with the command line)"},
+    {kExitBadInput, "bad input: a file, key, value or option is wrong; the message names the file, the key and the line"},
+    {kExitNotConverged, "no answer: an optimisation did not converge or is infeasible, a replay's verification failed, "
+                        "a batch case or a trade-off point failed"},
+    {kExitBatchStopped, "a batch stopped on an error of its own (writing its output, starting its workers); "
+                        "--resume finishes it"},
+    {kExitInterrupted, "interrupted by SIGINT or SIGTERM; a batch keeps what finished, --resume goes on"},
+};
 
 /// PROBLEM [--substrate NAME]... [--set key=value]... [--json]: shared by every subcommand.
 struct CommonArgs {
