@@ -49,7 +49,7 @@ screwprop_area(config
           config/measurement_csv.cpp
   PUBLIC screwprop_optimize screwprop_simulate
   PRIVATE fmt::fmt yaml-cpp)
-screwprop_area(io SOURCES io/atomic_file.cpp)
+screwprop_area(io SOURCES io/atomic_file.cpp io/journal_file.cpp)
 screwprop_area(study
   SOURCES study/sweep.cpp study/substrate_fit.cpp study/design_points.cpp
   PUBLIC screwprop_config

@@ -4,12 +4,15 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <sys/file.h>
+#include <sys/mman.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <csignal>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -20,6 +23,9 @@
 #include <sstream>
 #include <system_error>
 #include <thread>
+#include <unordered_map>
+#include <unordered_set>
+#include <optional>
 
 #include "case_file.hpp"
 #include "screwprop/batch/uncertainty.hpp"
@@ -27,7 +33,10 @@
 #include "screwprop/config/problem_file.hpp"
 #include "screwprop/config/replay_file.hpp"
 #include "screwprop/io/atomic_file.hpp"
+#include "screwprop/io/journal_file.hpp"
 #include "screwprop/model/check.hpp"
+#include "screwprop/model/design_batch.hpp"
+#include "screwprop/model/units.hpp"
 #include "screwprop/optimize/design_optimizer.hpp"
 #include "screwprop/report/json.hpp"
 #include "screwprop/study/sweep.hpp"
@@ -53,6 +62,8 @@ extern "C" void on_stop_signal(int) {
 }
 
 const char* const kCsvFolders[] = {"sweeps", "replays", "uncertainty"};
+// Payload cases of one problem, substrate and key set evaluated together through payload_batch.
+constexpr std::size_t kPayloadChunk = 512;
 
 // Every write of the batch's output goes through here, so that any failure (ENOSPC, EACCES, a folder that
 // cannot be made) is a BatchOutputError with the path, which stops the batch, and never a case error.
@@ -73,27 +84,47 @@ void check_cancel(const std::atomic<bool>& cancel) {
   if (cancel.load()) throw Cancelled();
 }
 
-// Problems parsed once per worker; a parameter set of numeric keys is applied to a copy of the vehicle,
-// anything else (options, substrate keys) goes through the parser with --set overrides.
+// A parameter applied to a copy of the parsed vehicle (a numeric key), rather than through the parser. The
+// pitch keys are not: a --set of one of them re-derives the other (docs/config.md#pitch).
+bool numeric_key(const std::string& k) { return find_problem_key(k) && k != "drive.pitch_angle" && k != "drive.pitch_length"; }
+
+// Problems parsed once per distinct content: keyed by the hashes of the files the case reads (the problem
+// file and its substrate files) and the overrides that are not numeric keys (options such as
+// optimize.hessian), which go through the parser. Shared by the worker threads.
 class ProblemCache {
  public:
-  const Problem& base(const std::string& file) {
-    auto it = cache_.find(file);
-    if (it == cache_.end()) it = cache_.emplace(file, load_problem(file)).first;
-    return it->second;
+  static std::string key(const BatchCase& c) {
+    std::string k = c.file;
+    for (const auto& [f, h] : c.input_files) k += "|" + h;
+    for (const auto& [name, v] : c.sets)
+      if (!numeric_key(name)) k += "|" + name + "=" + v;
+    return k;
+  }
+  std::shared_ptr<const Problem> base(const BatchCase& c) {
+    const std::string k = key(c);
+    {
+      std::lock_guard<std::mutex> g(m_);
+      if (const auto it = cache_.find(k); it != cache_.end()) return it->second;
+    }
+    std::vector<std::string> other;
+    for (const auto& [name, v] : c.sets)
+      if (!numeric_key(name)) other.push_back(name + "=" + v);
+    auto p = std::make_shared<const Problem>(load_problem(c.file, other));  // a ConfigError is the case's error
+    std::lock_guard<std::mutex> g(m_);
+    return cache_.try_emplace(k, std::move(p)).first->second;
   }
   Problem with(const BatchCase& c) {
-    bool numeric = true;
-    for (const auto& [k, v] : c.sets) numeric = numeric && find_problem_key(k) && k != "drive.pitch_angle" && k != "drive.pitch_length";
-    if (!numeric) return load_problem(c.file, c.overrides());
-    Problem p = base(c.file);
-    for (const auto& [k, v] : c.sets) set_value(p.vehicle, k, parse_value(k, v, c.file));
-    check_vehicle(p.vehicle, c.file + " (" + c.label() + ")");
+    Problem p = *base(c);
+    bool numeric = false;
+    for (const auto& [k, v] : c.sets)
+      if (numeric_key(k)) set_value(p.vehicle, k, parse_value(k, v, c.file)), numeric = true;
+    if (numeric) check_vehicle(p.vehicle, c.file + " (" + c.label() + ")");
     return p;
   }
 
  private:
-  std::map<std::string, Problem> cache_;
+  std::mutex m_;
+  std::map<std::string, std::shared_ptr<const Problem>> cache_;
 };
 
 json run_case(const BatchCase& c, const fs::path& out, ProblemCache& cache, const std::atomic<bool>& cancel) {
@@ -188,22 +219,6 @@ json run_case(const BatchCase& c, const fs::path& out, ProblemCache& cache, cons
   return {{"status", status}, {"outputs", outputs}};
 }
 
-json case_header(const BatchCase& c) {
-  json inputs = json::object();
-  for (const auto& [file, hash] : c.input_files) inputs[file] = hash;
-  return {{"index", c.index},
-          {"id", c.id},
-          {"study", c.study},
-          {"kind", std::string(study_kind_name(c.kind))},
-          {"file", c.file},
-          {"substrate", c.substrate_label()},
-          {"substrates", c.substrates},
-          {"solver", c.solver_name()},
-          {"parameters", c.label()},
-          {"overrides", c.overrides()},
-          {"inputs", inputs}};
-}
-
 std::string read_text(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);
   std::stringstream s;
@@ -211,8 +226,8 @@ std::string read_text(const fs::path& p) {
   return s.str();
 }
 
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+std::string csv_field(std::string_view s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return std::string(s);
   std::string q = "\"";
   for (char ch : s) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
   return q + "\"";
@@ -220,10 +235,52 @@ std::string csv_field(const std::string& s) {
 
 bool is_temporary(const fs::path& p) { return p.filename().string().find(".tmp.") != std::string::npos; }
 
-// The slot of a case file name "<slot>-<content>.json" (or of a CSV "<slot>.csv").
+// The slot of a case id "<slot>-<content>" (or of a CSV "<slot>.csv").
 std::string slot_of_id(const std::string& id) {
   const auto dash = id.rfind('-');
   return dash == std::string::npos || dash == 0 ? id : id.substr(0, dash);
+}
+
+// The journal files of a folder: journal/*.jsonl, without the temporaries of an unfinished compaction.
+std::vector<fs::path> journal_files(const fs::path& out) {
+  std::vector<fs::path> files;
+  const fs::path dir = out / "journal";
+  if (!fs::is_directory(dir)) return files;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".jsonl" && !is_temporary(e.path())) files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+// Every record of a folder's journals, validated; a record given twice (a compaction killed between its
+// rename and its deletes) counts once.
+struct JournalScan {
+  std::vector<std::pair<CaseRecord, std::string>> records;  ///< with the line, kept verbatim on compaction
+  std::vector<std::string> problems;                          ///< "<file>:<line> (<why>)"
+};
+JournalScan scan_journals(const fs::path& out) {
+  JournalScan scan;
+  std::set<std::string> seen;
+  for (const fs::path& f : journal_files(out)) {
+    JournalLines jl;
+    try {
+      jl = read_journal(f.string());
+    } catch (const std::exception& e) {
+      scan.problems.push_back(fmt::format("{} ({})", f.filename().string(), e.what()));
+      continue;
+    }
+    for (std::size_t k = 0; k < jl.lines.size(); ++k) {
+      CaseRecordCheck check = read_case_record(jl.lines[k]);
+      if (!check.record) {
+        scan.problems.push_back(fmt::format("{}:{} ({})", f.filename().string(), k + 1, check.problem));
+        continue;
+      }
+      if (!seen.insert(check.record->description.id).second) continue;
+      scan.records.emplace_back(std::move(*check.record), std::move(jl.lines[k]));
+    }
+    if (jl.torn) scan.problems.push_back(fmt::format("{}:{} (torn last record: the write a kill cut short)", f.filename().string(), jl.lines.size() + 1));
+  }
+  return scan;
 }
 
 class Progress {
@@ -245,9 +302,9 @@ class Progress {
     if (thread_.joinable()) thread_.join();
     if (!quiet_) print(true);
   }
-  void tick(bool failed) {
-    ++done_;
-    if (failed) ++failed_;
+  void tick(int done, int failed) {
+    done_ += done;
+    failed_ += failed;
   }
 
  private:
@@ -263,7 +320,7 @@ class Progress {
     const int d = done_.load();
     const double rate = t > 0 ? d / t : 0;
     const double eta = rate > 0 ? (total_ - d) / rate : 0;
-    const int width = 30, filled = total_ ? width * d / total_ : width;
+    const int width = 30, filled = total_ ? width * std::min(d, total_) / total_ : width;
     const std::string line = fmt::format("batch: [{}{}] {}/{} cases, {} failed, {:.1f} cases/s, ETA {:.0f} s", std::string(filled, '#'),
                                          std::string(width - filled, '.'), d, total_, failed_.load(), rate, eta);
     if (tty_)
@@ -346,7 +403,7 @@ json provenance(const Manifest& m, const BatchOptions& o, int selected) {
             {"shard_index", o.shard_index},
             {"shard_count", o.shard_count},
             {"inputs", json::array()},
-            {"overrides", "none on the command line; each case's parameter set is in cases/<id>.json (overrides)"},
+            {"overrides", "none on the command line; each case's parameter set is in its journal record (overrides)"},
             {"studies", studies},
             {"options",
              {{"jobs", o.jobs}, {"shard", fmt::format("{}/{}", o.shard_index, o.shard_count)}, {"resume", o.resume},
@@ -372,63 +429,64 @@ std::string change_reason(const CaseRecord& old, const BatchCase& c) {
   return "settings changed (uncertainty block or screwprop version)";
 }
 
-// Resume: sorts the case files of the folder into current ones (returned, by id), and removes the rest,
-// noting why: stale (inputs changed: redone), corrupt (redone), or of a case no longer in the manifest.
-std::set<std::string> sort_case_files(const fs::path& cases_dir, const fs::path& out, const std::vector<const BatchCase*>& selected,
-                                      BatchSummary& s) {
-  std::map<std::string, const BatchCase*> by_id, by_slot;
+// Resume: sorts the journal's records into current ones (returned), stale ones (inputs changed: redone),
+// unreadable ones (redone) and those of cases no longer in the manifest (dropped), noting why; then compacts
+// the journal to the current records (journal/done.jsonl, written atomically and fsync'ed, the other
+// journal files deleted after), so that what a folder holds is exactly what its tables say.
+std::vector<Outcome> resume_journal(const fs::path& out, const std::vector<const BatchCase*>& selected, BatchSummary& s) {
+  std::unordered_map<std::string, const BatchCase*> by_id, by_slot;
   for (const BatchCase* c : selected) by_id[c->id] = c, by_slot[c->slot] = c;
-  std::set<std::string> done;
+  JournalScan scan = scan_journals(out);
+  std::vector<Outcome> done;
+  std::set<std::string> done_ids;
   std::map<std::string, int> reasons;
-  std::vector<std::string> corrupt;
-  for (const auto& e : fs::directory_iterator(cases_dir)) {
-    const fs::path p = e.path();
-    if (is_temporary(p)) {
-      fs::remove(p);  // a write that a killed batch never renamed
-      continue;
-    }
-    if (p.extension() != ".json") continue;
-    const CaseFileCheck check = read_case_file(p);
-    const std::string id = p.stem().string();
-    if (!check.record) {
-      corrupt.push_back(fmt::format("{} ({})", p.filename().string(), check.problem));
-      fs::remove(p);
-      continue;
-    }
+  std::string compacted;
+  for (auto& [rec, line] : scan.records) {
+    const std::string& id = rec.description.id;
     const auto it = by_id.find(id);
-    if (it != by_id.end() && check.record->row.index == it->second->index) {
-      done.insert(id);
+    if (it != by_id.end() && rec.outcome.index == it->second->index) {
+      done_ids.insert(id);
+      compacted += line;
+      compacted += '\n';
+      done.push_back(std::move(rec.outcome));
       continue;
     }
     const auto slot = by_slot.find(slot_of_id(id));
     if (slot != by_slot.end()) {
       ++s.redone_changed;
-      ++reasons[change_reason(*check.record, *slot->second)];
+      ++reasons[change_reason(rec, *slot->second)];
     } else {
       ++s.removed;
     }
-    fs::remove(p);
   }
+  scan.records.clear();
+  const fs::path dir = out / "journal";
+  const std::vector<fs::path> old = journal_files(out);
+  write_output(dir / "done.jsonl", compacted, true);
+  for (const auto& f : old)
+    if (f.filename() != "done.jsonl") fs::remove(f);
+  for (const auto& e : fs::directory_iterator(dir))
+    if (is_temporary(e.path())) fs::remove(e.path());  // a compaction a kill cut short
   // A CSV belongs to a current case or to none: stale ones go, and a case to be run starts without one.
   for (const char* folder : kCsvFolders) {
     if (!fs::exists(out / folder)) continue;
     for (const auto& e : fs::directory_iterator(out / folder)) {
       const auto it = by_slot.find(e.path().stem().string());
-      if (is_temporary(e.path()) || it == by_slot.end() || !done.count(it->second->id)) fs::remove(e.path());
+      if (is_temporary(e.path()) || it == by_slot.end() || !done_ids.count(it->second->id)) fs::remove(e.path());
     }
   }
-  s.redone_corrupt = static_cast<int>(corrupt.size());
+  s.redone_corrupt = static_cast<int>(scan.problems.size());
   if (s.redone_changed) {
     std::vector<std::string> why;
     for (const auto& [r, n] : reasons) why.push_back(fmt::format("{}: {}", r, n));
     s.notes.push_back(fmt::format("resume: {} finished case{} redone because {} inputs changed ({})", s.redone_changed,
                                   s.redone_changed == 1 ? "" : "s", s.redone_changed == 1 ? "its" : "their", fmt::join(why, "; ")));
   }
-  if (!corrupt.empty())
-    s.notes.push_back(fmt::format("resume: {} unreadable or incomplete case file{} redone: {}", corrupt.size(), corrupt.size() == 1 ? "" : "s",
-                                  fmt::join(corrupt, ", ")));
+  if (!scan.problems.empty())
+    s.notes.push_back(fmt::format("resume: {} unreadable or incomplete journal record{} dropped (their cases run again): {}",
+                                  scan.problems.size(), scan.problems.size() == 1 ? "" : "s", fmt::join(scan.problems, ", ")));
   if (s.removed)
-    s.notes.push_back(fmt::format("resume: {} case file{} of cases no longer in the manifest removed", s.removed, s.removed == 1 ? "" : "s"));
+    s.notes.push_back(fmt::format("resume: {} record{} of cases no longer in the manifest dropped", s.removed, s.removed == 1 ? "" : "s"));
   return done;
 }
 
@@ -440,7 +498,7 @@ void check_same_batch(const fs::path& out, const Manifest& m, const BatchOptions
   try {
     prov = json::parse(read_text(p));
   } catch (const std::exception&) {
-    return;  // unreadable provenance: the case files decide, one by one
+    return;  // unreadable provenance: the records decide, one by one
   }
   if (!prov.is_object()) return;
   const std::string name = prov.value("manifest_name", std::string());
@@ -452,6 +510,509 @@ void check_same_batch(const fs::path& out, const Manifest& m, const BatchOptions
   const std::string mine = fmt::format("{}/{}", o.shard_index, o.shard_count);
   if (!shard.empty() && shard != mine)
     throw ConfigError(out.string(), "--shard", 0, fmt::format("this folder holds shard {}, not {}: use the folder of shard {}", shard, mine, mine));
+}
+
+// ---- Tables, from memory
+
+// The column suffix of a problem key's SI unit (angles in degrees, as the sweep CSVs).
+std::string unit_suffix(const KeySpec& spec) {
+  const Dimension& d = spec.dimension;
+  if (d == dim::length) return "_m";
+  if (d == dim::mass) return "_kg";
+  if (d == dim::angle) return "_deg";
+  if (d == dim::inertia) return "_kgm2";
+  if (d == dim::pressure) return "_pa";
+  if (d == dim::force) return "_n";
+  if (d == dim::torque) return "_nm";
+  if (d == dim::power) return "_w";
+  if (d == dim::density) return "_kgm3";
+  return "";
+}
+
+void put_number(std::string& out, double x) {
+  if (std::isfinite(x)) fmt::format_to(std::back_inserter(out), "{}", x);
+  else if (!std::isnan(x)) out += x > 0 ? "inf" : "-inf";
+}
+
+// results.csv: index, id, study, kind, file, substrate, solver, status, one column per parameter key (numeric
+// keys in SI with the unit in the name, angles in degrees; option keys as text), one per output (flattened,
+// docs/batch.md#output), error. Columns are ordered by first appearance in index order, so the table is the
+// same whatever -j, the shards or a resume did. timings.csv: index, id, seconds.
+void write_tables_from(const fs::path& dir, std::vector<std::pair<const BatchCase*, const Outcome*>>& rows) {
+  std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.first->index < b.first->index; });
+  for (std::size_t k = 1; k < rows.size(); ++k)
+    if (rows[k].first->index == rows[k - 1].first->index)
+      throw ConfigError(dir.string(), "", 0,
+                        fmt::format("two records of case {}: {} and {}", rows[k].first->index, rows[k - 1].first->id, rows[k].first->id));
+  struct Input {
+    std::string key;
+    const KeySpec* spec;
+    std::unordered_map<std::string, std::string> cells;  // value text -> cell (a grid repeats its values)
+  };
+  std::vector<Input> inputs;
+  std::unordered_map<std::string, std::size_t> input_at;
+  std::vector<std::size_t> output_at;  // by output column id: position + 1, 0 when unused
+  std::vector<std::uint32_t> outputs;
+  for (const auto& [c, o] : rows) {
+    for (const auto& [k, v] : c->sets)
+      if (input_at.try_emplace(k, inputs.size()).second) inputs.push_back({k, find_problem_key(k), {}});
+    for (const Cell& cell : o->cells) {
+      if (cell.column >= output_at.size()) output_at.resize(cell.column + 1, 0);
+      if (!output_at[cell.column]) outputs.push_back(cell.column), output_at[cell.column] = outputs.size();
+    }
+  }
+  std::set<std::string> fixed{"index", "id", "study", "kind", "file", "substrate", "solver", "status", "error"};
+  std::string results = "index,id,study,kind,file,substrate,solver,status";
+  for (const Input& in : inputs) {
+    const std::string name = in.spec ? in.key + unit_suffix(*in.spec) : in.key;
+    fixed.insert(name);
+    results += "," + csv_field(name);
+  }
+  for (std::uint32_t col : outputs) {
+    const std::string& name = output_column_name(col);
+    results += "," + csv_field(fixed.count(name) ? "result." + name : name);  // an optimum's "status", "solver"
+  }
+  results += ",error\n";
+  std::string timings = "index,id,seconds\n";
+  std::vector<const Cell*> line(outputs.size());
+  std::vector<const std::string*> values(inputs.size());
+  for (const auto& [c, o] : rows) {
+    fmt::format_to(std::back_inserter(results), "{},{},{},{},{},{},{},{}", c->index, c->id, csv_field(c->study), study_kind_name(c->kind),
+                   csv_field(c->file), csv_field(c->substrate_label()), c->solver_name(), csv_field(o->status));
+    std::fill(values.begin(), values.end(), nullptr);
+    for (const auto& [k, v] : c->sets) values[input_at.at(k)] = &v;
+    for (std::size_t k = 0; k < inputs.size(); ++k) {
+      results += ',';
+      if (!values[k]) continue;
+      Input& in = inputs[k];
+      auto it = in.cells.find(*values[k]);
+      if (it == in.cells.end()) {
+        std::string cell;
+        if (in.spec) {
+          try {
+            const double si = parse_value(in.key, *values[k], c->file);
+            put_number(cell, in.spec->dimension == dim::angle ? si * kDegreesPerRadian : si);
+          } catch (const std::exception&) {
+            cell = csv_field(*values[k]);  // not a number after all: the text, as given
+          }
+        } else {
+          cell = csv_field(*values[k]);
+        }
+        it = in.cells.emplace(*values[k], std::move(cell)).first;
+      }
+      results += it->second;
+    }
+    std::fill(line.begin(), line.end(), nullptr);
+    for (const Cell& cell : o->cells) line[output_at[cell.column] - 1] = &cell;
+    for (const Cell* cell : line) {
+      results += ',';
+      if (!cell) continue;
+      if (cell->is_text) results += csv_field(cell->text);
+      else put_number(results, cell->number);
+    }
+    results += ',';
+    results += csv_field(o->error);
+    results += '\n';
+    fmt::format_to(std::back_inserter(timings), "{},{},{:.6f}\n", c->index, c->id, o->seconds);
+  }
+  write_output(dir / "results.csv", results, true);
+  write_output(dir / "timings.csv", timings, true);
+}
+
+// The summary table of the CLI: per study its counts and, for studies of up to 24 cases, every case.
+std::vector<SummaryLine> summary_lines(const std::vector<std::pair<const BatchCase*, const Outcome*>>& rows) {
+  struct Study {
+    int cases = 0, good = 0;
+    std::vector<std::pair<const BatchCase*, const Outcome*>> rows;
+  };
+  std::map<std::string, Study> studies;
+  std::vector<std::string> order;
+  for (const auto& r : rows) {
+    auto& st = studies[r.first->study];
+    if (st.cases == 0) order.push_back(r.first->study);
+    ++st.cases;
+    st.good += r.second->good();
+    if (st.rows.size() <= 24) st.rows.push_back(r);
+  }
+  std::vector<SummaryLine> out;
+  for (const auto& name : order) {
+    const Study& st = studies[name];
+    const std::string kind(study_kind_name(st.rows[0].first->kind));
+    const std::string primary = primary_output(kind);
+    if (st.cases <= 24) {
+      for (const auto& [c, o] : st.rows) {
+        std::string value;
+        for (const Cell& cell : o->cells)
+          if (output_column_name(cell.column) == primary) {
+            if (cell.is_text) value = cell.text;
+            else put_number(value, cell.number);
+          }
+        out.push_back({c->study, kind, fs::path(c->file).stem().string(), c->substrate_label(), c->solver_name(), c->label(), o->status,
+                       primary, value});
+      }
+    } else {
+      out.push_back({name, kind, "", "", "", fmt::format("{} cases", st.cases), fmt::format("{} good", st.good), primary, "(see results.csv)"});
+    }
+  }
+  return out;
+}
+
+// ---- Running cases
+
+// One unit of work for a worker: a case on its own, or a chunk of payload cases evaluated together.
+struct Unit {
+  std::size_t begin = 0, end = 0;  ///< into the list of cases to run
+  bool chunk = false;
+};
+
+// Payload cases that payload_batch can take together: the same problem (cache key), substrate and numeric
+// keys, in order. "" for a case that runs alone.
+std::string payload_group(const BatchCase& c) {
+  if (c.kind != StudyKind::payload) return "";
+  std::string k = ProblemCache::key(c) + "|" + c.substrates.at(0);
+  for (const auto& [name, v] : c.sets)
+    if (numeric_key(name)) {
+      if (!batch_key(name)) return "";
+      k += "|" + name;
+    }
+  return k;
+}
+
+std::vector<Unit> plan_units(const std::vector<const BatchCase*>& todo) {
+  std::vector<Unit> units;
+  std::string last;
+  for (std::size_t k = 0; k < todo.size(); ++k) {
+    std::string g = payload_group(*todo[k]);
+    if (!g.empty() && !units.empty() && units.back().chunk && g == last && units.back().end - units.back().begin < kPayloadChunk) {
+      ++units.back().end;
+      continue;
+    }
+    units.push_back({k, k + 1, !g.empty()});
+    last = std::move(g);
+  }
+  return units;
+}
+
+std::string payload_outputs(const PayloadResult& r) {
+  std::string out = "{\"max_payload_kg\":";
+  if (r.status == PayloadStatus::ok && std::isfinite(r.max_payload)) put_number(out, r.max_payload);
+  else out += "null";
+  return out + "}";
+}
+
+// What the workers of a batch share: in the process's memory for threads, in a shared mapping for the worker
+// processes of Ipopt cases (atomics of these sizes are lock-free, so they work across processes).
+struct Shared {
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> ok{0}, failed{0}, run{0}, timed_out{0}, abandoned{0};
+  std::atomic<bool> halt{false};  // an error of the batch's own: no new case starts
+  std::atomic<bool> fatal_set{false};
+  char fatal[2048] = {};
+  void fail(const std::string& why) {
+    if (!fatal_set.exchange(true)) std::snprintf(fatal, sizeof fatal, "%s", why.c_str());
+    halt = true;
+  }
+};
+
+class Runner {
+ public:
+  Runner(const std::vector<const BatchCase*>& todo, const std::vector<Unit>& units, const fs::path& out, const BatchOptions& o,
+         ProblemCache& cache, Shared& shared, Progress* progress)
+      : todo_(todo), units_(units), out_(out), o_(o), cache_(cache), sh_(shared), progress_(progress) {}
+
+  /// Takes units until none is left (or a stop), appending each finished case to journal/<name>.jsonl and
+  /// to `outcomes`.
+  void work(const std::string& name, std::vector<Outcome>* outcomes) {
+    JournalWriter journal;
+    auto record = [&](const std::string& lines) {
+      try {
+        if (!journal.is_open()) journal = JournalWriter((out_ / "journal" / (name + ".jsonl")).string());
+        journal.append(lines);
+      } catch (const std::exception& e) {
+        throw BatchOutputError(e.what());
+      }
+    };
+    auto cache = std::shared_ptr<ProblemCache>(&cache_, [](ProblemCache*) {});
+    try {
+      for (;;) {
+        if (batch_stop_flag().load() || sh_.halt.load()) break;
+        const std::size_t k = sh_.next.fetch_add(1);
+        if (k >= units_.size()) break;
+        const Unit& u = units_[k];
+        if (u.chunk) {
+          run_chunk(u, record, outcomes);
+        } else if (!run_single(*todo_[u.begin], cache, record, outcomes)) {
+          break;
+        }
+      }
+      journal.sync();  // the end of a worker is a checkpoint (docs/batch.md#the-journal)
+    } catch (const BatchOutputError& e) {
+      sh_.fail(e.what());
+    } catch (const std::exception& e) {
+      sh_.fail(e.what());
+    }
+  }
+
+ private:
+  void count(const Outcome& o, std::vector<Outcome>* outcomes, Outcome&& moved) {
+    const bool bad = o.status == "error";
+    (bad ? sh_.failed : sh_.ok)++;
+    ++sh_.run;
+    if (progress_) progress_->tick(1, bad);
+    if (outcomes) outcomes->push_back(std::move(moved));
+  }
+
+  template <class Record>
+  void finish(const BatchCase& c, const std::string& status, const json& outputs, const std::string& error, double seconds,
+              Record& record, std::vector<Outcome>* outcomes, std::string* batch_lines = nullptr) {
+    Outcome o;
+    o.index = c.index;
+    o.status = status;
+    o.error = error;
+    o.seconds = seconds;
+    flatten_outputs(outputs, o.cells);
+    const std::string line = case_record_line(c, status, outputs.dump(), error, seconds);
+    if (batch_lines) *batch_lines += line;
+    else record(line);
+    const Outcome& ref = o;
+    count(ref, outcomes, std::move(o));
+  }
+
+  // A chunk of payload cases through payload_batch; a case it cannot take (a value the parser refuses, a
+  // design outside the model's domain) runs alone through the parser's path, for the same message as
+  // `screwprop payload`.
+  template <class Record>
+  void run_chunk(const Unit& u, Record& record, std::vector<Outcome>* outcomes) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::size_t n = u.end - u.begin;
+    const BatchCase& c0 = *todo_[u.begin];
+    std::vector<bool> alone(n, false);
+    std::vector<PayloadPoint> points(n);
+    std::shared_ptr<const Problem> base;
+    std::optional<Substrate> sub;
+    try {
+      base = cache_.base(c0);
+      sub = select_substrates(*base, {c0.substrates.at(0)}).front();
+    } catch (const std::exception&) {
+      std::fill(alone.begin(), alone.end(), true);  // each case then fails with the parser's message
+    }
+    if (base) {
+      std::vector<BatchKey> keys;
+      for (const auto& [name, v] : c0.sets)
+        if (numeric_key(name)) keys.push_back(*batch_key(name));
+      std::vector<std::vector<double>> values(keys.size(), std::vector<double>(n));
+      for (std::size_t i = 0; i < n; ++i) {
+        std::size_t k = 0;
+        for (const auto& [name, v] : todo_[u.begin + i]->sets) {
+          if (!numeric_key(name)) continue;
+          try {
+            values[k][i] = parse_value(name, v, c0.file);
+          } catch (const std::exception&) {
+            alone[i] = true;
+            values[k][i] = get_value(base->vehicle, name);
+          }
+          ++k;
+        }
+      }
+      std::vector<const double*> ptrs;
+      for (const auto& col : values) ptrs.push_back(col.data());
+      const DesignBatch batch{&base->vehicle, &*sub, keys, ptrs, n};
+      payload_batch(batch, 0, n, points.data());
+    }
+    const double each = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / static_cast<double>(n);
+    std::string lines;
+    std::atomic<bool> no_cancel{false};
+    for (std::size_t i = 0; i < n; ++i) {
+      const BatchCase& c = *todo_[u.begin + i];
+      if (alone[i] || points[i].invalid) {
+        const auto t1 = std::chrono::steady_clock::now();
+        json r;
+        std::string error;
+        try {
+          r = run_case(c, out_, cache_, no_cancel);
+        } catch (const BatchOutputError&) {
+          throw;
+        } catch (const std::exception& e) {
+          error = e.what();
+        }
+        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+        if (error.empty()) finish(c, r.at("status").get<std::string>(), r.at("outputs"), "", s, record, outcomes, &lines);
+        else finish(c, "error", json::object(), error, s, record, outcomes, &lines);
+        continue;
+      }
+      const PayloadResult& r = points[i].payload;
+      Outcome o;
+      o.index = c.index;
+      o.status = std::string(status_name(r.status));
+      o.seconds = each;
+      if (r.status == PayloadStatus::ok && std::isfinite(r.max_payload)) o.cells.push_back({max_payload_column(), false, r.max_payload, {}});
+      lines += case_record_line(c, o.status, payload_outputs(r), "", each);
+      const Outcome& ref = o;
+      count(ref, outcomes, std::move(o));
+    }
+    record(lines);  // one write(2) for the chunk: a kill loses at most the chunk in flight
+  }
+
+  static std::uint32_t max_payload_column() {
+    static const std::uint32_t id = output_column("max_payload_kg");
+    return id;
+  }
+
+  // One case on a thread of its own, so that its worker can stop waiting for it (the time limit, a second
+  // signal). False when the worker should stop.
+  template <class Record>
+  bool run_single(const BatchCase& c, std::shared_ptr<ProblemCache> cache, Record& record, std::vector<Outcome>* outcomes) {
+    const auto limit = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(o_.case_timeout));
+    const auto start = std::chrono::steady_clock::now();
+    auto cr = std::make_shared<CaseRun>();
+    std::thread th;
+    const fs::path out = out_;
+    try {
+      th = std::thread([cr, cache, &c, out] {
+        json r;
+        std::string error;
+        std::exception_ptr output_error;
+        try {
+          r = run_case(c, out, *cache, cr->cancel);
+        } catch (const BatchOutputError&) {
+          output_error = std::current_exception();
+        } catch (const std::exception& e) {
+          error = e.what();
+        } catch (...) {
+          error = "unknown exception";
+        }
+        std::lock_guard<std::mutex> g(cr->m);
+        cr->result = std::move(r);
+        cr->error = std::move(error);
+        cr->output_error = output_error;
+        cr->finished = true;
+        cr->cv.notify_all();
+      });
+    } catch (const std::system_error& e) {
+      sh_.fail(fmt::format("cannot start a thread for case {}: {}", c.id, e.what()));
+      return false;
+    }
+    bool finished = false, timeout = false;
+    {
+      std::unique_lock<std::mutex> g(cr->m);
+      const auto deadline = start + limit;
+      while (!cr->finished) {
+        if (batch_abandon_flag().load()) break;
+        const auto now = std::chrono::steady_clock::now();
+        if (now >= deadline) {
+          timeout = true;
+          break;
+        }
+        cr->cv.wait_until(g, std::min(deadline, now + std::chrono::milliseconds(100)));
+      }
+      finished = cr->finished;
+    }
+    if (!finished) {
+      // Abandoned: told to stop at its next check, left to finish on its own. The case object and the
+      // cache outlive it: the process leaves without destructors once a thread is abandoned.
+      cr->cancel = true;
+      th.detach();
+      ++sh_.abandoned;
+      if (!timeout) return false;  // a second signal: no record, --resume runs it
+    } else {
+      th.join();
+    }
+    if (cr->output_error) std::rethrow_exception(cr->output_error);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (timeout) {
+      ++sh_.timed_out;
+      finish(c, "error", json::object(), fmt::format("exceeded --case-timeout of {} s; abandoned", o_.case_timeout), seconds, record, outcomes);
+    } else if (!cr->error.empty()) {
+      finish(c, "error", json::object(), cr->error, seconds, record, outcomes);
+    } else {
+      finish(c, cr->result.at("status").get<std::string>(), cr->result.at("outputs"), "", seconds, record, outcomes);
+    }
+    return true;
+  }
+
+  const std::vector<const BatchCase*>& todo_;
+  const std::vector<Unit>& units_;
+  fs::path out_;
+  const BatchOptions& o_;
+  ProblemCache& cache_;
+  Shared& sh_;
+  Progress* progress_;
+};
+
+// Ipopt cases need worker processes to run in parallel: Debian's Ipopt uses sequential MUMPS, whose global
+// Fortran state allows one solve at a time per process.
+bool needs_process(const BatchCase& c) { return c.kind == StudyKind::optimize && c.solver.value_or(SolverKind::ipopt) == SolverKind::ipopt; }
+
+// Worker processes: SIGINT/SIGTERM stop taking cases (the parent forwards the first signal as SIGTERM),
+// SIGUSR1 (the parent's answer to a second signal) abandons the case in flight. A SIGTERM that reaches
+// every process of a job at once (Slurm's scancel) thus stops them once, not twice.
+extern "C" void on_worker_stop(int) { batch_stop_flag().store(true); }
+extern "C" void on_worker_abandon(int) {
+  batch_stop_flag().store(true);
+  batch_abandon_flag().store(true);
+}
+
+void run_in_processes(int jobs, const std::vector<const BatchCase*>& todo, const std::vector<Unit>& units, const fs::path& out,
+                      const BatchOptions& o, ProblemCache& cache, Shared& totals, Progress& progress, BatchSummary& s) {
+  void* mem = ::mmap(nullptr, sizeof(Shared), PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+  if (mem == MAP_FAILED) {
+    totals.fail(fmt::format("cannot map memory for the worker processes: {}", std::strerror(errno)));
+    return;
+  }
+  Shared* sh = new (mem) Shared();
+  std::fflush(nullptr);  // no buffered output duplicated into the children
+  std::vector<pid_t> pids;
+  for (int w = 0; w < jobs && static_cast<std::size_t>(w) < units.size(); ++w) {
+    const pid_t pid = ::fork();
+    if (pid < 0) {
+      if (pids.empty()) totals.fail(fmt::format("cannot start a worker process: {}", std::strerror(errno)));
+      else s.notes.push_back(fmt::format("started {} of {} worker processes: {}", pids.size(), jobs, std::strerror(errno)));
+      break;
+    }
+    if (pid == 0) {
+      struct sigaction sa {};
+      sigemptyset(&sa.sa_mask);
+      sa.sa_handler = on_worker_stop;
+      sigaction(SIGINT, &sa, nullptr);
+      sigaction(SIGTERM, &sa, nullptr);
+      sa.sa_handler = on_worker_abandon;
+      sigaction(SIGUSR1, &sa, nullptr);
+      Runner runner(todo, units, out, o, cache, *sh, nullptr);
+      runner.work(fmt::format("p{}", w + 1), nullptr);
+      std::_Exit(0);  // no destructors: an abandoned case thread may still run
+    }
+    pids.push_back(pid);
+  }
+  int forwarded = 0, seen_done = 0, seen_failed = 0;
+  std::size_t alive = pids.size();
+  std::vector<bool> reaped(pids.size(), false);
+  while (alive > 0) {
+    const int level = batch_abandon_flag().load() ? 2 : batch_stop_flag().load() ? 1 : 0;
+    for (; forwarded < level; ++forwarded)
+      for (std::size_t k = 0; k < pids.size(); ++k)
+        if (!reaped[k]) ::kill(pids[k], forwarded == 0 ? SIGTERM : SIGUSR1);
+    for (std::size_t k = 0; k < pids.size(); ++k) {
+      if (reaped[k]) continue;
+      int status = 0;
+      const pid_t r = ::waitpid(pids[k], &status, WNOHANG);
+      if (r == pids[k]) {
+        reaped[k] = true;
+        --alive;
+        if (WIFSIGNALED(status)) totals.fail(fmt::format("worker process {} died of signal {}", pids[k], WTERMSIG(status)));
+      }
+    }
+    const int d = sh->run.load(), f = sh->failed.load();
+    progress.tick(d - seen_done, f - seen_failed);
+    seen_done = d, seen_failed = f;
+    if (alive > 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  totals.ok += sh->ok.load();
+  totals.failed += sh->failed.load();
+  totals.run += sh->run.load();
+  totals.timed_out += sh->timed_out.load();
+  if (sh->fatal_set.load()) totals.fail(sh->fatal);
+  sh->~Shared();
+  ::munmap(mem, sizeof(Shared));
 }
 }  // namespace
 
@@ -465,16 +1026,16 @@ void install_batch_signal_handlers() {
 
 BatchSummary run_batch(const Manifest& m, const BatchOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
-  const fs::path out(o.out), cases_dir = out / "cases";
+  const fs::path out(o.out), journal_dir = out / "journal";
   if (o.jobs < 1 || o.jobs > kMaxJobs) throw ConfigError("-j", "-j", 0, fmt::format("{} jobs: give 1 to {}", o.jobs, kMaxJobs));
   if (!(o.case_timeout > 0)) throw ConfigError("--case-timeout", "--case-timeout", 0, "needs a time limit > 0 s");
   try {
-    fs::create_directories(cases_dir);
+    fs::create_directories(journal_dir);
   } catch (const std::exception& e) {
-    throw BatchOutputError(fmt::format("cannot create {}: {}", cases_dir.string(), e.what()));
+    throw BatchOutputError(fmt::format("cannot create {}: {}", journal_dir.string(), e.what()));
   }
   const FolderLock lock(out);
-  if (!o.resume && !fs::is_empty(cases_dir))
+  if (!o.resume && (!fs::is_empty(journal_dir) || (fs::is_directory(out / "cases") && !fs::is_empty(out / "cases"))))
     throw ConfigError("--out", "--out", 0,
                       fmt::format("{} already holds batch results: pass --resume to finish that batch, or another --out", o.out));
   if (o.resume) check_same_batch(out, m, o);
@@ -484,145 +1045,71 @@ BatchSummary run_batch(const Manifest& m, const BatchOptions& o) {
   for (const auto& c : m.cases)
     if (c.index % o.shard_count == o.shard_index - 1) selected.push_back(&c);
   s.selected = static_cast<int>(selected.size());
-  const std::set<std::string> done = sort_case_files(cases_dir, out, selected, s);
-  std::vector<const BatchCase*> todo;
-  for (const BatchCase* c : selected) {
-    if (done.count(c->id)) ++s.skipped;
-    else todo.push_back(c);
+  std::vector<Outcome> outcomes;
+  if (o.resume) outcomes = resume_journal(out, selected, s);
+  std::vector<const BatchCase*> threaded, forked;
+  {
+    std::unordered_set<int> done;
+    for (const Outcome& oc : outcomes) done.insert(oc.index);
+    for (const BatchCase* c : selected) {
+      if (done.count(c->index)) ++s.skipped;
+      else (o.jobs > 1 && needs_process(*c) ? forked : threaded).push_back(c);
+    }
   }
   write_output(out / "provenance.json", provenance(m, o, s.selected).dump(2) + "\n", true);
 
-  std::atomic<std::size_t> next{0};
-  std::atomic<int> ok{0}, failed{0}, run{0}, timed_out{0}, abandoned{0};
-  std::atomic<bool> halt{false};  // an error of the batch's own: no new case starts
-  std::mutex error_mutex;
-  std::string fatal;
-  auto fail_batch = [&](const std::string& why) {
-    std::lock_guard<std::mutex> g(error_mutex);
-    if (fatal.empty()) fatal = why;
-    halt = true;
-  };
-  const auto limit = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(o.case_timeout));
+  Shared shared;
+  ProblemCache cache;
   {
-    Progress progress(static_cast<int>(todo.size()), o.quiet);
-    auto worker = [&] {
-      auto cache = std::make_shared<ProblemCache>();
-      for (;;) {
-        if (batch_stop_flag().load() || halt.load()) return;
-        const std::size_t k = next.fetch_add(1);
-        if (k >= todo.size()) return;
-        const BatchCase& c = *todo[k];
-        const auto start = std::chrono::steady_clock::now();
-        auto cr = std::make_shared<CaseRun>();
-        std::thread th;
-        try {
-          th = std::thread([cr, cache, c, out] {
-            json r;
-            std::string error;
-            std::exception_ptr output_error;
-            try {
-              r = run_case(c, out, *cache, cr->cancel);
-            } catch (const BatchOutputError&) {
-              output_error = std::current_exception();
-            } catch (const std::exception& e) {
-              error = e.what();
-            } catch (...) {
-              error = "unknown exception";
-            }
-            std::lock_guard<std::mutex> g(cr->m);
-            cr->result = std::move(r);
-            cr->error = std::move(error);
-            cr->output_error = output_error;
-            cr->finished = true;
-            cr->cv.notify_all();
-          });
-        } catch (const std::system_error& e) {
-          fail_batch(fmt::format("cannot start a thread for case {}: {}", c.id, e.what()));
-          return;
-        }
-        bool finished = false, timeout = false;
-        {
-          std::unique_lock<std::mutex> g(cr->m);
-          const auto deadline = start + limit;
-          while (!cr->finished) {
-            if (batch_abandon_flag().load()) break;
-            const auto now = std::chrono::steady_clock::now();
-            if (now >= deadline) {
-              timeout = true;
-              break;
-            }
-            cr->cv.wait_until(g, std::min(deadline, now + std::chrono::milliseconds(100)));
-          }
-          finished = cr->finished;
-        }
-        if (!finished) {
-          // Abandoned: told to stop at its next check, left to finish on its own; its cache goes with it.
-          cr->cancel = true;
-          th.detach();
-          ++abandoned;
-          cache = std::make_shared<ProblemCache>();
-          if (!timeout) return;  // a second signal: no case file, --resume runs it
-        } else {
-          th.join();
-        }
-        if (cr->output_error) {
-          try {
-            std::rethrow_exception(cr->output_error);
-          } catch (const std::exception& e) {
-            fail_batch(e.what());
-          }
-          return;
-        }
-        json j = case_header(c);
-        if (timeout) {
-          ++timed_out;
-          j["status"] = "error";
-          j["outputs"] = json::object();
-          j["error"] = fmt::format("exceeded --case-timeout of {} s; abandoned", o.case_timeout);
-        } else if (!cr->error.empty()) {
-          j["status"] = "error";
-          j["outputs"] = json::object();
-          j["error"] = cr->error;
-        } else {
-          j["status"] = cr->result.at("status");
-          j["outputs"] = cr->result.at("outputs");
-          j["error"] = nullptr;
-        }
-        j["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        const bool bad = j.at("status") == "error";
-        // One file per finished case, written whole or not at all: a killed batch loses no finished case.
-        try {
-          write_output(cases_dir / (c.id + ".json"), j.dump(1) + "\n", false);
-        } catch (const std::exception& e) {
-          fail_batch(e.what());
-          return;
-        }
-        (bad ? failed : ok)++;
-        ++run;
-        progress.tick(bad);
-      }
-    };
+    Progress progress(static_cast<int>(threaded.size() + forked.size()), o.quiet);
+    const std::vector<Unit> units = plan_units(threaded);
+    Runner runner(threaded, units, out, o, cache, shared, &progress);
+    const int threads = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(o.jobs), std::max<std::size_t>(units.size(), 1)));
+    std::vector<std::vector<Outcome>> per_worker(static_cast<std::size_t>(threads));
     std::vector<std::thread> pool;
-    for (int t = 0; t < o.jobs; ++t) {
+    for (int t = 0; t < threads; ++t) {
       try {
-        pool.emplace_back(worker);
+        pool.emplace_back([&, t] { runner.work(fmt::format("t{}", t + 1), &per_worker[static_cast<std::size_t>(t)]); });
       } catch (const std::system_error& e) {
-        if (pool.empty()) fail_batch(fmt::format("cannot start a worker thread: {}", e.what()));
-        else s.notes.push_back(fmt::format("started {} of {} worker threads: {}", pool.size(), o.jobs, e.what()));
+        if (pool.empty()) shared.fail(fmt::format("cannot start a worker thread: {}", e.what()));
+        else s.notes.push_back(fmt::format("started {} of {} worker threads: {}", pool.size(), threads, e.what()));
         break;
       }
     }
     for (auto& t : pool) t.join();
+    for (auto& w : per_worker)
+      for (auto& oc : w) outcomes.push_back(std::move(oc));
+    if (!forked.empty() && !shared.halt.load() && !batch_stop_flag().load() && shared.abandoned.load() == 0) {
+      const std::vector<Unit> proc_units = plan_units(forked);
+      run_in_processes(o.jobs, forked, proc_units, out, o, cache, shared, progress, s);
+      // Their outcomes, from their journals.
+      for (const fs::path& f : journal_files(out)) {
+        if (f.filename().string().rfind('p', 0) != 0) continue;
+        try {
+          for (const auto& line : read_journal(f.string()).lines)
+            if (CaseRecordCheck check = read_case_record(line); check.record) outcomes.push_back(std::move(check.record->outcome));
+        } catch (const std::exception& e) {
+          shared.fail(e.what());
+        }
+      }
+    }
   }
-  s.run = run;
-  s.ok = ok;
-  s.failed = failed;
-  s.timed_out = timed_out;
-  s.abandoned = abandoned;
-  s.error = fatal;
-  s.interrupted = batch_stop_flag().load() && static_cast<std::size_t>(s.run) < todo.size();
+  s.run = shared.run;
+  s.ok = shared.ok;
+  s.failed = shared.failed;
+  s.timed_out = shared.timed_out;
+  s.abandoned = shared.abandoned;
+  s.error = shared.fatal_set.load() ? std::string(shared.fatal) : "";
+  s.interrupted = batch_stop_flag().load() && static_cast<std::size_t>(s.run) < threaded.size() + forked.size();
   try {
-    s.rows = write_tables(o.out);
+    std::unordered_map<int, const BatchCase*> by_index;
+    for (const BatchCase* c : selected) by_index[c->index] = c;
+    std::vector<std::pair<const BatchCase*, const Outcome*>> rows;
+    rows.reserve(outcomes.size());
+    for (const Outcome& oc : outcomes) rows.emplace_back(by_index.at(oc.index), &oc);
+    write_tables_from(out, rows);
+    s.rows = static_cast<int>(rows.size());
+    s.table = summary_lines(rows);
   } catch (const std::exception& e) {
     s.error += (s.error.empty() ? "" : "; then ") + std::string("writing the tables: ") + e.what();
   }
@@ -639,29 +1126,13 @@ BatchSummary run_batch(const Manifest& m, const BatchOptions& o) {
   return s;
 }
 
-std::vector<ResultRow> write_tables(const std::string& dir) {
-  std::vector<ResultRow> rows;
-  for (const auto& e : fs::directory_iterator(fs::path(dir) / "cases")) {
-    if (e.path().extension() != ".json" || is_temporary(e.path())) continue;
-    CaseFileCheck check = read_case_file(e.path());
-    if (!check.record) throw ConfigError(e.path().string(), "", 0, "not a valid case file: " + check.problem);
-    rows.push_back(std::move(check.record->row));
-  }
-  std::sort(rows.begin(), rows.end(), [](const ResultRow& a, const ResultRow& b) { return a.index < b.index; });
-  for (std::size_t k = 1; k < rows.size(); ++k)
-    if (rows[k].index == rows[k - 1].index)
-      throw ConfigError(dir, "", 0, fmt::format("two case files of case {}: {} and {}", rows[k].index, rows[k - 1].id, rows[k].id));
-  std::string results = "index,id,study,kind,file,substrate,solver,parameters,status,primary_output,primary_value,outputs,error\n";
-  std::string timings = "index,id,seconds\n";
-  for (const auto& r : rows) {
-    results += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.index, r.id, csv_field(r.study), r.kind, csv_field(r.file),
-                           csv_field(r.substrate), r.solver, csv_field(r.parameters), r.status, r.primary_output, r.primary_value,
-                           csv_field(r.outputs), csv_field(r.error));
-    timings += fmt::format("{},{},{:.6f}\n", r.index, r.id, r.seconds);
-  }
-  write_output(fs::path(dir) / "results.csv", results, true);
-  write_output(fs::path(dir) / "timings.csv", timings, true);
-  return rows;
+int write_tables(const std::string& dir) {
+  const JournalScan scan = scan_journals(dir);
+  if (!scan.problems.empty()) throw ConfigError(dir, "", 0, fmt::format("invalid journal records: {}", fmt::join(scan.problems, ", ")));
+  std::vector<std::pair<const BatchCase*, const Outcome*>> rows;
+  for (const auto& [rec, line] : scan.records) rows.emplace_back(&rec.description, &rec.outcome);
+  write_tables_from(dir, rows);
+  return static_cast<int>(rows.size());
 }
 
 MergeResult merge_batches(const std::vector<std::string>& dirs, const std::string& out, bool allow_partial) {
@@ -678,10 +1149,9 @@ MergeResult merge_batches(const std::vector<std::string>& dirs, const std::strin
   int count = 0;
   std::set<int> seen;
   json prov{{"merged_from", json::array()}};
-  std::vector<std::pair<fs::path, std::vector<fs::path>>> sources;  // folder, its valid case files
+  std::vector<JournalScan> scans;
   for (const auto& d : dirs) {
-    const fs::path src = fs::path(d) / "cases";
-    if (!fs::is_directory(src)) throw ConfigError(d, "", 0, "not a batch folder (no cases/)");
+    if (!fs::is_directory(fs::path(d) / "journal")) throw ConfigError(d, "", 0, "not a batch folder (no journal/)");
     json p;
     try {
       p = json::parse(read_text(fs::path(d) / "provenance.json"));
@@ -696,20 +1166,15 @@ MergeResult merge_batches(const std::vector<std::string>& dirs, const std::strin
     if (dg != digest) throw ConfigError(d, "", 0, fmt::format("is a batch of another manifest (or other inputs) than {}: {} vs {}", dirs.front(), dg, digest));
     if (n != count) throw ConfigError(d, "", 0, fmt::format("is shard {}/{}, but {} is of {} shards", k, n, dirs.front(), count));
     if (!seen.insert(k).second) throw ConfigError(d, "", 0, fmt::format("shard {}/{} is given twice", k, n));
-    std::vector<fs::path> files;
-    std::vector<std::string> bad;
-    for (const auto& e : fs::directory_iterator(src)) {
-      if (e.path().extension() != ".json" || is_temporary(e.path())) continue;
-      const CaseFileCheck check = read_case_file(e.path());
-      if (check.record) files.push_back(e.path());
-      else bad.push_back(fmt::format("{} ({})", e.path().filename().string(), check.problem));
-    }
-    if (!bad.empty()) problem(d, fmt::format("{} invalid case file{}: {}", bad.size(), bad.size() == 1 ? "" : "s", fmt::join(bad, ", ")));
+    JournalScan scan = scan_journals(d);
+    if (!scan.problems.empty())
+      problem(d, fmt::format("{} invalid journal record{}: {}", scan.problems.size(), scan.problems.size() == 1 ? "" : "s",
+                             fmt::join(scan.problems, ", ")));
     const int selected = p.value("cases_selected", -1);
-    if (static_cast<int>(files.size()) != selected)
-      problem(d, fmt::format("shard {}/{} holds {} of its {} cases", k, n, files.size(), selected));
+    if (static_cast<int>(scan.records.size()) != selected)
+      problem(d, fmt::format("shard {}/{} holds {} of its {} cases", k, n, scan.records.size(), selected));
     prov["merged_from"].push_back({{"folder", d}, {"provenance", p}});
-    sources.emplace_back(d, std::move(files));
+    scans.push_back(std::move(scan));
   }
   std::vector<std::string> missing;
   for (int k = 1; k <= count; ++k)
@@ -717,23 +1182,32 @@ MergeResult merge_batches(const std::vector<std::string>& dirs, const std::strin
   if (!missing.empty()) problem(out, fmt::format("shard{} {} of manifest {} missing", missing.size() == 1 ? "" : "s", fmt::join(missing, ", "), manifest));
 
   try {
-    fs::create_directories(fs::path(out) / "cases");
+    fs::create_directories(fs::path(out) / "journal");
   } catch (const std::exception& e) {
     throw BatchOutputError(fmt::format("cannot create {}: {}", out, e.what()));
   }
   const FolderLock lock{fs::path(out)};
-  for (const auto& [d, files] : sources) {
-    for (const auto& f : files) write_output(fs::path(out) / "cases" / f.filename(), read_text(f), false);
+  std::string merged;
+  std::vector<std::pair<const BatchCase*, const Outcome*>> rows;
+  for (std::size_t k = 0; k < dirs.size(); ++k) {
+    for (const auto& [rec, line] : scans[k].records) {
+      merged += line;
+      merged += '\n';
+      rows.emplace_back(&rec.description, &rec.outcome);
+    }
+    const fs::path d(dirs[k]);
     for (const char* sub : kCsvFolders)
       if (fs::exists(d / sub))
         for (const auto& e : fs::directory_iterator(d / sub))
           if (!is_temporary(e.path())) write_output(fs::path(out) / sub / e.path().filename(), read_text(e.path()), false);
   }
+  write_output(fs::path(out) / "journal" / "done.jsonl", merged, true);
   prov["cases_fnv1a"] = digest;
   prov["manifest"] = manifest;
   prov["complete"] = result.warnings.empty();
   write_output(fs::path(out) / "provenance.json", prov.dump(2) + "\n", true);
-  result.rows = write_tables(out);
+  write_tables_from(out, rows);
+  result.cases = static_cast<int>(rows.size());
   return result;
 }
 

@@ -2,21 +2,25 @@
 
 #include <fmt/format.h>
 
-#include <fstream>
-#include <nlohmann/json.hpp>
-#include <sstream>
+#include <cmath>
+#include <deque>
+#include <mutex>
+#include <unordered_map>
+
+#include "screwprop/optimize/solver.hpp"
 
 namespace screwprop {
 using nlohmann::json;
 
 namespace {
-// The output results.csv shows for each kind of study.
-const char* primary_output(const std::string& kind) {
-  if (kind == "check") return "utilization";
-  if (kind == "sweep") return "best_max_payload_kg";
-  if (kind == "uncertainty") return "reliable_payload_kg";
-  if (kind == "replay") return "payload_kg";
-  return "max_payload_kg";
+struct ColumnTable {
+  std::mutex m;
+  std::unordered_map<std::string, std::uint32_t> ids;
+  std::deque<std::string> names;  // a deque: references stay valid while it grows
+};
+ColumnTable& columns() {
+  static ColumnTable t;
+  return t;
 }
 
 struct Invalid {
@@ -31,56 +35,193 @@ const json& member(const json& j, const char* key, json::value_t type) {
   return *it;
 }
 std::string text(const json& j, const char* key) { return member(j, key, json::value_t::string).get<std::string>(); }
+
+void put_string(std::string& out, std::string_view s) {
+  out += '"';
+  for (const char ch : s) {
+    switch (ch) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\r': out += "\\r"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(ch) < 0x20) fmt::format_to(std::back_inserter(out), "\\u{:04x}", static_cast<int>(ch));
+        else out += ch;
+    }
+  }
+  out += '"';
+}
+
+// The label of an array element that names itself (a constraint, a sensitivity's parameter, a check).
+std::optional<std::string> element_label(const json& e) {
+  if (!e.is_object()) return std::nullopt;
+  for (const char* k : {"name", "parameter"})
+    if (const auto it = e.find(k); it != e.end() && it->is_string()) return it->get<std::string>();
+  return std::nullopt;
+}
 }  // namespace
 
-CaseFileCheck read_case_file(const std::filesystem::path& path) {
-  CaseFileCheck out;
-  std::ifstream f(path, std::ios::binary);
-  if (!f) return {std::nullopt, "cannot be read"};
-  std::stringstream s;
-  s << f.rdbuf();
+std::uint32_t output_column(std::string_view name) {
+  ColumnTable& t = columns();
+  std::lock_guard<std::mutex> g(t.m);
+  const auto [it, added] = t.ids.try_emplace(std::string(name), static_cast<std::uint32_t>(t.names.size()));
+  if (added) t.names.emplace_back(name);
+  return it->second;
+}
+
+const std::string& output_column_name(std::uint32_t id) {
+  ColumnTable& t = columns();
+  std::lock_guard<std::mutex> g(t.m);
+  return t.names.at(id);
+}
+
+void flatten_outputs(const json& j, std::vector<Cell>& cells, const std::string& prefix) {
+  for (const auto& [key, v] : j.items()) {
+    const std::string name = prefix + key;
+    if (v.is_null()) continue;
+    if (v.is_object()) {
+      flatten_outputs(v, cells, name + ".");
+    } else if (v.is_array()) {
+      bool labelled = !v.empty();
+      for (const auto& e : v) labelled = labelled && element_label(e).has_value();
+      if (labelled) {
+        for (const auto& e : v) {
+          json rest = e;
+          const std::string label = *element_label(e);
+          rest.erase(e.contains("name") && e.at("name").is_string() ? "name" : "parameter");
+          flatten_outputs(rest, cells, name + "." + label + ".");
+        }
+      } else {
+        std::string joined;
+        for (const auto& e : v) joined += (joined.empty() ? "" : ";") + (e.is_string() ? e.get<std::string>() : e.dump());
+        cells.push_back({output_column(name), true, 0, std::move(joined)});
+      }
+    } else if (v.is_string()) {
+      cells.push_back({output_column(name), true, 0, v.get<std::string>()});
+    } else if (v.is_boolean()) {
+      cells.push_back({output_column(name), false, v.get<bool>() ? 1.0 : 0.0, {}});
+    } else {
+      cells.push_back({output_column(name), false, v.get<double>(), {}});
+    }
+  }
+}
+
+const char* primary_output(std::string_view kind) {
+  if (kind == "check") return "utilization";
+  if (kind == "sweep") return "best_max_payload_kg";
+  if (kind == "uncertainty") return "reliable_payload_kg";
+  if (kind == "replay") return "payload_kg";
+  return "max_payload_kg";
+}
+
+std::string case_record_line(const BatchCase& c, std::string_view status, std::string_view outputs, std::string_view error,
+                             double seconds) {
+  std::string out;
+  out.reserve(384 + outputs.size() + error.size());
+  fmt::format_to(std::back_inserter(out), "{{\"index\":{},\"id\":", c.index);
+  put_string(out, c.id);
+  out += ",\"study\":";
+  put_string(out, c.study);
+  out += ",\"kind\":";
+  put_string(out, study_kind_name(c.kind));
+  out += ",\"file\":";
+  put_string(out, c.file);
+  out += ",\"substrate\":";
+  put_string(out, c.substrate_label());
+  out += ",\"substrates\":[";
+  for (std::size_t k = 0; k < c.substrates.size(); ++k) {
+    if (k) out += ',';
+    put_string(out, c.substrates[k]);
+  }
+  out += "],\"solver\":";
+  put_string(out, c.solver_name());
+  out += ",\"parameters\":";
+  put_string(out, c.label());
+  out += ",\"overrides\":[";
+  for (std::size_t k = 0; k < c.sets.size(); ++k) {
+    if (k) out += ',';
+    put_string(out, c.sets[k].first + "=" + c.sets[k].second);
+  }
+  out += "],\"inputs\":{";
+  for (std::size_t k = 0; k < c.input_files.size(); ++k) {
+    if (k) out += ',';
+    put_string(out, c.input_files[k].first);
+    out += ':';
+    put_string(out, c.input_files[k].second);
+  }
+  out += "},\"status\":";
+  put_string(out, status);
+  out += ",\"outputs\":";
+  out += outputs;
+  out += ",\"error\":";
+  if (error.empty()) out += "null";
+  else put_string(out, error);
+  fmt::format_to(std::back_inserter(out), ",\"seconds\":{}}}\n", std::isfinite(seconds) && seconds >= 0 ? seconds : 0.0);
+  return out;
+}
+
+CaseRecordCheck read_case_record(const std::string& line) {
+  CaseRecordCheck out;
   json j;
   try {
-    j = json::parse(s.str());
+    j = json::parse(line);
   } catch (const std::exception&) {
     return {std::nullopt, "not JSON (truncated?)"};
   }
   try {
     if (!j.is_object()) throw Invalid{"not a JSON object"};
     CaseRecord rec;
-    ResultRow& r = rec.row;
+    BatchCase& c = rec.description;
+    Outcome& o = rec.outcome;
     const json& index = j.find("index") != j.end() ? j.at("index") : json();
     if (!index.is_number_integer() || index.get<long long>() < 0 || index.get<long long>() > 2'000'000'000)
       throw Invalid{"'index' is not a whole number >= 0"};
-    r.index = index.get<int>();
-    r.id = text(j, "id");
-    if (r.id != path.stem().string()) throw Invalid{fmt::format("its id '{}' is not its file name", r.id)};
-    r.study = text(j, "study");
-    r.kind = text(j, "kind");
-    if (r.kind != "check" && r.kind != "payload" && r.kind != "sweep" && r.kind != "optimize" && r.kind != "replay" && r.kind != "uncertainty")
-      throw Invalid{fmt::format("'kind' {} is not a study kind", r.kind)};
-    r.file = text(j, "file");
-    r.substrate = text(j, "substrate");
-    r.solver = text(j, "solver");
-    r.parameters = text(j, "parameters");
-    r.status = text(j, "status");
+    c.index = o.index = index.get<int>();
+    c.id = text(j, "id");
+    const auto dash = c.id.rfind('-');
+    if (dash == std::string::npos || dash == 0) throw Invalid{fmt::format("its id '{}' is not <slot>-<content>", c.id)};
+    c.slot = c.id.substr(0, dash);
+    if (c.slot.rfind(fmt::format("{:06d}-", c.index), 0) != 0) throw Invalid{fmt::format("its id '{}' is not of index {}", c.id, c.index)};
+    c.study = text(j, "study");
+    const std::string kind = text(j, "kind");
+    bool known = false;
+    for (StudyKind k : {StudyKind::check, StudyKind::payload, StudyKind::sweep, StudyKind::optimize, StudyKind::replay, StudyKind::uncertainty})
+      if (study_kind_name(k) == kind) c.kind = k, known = true;
+    if (!known) throw Invalid{fmt::format("'kind' {} is not a study kind", kind)};
+    c.file = text(j, "file");
+    for (const auto& s : member(j, "substrates", json::value_t::array)) {
+      if (!s.is_string()) throw Invalid{"'substrates' holds a non-string"};
+      c.substrates.push_back(s.get<std::string>());
+    }
+    if (c.substrate_label() != text(j, "substrate")) throw Invalid{"'substrate' does not join 'substrates'"};
+    const std::string solver = text(j, "solver");
+    if (!solver.empty()) {
+      c.solver = parse_solver(solver);
+      if (!c.solver) throw Invalid{fmt::format("'solver' {} is not a solver", solver)};
+    }
+    for (const auto& s : member(j, "overrides", json::value_t::array)) {
+      if (!s.is_string()) throw Invalid{"'overrides' holds a non-string"};
+      const std::string kv = s.get<std::string>();
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos || eq == 0) throw Invalid{fmt::format("override '{}' is not key=value", kv)};
+      c.sets.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
+    }
+    if (c.label() != text(j, "parameters")) throw Invalid{"'parameters' does not match 'overrides'"};
+    o.status = text(j, "status");
     const json& outputs = member(j, "outputs", json::value_t::object);
     const auto err = j.find("error");
     if (err == j.end()) throw Invalid{"missing key 'error'"};
     if (!err->is_null() && !err->is_string()) throw Invalid{"'error' is neither null nor a string"};
-    r.error = err->is_string() ? err->get<std::string>() : "";
-    if (r.status == "error" && r.error.empty()) throw Invalid{"status 'error' without an error"};
-    r.seconds = member(j, "seconds", json::value_t::number_float).get<double>();
-    if (!(r.seconds >= 0)) throw Invalid{"'seconds' is negative"};
-    if (j.contains("inputs"))  // absent in the case files of screwprop before content-addressed ids
-      for (const auto& [file, hash] : member(j, "inputs", json::value_t::object).items()) {
-        if (!hash.is_string()) throw Invalid{fmt::format("input hash of {} is not a string", file)};
-        rec.input_files[file] = hash.get<std::string>();
-      }
-    r.primary_output = primary_output(r.kind);
-    const auto primary = outputs.find(r.primary_output);
-    r.primary_value = primary != outputs.end() && !primary->is_null() ? primary->dump() : "";
-    r.outputs = outputs.dump();
+    o.error = err->is_string() ? err->get<std::string>() : "";
+    if (o.status == "error" && o.error.empty()) throw Invalid{"status 'error' without an error"};
+    o.seconds = member(j, "seconds", json::value_t::number_float).get<double>();
+    if (!(o.seconds >= 0)) throw Invalid{"'seconds' is negative"};
+    for (const auto& [file, hash] : member(j, "inputs", json::value_t::object).items()) {
+      if (!hash.is_string()) throw Invalid{fmt::format("input hash of {} is not a string", file)};
+      rec.input_files[file] = hash.get<std::string>();
+    }
+    flatten_outputs(outputs, o.cells);
     out.record = std::move(rec);
   } catch (const Invalid& e) {
     out.problem = e.why;

@@ -1,26 +1,64 @@
 #pragma once
-// cases/<id>.json, read back: every file is checked against the schema the runner writes (keys and their
-// types), since a folder on disk can hold anything (a truncated copy, a hand edit, a file of another tool).
-#include <filesystem>
+// The records of a batch's journal (journal/*.jsonl, one JSON object a line), and what a finished case keeps
+// in memory for the tables: its status, error and outputs flattened into named cells.
+#include <cstdint>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <vector>
 
-#include "screwprop/batch/batch_runner.hpp"
+#include "screwprop/batch/manifest.hpp"
 
 namespace screwprop {
 
+/// The output columns of results.csv, by name, numbered once per process (shared by all workers).
+std::uint32_t output_column(std::string_view name);
+const std::string& output_column_name(std::uint32_t id);
+
+/// One output of a case in results.csv: a number or a text (no cell for a null).
+struct Cell {
+  std::uint32_t column = 0;
+  bool is_text = false;
+  double number = 0;
+  std::string text;
+};
+
+/// What results.csv and timings.csv need of a finished case.
+struct Outcome {
+  int index = 0;
+  std::string status, error;
+  std::vector<Cell> cells;
+  double seconds = 0;
+  bool good() const { return status == "ok" || status == "converged" || status == "passed"; }
+};
+
+/// The outputs object of a case as cells: objects by dotted names ("design.blade_height_m"), arrays of
+/// objects by their "name" or "parameter" ("active_constraints.bearing.multiplier"), other arrays as text
+/// joined with ';', booleans as 0 / 1, nulls as no cell.
+void flatten_outputs(const nlohmann::json& outputs, std::vector<Cell>& cells, const std::string& prefix = "");
+
+/// A journal record read back.
 struct CaseRecord {
-  ResultRow row;
+  BatchCase description;  ///< index, id, study, kind, file, substrates, solver, sets (the rest empty)
+  Outcome outcome;
   std::map<std::string, std::string> input_files;  ///< file -> fnv1a of its content when the case ran
 };
 
-struct CaseFileCheck {
-  std::optional<CaseRecord> record;  ///< empty when the file is not a valid case file
+struct CaseRecordCheck {
+  std::optional<CaseRecord> record;  ///< empty when the line is not a valid record
   std::string problem;               ///< why not: "not JSON", "missing key 'status'", ...
 };
 
-/// Reads and validates one case file; its id must equal the file's name. Never throws for bad content.
-CaseFileCheck read_case_file(const std::filesystem::path& path);
+/// Reads and validates one journal line against the schema the runner writes. Never throws for bad content.
+CaseRecordCheck read_case_record(const std::string& line);
+
+/// The record of a finished case, one line ending in '\n'. `outputs` is a JSON object's text.
+std::string case_record_line(const BatchCase& c, std::string_view status, std::string_view outputs, std::string_view error,
+                             double seconds);
+
+/// The output results.csv's summary shows for each kind of study.
+const char* primary_output(std::string_view kind);
 
 }  // namespace screwprop

@@ -10,11 +10,15 @@
 
 #include "screwprop/batch/limits.hpp"
 #include "screwprop/model/check.hpp"
+#include "screwprop/model/design_batch.hpp"
 #include "screwprop/model/payload.hpp"
 
 namespace screwprop {
 
 namespace {
+// Draws evaluated together (payload_batch), and between two looks at the cancel flag.
+constexpr std::size_t kChunk = 1024;
+
 // Uniform in [0, 1) and standard normal from 53-bit integers: the same numbers on every platform
 // (std:: distributions are implementation-defined).
 double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
@@ -54,40 +58,69 @@ ReliabilityResult reliability_study(const Vehicle& v, const Substrate& s, const 
     const auto it = spec.distributions.find(key);
     return it == spec.distributions.end() ? nullptr : &it->second;
   };
-  for (int k = 0; k < spec.samples; ++k) {
+  // A chunk of draws, then their maximum payloads through payload_batch (the random stream depends on the
+  // domain checks only, never on the model, so the samples are those of one draw and one payload at a time).
+  const char* const names[] = {"cohesion", "friction_angle", "density", "mu_drive", "mu_substrate"};
+  const char* const batch_names[] = {"substrate.cohesion", "substrate.friction_angle", "substrate.density", "contact.mu_drive",
+                                     "contact.mu_substrate"};
+  std::vector<BatchKey> keys;
+  std::vector<std::vector<double>> values;
+  for (int q = 0; q < 5; ++q)
+    if (get(names[q])) keys.push_back(*batch_key(batch_names[q])), values.emplace_back();
+  const std::size_t samples = static_cast<std::size_t>(spec.samples);
+  std::vector<PayloadPoint> points(std::min(samples, kChunk));
+  out.sample_payloads.reserve(samples);
+  for (std::size_t first = 0; first < samples; first += kChunk) {
+    const std::size_t count = std::min(kChunk, samples - first);
+    for (auto& col : values) col.clear();
+    for (std::size_t k = first; k < first + count; ++k) {
+      for (int attempt = 0;; ++attempt) {
+        // Always five draws in the same order, so a sample does not depend on which properties are uncertain.
+        const double draws[] = {draw(get("cohesion") ? *get("cohesion") : Distribution{}, s.cohesion, rng),
+                                draw(get("friction_angle") ? *get("friction_angle") : Distribution{}, s.friction_angle, rng),
+                                draw(get("density") ? *get("density") : Distribution{}, s.density, rng),
+                                draw(get("mu_drive") ? *get("mu_drive") : Distribution{}, v.contact.mu_drive, rng),
+                                draw(get("mu_substrate") ? *get("mu_substrate") : Distribution{}, v.contact.mu_substrate, rng)};
+        const double centre[] = {s.cohesion, s.friction_angle, s.density, v.contact.mu_drive, v.contact.mu_substrate};
+        double x[5];
+        for (int q = 0; q < 5; ++q) x[q] = get(names[q]) ? draws[q] : centre[q];
+        const bool valid = x[0] >= 0 && x[1] > 0 && x[1] < std::numbers::pi / 2 && x[2] > 0 && x[3] >= 0 && x[4] >= 0;
+        if (!valid) {
+          ++out.rejected;
+          if (attempt + 1 >= kMaxRedraws)
+            throw std::runtime_error(fmt::format("sample {}: {} draws in a row fell outside the model's domain; the distributions are too wide "
+                                                 "for this substrate", k + 1, kMaxRedraws));
+          continue;
+        }
+        std::size_t col = 0;
+        for (int q = 0; q < 5; ++q)
+          if (get(names[q])) values[col++].push_back(x[q]);
+        break;
+      }
+    }
     if (cancel && cancel->load()) throw std::runtime_error("uncertainty study cancelled");
-    for (int attempt = 0;; ++attempt) {
-      Vehicle vv = v;
-      Substrate ss = s;
-      // Always five draws in the same order, so a sample does not depend on which properties are uncertain.
-      const double c = draw(get("cohesion") ? *get("cohesion") : Distribution{}, s.cohesion, rng);
-      const double phi = draw(get("friction_angle") ? *get("friction_angle") : Distribution{}, s.friction_angle, rng);
-      const double rho = draw(get("density") ? *get("density") : Distribution{}, s.density, rng);
-      const double mu1 = draw(get("mu_drive") ? *get("mu_drive") : Distribution{}, v.contact.mu_drive, rng);
-      const double mu2 = draw(get("mu_substrate") ? *get("mu_substrate") : Distribution{}, v.contact.mu_substrate, rng);
-      if (get("cohesion")) ss.cohesion = c;
-      if (get("friction_angle")) ss.friction_angle = phi;
-      if (get("density")) ss.density = rho;
-      if (get("mu_drive")) vv.contact.mu_drive = mu1;
-      if (get("mu_substrate")) vv.contact.mu_substrate = mu2;
-      const bool valid = ss.cohesion >= 0 && ss.friction_angle > 0 && ss.friction_angle < std::numbers::pi / 2 && ss.density > 0 &&
-                         vv.contact.mu_drive >= 0 && vv.contact.mu_substrate >= 0;
-      if (!valid) {
-        ++out.rejected;
-        if (attempt + 1 >= kMaxRedraws)
-          throw std::runtime_error(fmt::format("sample {}: {} draws in a row fell outside the model's domain; the distributions are too wide "
-                                               "for this substrate", k + 1, kMaxRedraws));
-        continue;
+    std::vector<const double*> ptrs;
+    for (const auto& col : values) ptrs.push_back(col.data());
+    const DesignBatch batch{&v, &s, keys, ptrs, count};
+    payload_batch(batch, 0, count, points.data());
+    for (std::size_t i = 0; i < count; ++i) {
+      PayloadResult r = points[i].payload;
+      if (points[i].invalid) {
+        // The scalar path for what the batch refused, so that a DesignError means no motion as before.
+        Vehicle vv;
+        Substrate ss;
+        std::string why;
+        try {
+          if (!batch.design(i, vv, ss, why)) throw DesignError("", why);
+          r = max_payload(vv, ss);
+        } catch (const DesignError&) {
+          out.sample_payloads.push_back(0.0);  // e.g. a self-locking helix with this mu1: no motion at all
+          ++out.no_motion;
+          continue;
+        }
       }
-      try {
-        const PayloadResult r = max_payload(vv, ss);
-        out.sample_payloads.push_back(r.status == PayloadStatus::ok ? r.max_payload
-                                      : r.status == PayloadStatus::unbounded ? std::numeric_limits<double>::infinity() : 0.0);
-      } catch (const DesignError&) {
-        out.sample_payloads.push_back(0.0);  // e.g. a self-locking helix with this mu1: no motion at all
-        ++out.no_motion;
-      }
-      break;
+      out.sample_payloads.push_back(r.status == PayloadStatus::ok ? r.max_payload
+                                    : r.status == PayloadStatus::unbounded ? std::numeric_limits<double>::infinity() : 0.0);
     }
   }
   const double rate = static_cast<double>(out.rejected) / static_cast<double>(out.rejected + spec.samples);

@@ -18,33 +18,11 @@ namespace fs = std::filesystem;
 
 namespace {
 // The summary table: per study its counts and, for studies of up to 24 cases, every case.
-void print_summary(const std::vector<ResultRow>& rows) {
-  struct Study {
-    int cases = 0, good = 0;
-    std::vector<const ResultRow*> rows;
-  };
-  std::map<std::string, Study> studies;
-  std::vector<std::string> order;
-  for (const auto& r : rows) {
-    auto& st = studies[r.study];
-    if (st.cases == 0) order.push_back(r.study);
-    ++st.cases;
-    st.good += r.good();
-    st.rows.push_back(&r);
-  }
+void print_summary(const std::vector<SummaryLine>& lines) {
   Table t({"study", "kind", "file", "substrate", "solver", "parameters", "status", "output", "value"});
-  for (const auto& name : order) {
-    const auto& st = studies[name];
-    if (st.cases <= 24) {
-      for (const ResultRow* r : st.rows)
-        t.add({r->study, r->kind, fs::path(r->file).stem().string(), r->substrate, r->solver,
-               r->parameters.size() > 40 ? r->parameters.substr(0, 37) + "..." : r->parameters, r->status, r->primary_output,
-               r->primary_value});
-    } else {
-      t.add({name, st.rows[0]->kind, "", "", "", fmt::format("{} cases", st.cases), fmt::format("{} good", st.good),
-             st.rows[0]->primary_output, "(see results.csv)"});
-    }
-  }
+  for (const auto& l : lines)
+    t.add({l.study, l.kind, l.file, l.substrate, l.solver, l.parameters.size() > 40 ? l.parameters.substr(0, 37) + "..." : l.parameters,
+           l.status, l.output, l.value});
   std::cout << t.str();
 }
 }  // namespace
@@ -83,7 +61,7 @@ int run_batch_command(const BatchArgs& a) {
                              s.skipped + s.run);
     code = kExitBatchStopped;
   } else if (!a.quiet) {
-    print_summary(s.rows);
+    print_summary(s.table);
   }
   if (s.abandoned > 0) {
     // Case threads still running (past their time limit, or after a second signal) would race the
@@ -98,7 +76,7 @@ int run_batch_command(const BatchArgs& a) {
 int run_merge(const MergeArgs& a) {
   const MergeResult r = merge_batches(a.dirs, a.out, a.allow_partial);
   for (const auto& w : r.warnings) std::cerr << "screwprop: warning: " << w << "\n";
-  std::cout << fmt::format("merged {} folders: {} cases in {}{}\n", a.dirs.size(), r.rows.size(), a.out,
+  std::cout << fmt::format("merged {} folders: {} cases in {}{}\n", a.dirs.size(), r.cases, a.out,
                            r.warnings.empty() ? "" : " (partial: see the warnings)");
   return kExitOk;
 }

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
 #include <map>
 #include <sstream>
 #include <string>
@@ -69,10 +70,20 @@ pid_t spawn(const std::vector<std::string>& args) {
   return pid;
 }
 
+// The records of a batch folder's journals (journal/*.jsonl), by case id: whole lines only.
 std::map<std::string, std::string> case_files(const fs::path& dir) {
   std::map<std::string, std::string> out;
-  if (!fs::exists(dir / "cases")) return out;
-  for (const auto& e : fs::directory_iterator(dir / "cases")) out[e.path().filename().string()] = read(e.path());
+  if (!fs::exists(dir / "journal")) return out;
+  for (const auto& e : fs::directory_iterator(dir / "journal")) {
+    if (e.path().extension() != ".jsonl") continue;
+    std::istringstream in(read(e.path()));
+    for (std::string line; std::getline(in, line);) {
+      if (in.eof()) break;  // a last line without its newline: not a record
+      const auto at = line.find("\"id\":\"");
+      if (at == std::string::npos) continue;
+      out[line.substr(at + 6, line.find('"', at + 6) - at - 6)] = line;
+    }
+  }
   return out;
 }
 
@@ -94,8 +105,11 @@ TEST(Batch, SigkillLosesNothingAndResumeFinishesWithoutRedoing) {
   const auto before = case_files(dir);
   ASSERT_GE(before.size(), 5u);
   ASSERT_LT(before.size(), 40u) << "the batch finished before it was killed; make the cases slower";
-  for (const auto& e : fs::directory_iterator(dir / "cases"))
-    EXPECT_EQ(e.path().extension(), ".json") << "a half-written file is left: " << e.path();  // no temporaries
+  for (const auto& e : fs::directory_iterator(dir / "journal")) {
+    EXPECT_EQ(e.path().extension(), ".jsonl") << e.path();
+    const std::string text = read(e.path());
+    EXPECT_TRUE(text.empty() || text.back() == '\n') << "a torn record after SIGKILL: " << e.path();  // one write(2) per record
+  }
   // Refuses to mix a new run into the folder, then resumes.
   EXPECT_EQ(run({"batch", kData + "slow.batch.yaml", "--out", dir.string(), "--quiet"}), 2);
   const fs::path log = dir / "resume.log";
@@ -108,6 +122,13 @@ TEST(Batch, SigkillLosesNothingAndResumeFinishesWithoutRedoing) {
   const auto after = case_files(dir);
   EXPECT_EQ(after.size(), 40u);
   for (const auto& [name, content] : before) EXPECT_EQ(after.at(name), content) << name << " was done twice";
+  // The journal after a resume: one record per case, nothing else.
+  std::size_t lines = 0;
+  for (const auto& e : fs::directory_iterator(dir / "journal")) {
+    const std::string text = read(e.path());
+    lines += static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+  }
+  EXPECT_EQ(lines, 40u);
   EXPECT_EQ(read(dir / "results.csv"), read(ref / "results.csv"));
   fs::remove_all(ref);
   fs::remove_all(dir);
@@ -221,12 +242,33 @@ std::size_t count(const std::string& text, const std::string& what) {
   return n;
 }
 
-fs::path first_case(const fs::path& dir, int index) {
-  char prefix[16];
-  std::snprintf(prefix, sizeof prefix, "%06d-", index);
-  for (const auto& e : fs::directory_iterator(dir / "cases"))
-    if (e.path().filename().string().rfind(prefix, 0) == 0) return e.path();
-  return {};
+// Replaces the journal record of case `index` with `text` (a line; "" deletes the record). True when found.
+bool edit_record(const fs::path& dir, int index, const std::string& text) {
+  const std::string key = "{\"index\":" + std::to_string(index) + ",";
+  for (const auto& e : fs::directory_iterator(dir / "journal")) {
+    std::istringstream in(read(e.path()));
+    std::string out;
+    bool found = false;
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind(key, 0) == 0) {
+        found = true;
+        if (!text.empty()) out += text + "\n";
+      } else {
+        out += line + "\n";
+      }
+    }
+    if (found) {
+      write(e.path(), out);
+      return true;
+    }
+  }
+  return false;
+}
+std::string record_of(const fs::path& dir, int index) {
+  const std::string key = "{\"index\":" + std::to_string(index) + ",";
+  for (const auto& [id, line] : case_files(dir))
+    if (line.rfind(key, 0) == 0) return line;
+  return "";
 }
 }  // namespace
 
@@ -294,15 +336,23 @@ TEST(Integrity, ResumeRedoesTruncatedAndEmptyCaseFiles) {
   const fs::path out = dir / "out", log = dir / "log";
   ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--quiet"}), 0);
   const std::string ref = read(out / "results.csv");
-  const fs::path truncated = first_case(out, 2), empty = first_case(out, 5);
-  const std::string text = read(truncated);
-  write(truncated, text.substr(0, text.size() / 2));
-  write(empty, "{}");
-  write(out / "cases" / "000001-x.json.tmp.AbC123", "{\"ind");  // a temporary a killed batch left behind
+  const std::string text = record_of(out, 2), last = record_of(out, 7);
+  ASSERT_FALSE(text.empty());
+  ASSERT_TRUE(edit_record(out, 2, text.substr(0, text.size() / 2)));  // a record cut in the middle of the journal
+  ASSERT_TRUE(edit_record(out, 5, "{}"));
+  ASSERT_TRUE(edit_record(out, 7, ""));
+  {
+    // A torn last record: the write a SIGKILL cut short.
+    std::ofstream f(out / "journal" / "t1.jsonl", std::ios::app | std::ios::binary);
+    f << last.substr(0, last.size() - 10);
+  }
+  write(out / "journal" / "done.jsonl.tmp.AbC123", "{\"ind");  // a temporary a killed compaction left behind
   ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--resume", "--quiet"}, log), 0) << read(log);
-  EXPECT_NE(read(log).find("8 cases selected (6 already done), 2 run"), std::string::npos) << read(log);
-  EXPECT_NE(read(log).find("2 unreadable or incomplete case files redone"), std::string::npos) << read(log);
+  EXPECT_NE(read(log).find("8 cases selected (5 already done), 3 run"), std::string::npos) << read(log);
+  EXPECT_NE(read(log).find("3 unreadable or incomplete journal records dropped"), std::string::npos) << read(log);
   EXPECT_NE(read(log).find("'index' is not a whole number"), std::string::npos) << read(log);
+  EXPECT_NE(read(log).find("torn last record"), std::string::npos) << read(log);
+  EXPECT_FALSE(fs::exists(out / "journal" / "done.jsonl.tmp.AbC123"));
   EXPECT_EQ(read(out / "results.csv"), ref);
   EXPECT_EQ(case_files(out).size(), 8u);
   fs::remove_all(dir);
@@ -313,9 +363,9 @@ TEST(Integrity, MergeRefusesAnInvalidCaseFileInsteadOfReadingPastIt) {
   const fs::path m = editable_batch(dir);
   const fs::path out = dir / "out", merged = dir / "merged", log = dir / "log";
   ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--quiet"}), 0);
-  write(first_case(out, 3), "{}");  // was a heap-buffer-overflow in write_tables under ASan
+  ASSERT_TRUE(edit_record(out, 3, "{}"));
   EXPECT_EQ(run({"merge", out.string(), "--out", merged.string()}, log), 2);
-  EXPECT_NE(read(log).find("1 invalid case file"), std::string::npos) << read(log);
+  EXPECT_NE(read(log).find("1 invalid journal record"), std::string::npos) << read(log);
   EXPECT_NE(read(log).find("'index' is not a whole number"), std::string::npos) << read(log);
   EXPECT_EQ(run({"merge", out.string(), "--out", (dir / "partial").string(), "--allow-partial"}, log), 0) << read(log);
   EXPECT_NE(read(log).find("warning"), std::string::npos) << read(log);
@@ -350,7 +400,7 @@ TEST(Integrity, MergeRefusesMissingForeignAndIncompleteShardsAndANonEmptyTarget)
   EXPECT_EQ(merge({s1, s2}, "m5") == 2 && merge({s1, s2, "--allow-partial"}, "m5") == 0, true) << read(log);
   EXPECT_NE(read(log).find("warning"), std::string::npos);
   // Leftover temporaries are not copied; a non-empty target is refused.
-  write(fs::path(s3) / "cases" / "000002-a.json.tmp.Zx81Qa", "{");
+  write(fs::path(s3) / "journal" / "done.jsonl.tmp.Zx81Qa", "{");
   write(fs::path(s3) / "sweeps" / "000003-b.csv.tmp.Zx81Qa", "x");
   EXPECT_EQ(merge({s1, s2, s3}, "m6"), 0) << read(log);
   for (const auto& e : fs::recursive_directory_iterator(dir / "m6"))
@@ -358,7 +408,7 @@ TEST(Integrity, MergeRefusesMissingForeignAndIncompleteShardsAndANonEmptyTarget)
   EXPECT_EQ(merge({s1, s2, s3}, "m6"), 2);
   EXPECT_NE(read(log).find("is not empty"), std::string::npos) << read(log);
   // A shard that lost a case file.
-  fs::remove(first_case(s2, 1));
+  ASSERT_TRUE(edit_record(s2, 1, ""));
   EXPECT_EQ(merge({s1, s2, s3}, "m7"), 2);
   EXPECT_NE(read(log).find("holds 21 of its 22 cases"), std::string::npos) << read(log);
   fs::remove_all(dir);
@@ -479,7 +529,7 @@ TEST(Integrity, ResultFilesRecordTheOverrides) {
   ASSERT_EQ(run({"batch", m.string(), "--out", (dir / "out").string(), "--quiet"}), 0);
   const auto files = case_files(dir / "out");
   ASSERT_EQ(files.size(), 1u);
-  EXPECT_NE(files.begin()->second.find("\"overrides\": [\n  \"drive.blade_height=12 mm\"\n ]"), std::string::npos) << files.begin()->second;
+  EXPECT_NE(files.begin()->second.find("\"overrides\":[\"drive.blade_height=12 mm\"]"), std::string::npos) << files.begin()->second;
   fs::remove_all(dir);
   fs::remove(log);
 }

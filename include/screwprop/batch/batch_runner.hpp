@@ -1,6 +1,7 @@
 #pragma once
-// Running a manifest: a thread pool over its cases, one JSON per finished case written atomically (so a
-// killed batch loses no finished case), resume, shards, and the tables rebuilt from the case files.
+// Running a manifest: worker threads over its cases (worker processes for Ipopt cases), an append-only
+// journal per worker with one record per finished case (so a killed batch loses at most the cases in
+// flight), resume from the journals, shards, and the tables built from memory (docs/batch.md).
 #include <atomic>
 #include <stdexcept>
 #include <string>
@@ -12,7 +13,7 @@
 namespace screwprop {
 
 struct BatchOptions {
-  int jobs = 1;                 ///< worker threads, 1 .. kMaxJobs
+  int jobs = 1;                 ///< worker threads (worker processes for Ipopt cases), 1 .. kMaxJobs
   std::string out = "results/batch";
   int shard_index = 1, shard_count = 1;  ///< --shard K/N: cases with index % N == K - 1
   bool resume = false;
@@ -21,14 +22,9 @@ struct BatchOptions {
   std::size_t max_cases = ManifestLimits{}.max_cases;  ///< recorded in the provenance
 };
 
-/// One row of results.csv.
-struct ResultRow {
-  int index = 0;
-  std::string id, study, kind, file, substrate, solver, parameters, status, primary_output, primary_value;
-  std::string outputs;  ///< JSON text
-  std::string error;    ///< "" when none
-  double seconds = 0;
-  bool good() const { return status == "ok" || status == "converged" || status == "passed"; }
+/// One line of the summary table the CLI prints: a case of a small study, or a large study's counts.
+struct SummaryLine {
+  std::string study, kind, file, substrate, solver, parameters, status, output, value;
 };
 
 struct BatchSummary {
@@ -41,7 +37,8 @@ struct BatchSummary {
   bool interrupted = false;
   std::string error;        ///< set when the batch stopped on an error of its own (writing its output, threads)
   std::vector<std::string> notes;  ///< what the resume found and did, one line each
-  std::vector<ResultRow> rows;     ///< results.csv as written, by index
+  int rows = 0;                    ///< rows of results.csv as written
+  std::vector<SummaryLine> table;  ///< the summary table (a line per case for studies of up to 24 cases)
   double seconds = 0;
 };
 
@@ -54,7 +51,7 @@ class BatchOutputError : public std::runtime_error {
 
 /// Set by SIGINT/SIGTERM: workers take no new case, finish the ones in flight, and the summary is written.
 std::atomic<bool>& batch_stop_flag();
-/// Set by a second SIGINT/SIGTERM: the cases in flight are abandoned too (no case file; --resume runs them).
+/// Set by a second SIGINT/SIGTERM: the cases in flight are abandoned too (no record; --resume runs them).
 std::atomic<bool>& batch_abandon_flag();
 void install_batch_signal_handlers();
 
@@ -65,18 +62,19 @@ void install_batch_signal_handlers();
 BatchSummary run_batch(const Manifest& m, const BatchOptions& o);
 
 /// Rebuilds results.csv (deterministic: inputs, status, outputs) and timings.csv (seconds per case) in `dir`
-/// from its cases/*.json, and returns the rows, by index. Every case file is validated against its schema;
-/// an invalid one, or two of one index, throws ConfigError naming the file.
-std::vector<ResultRow> write_tables(const std::string& dir);
+/// from its journal/*.jsonl, and returns the number of rows. Every record is validated against its schema;
+/// an invalid one, or two of one index, throws ConfigError naming the file and line.
+int write_tables(const std::string& dir);
 
 struct MergeResult {
-  std::vector<ResultRow> rows;
+  int cases = 0;
   std::vector<std::string> warnings;  ///< with allow_partial: what is missing or was skipped
 };
 
-/// Copies the case files of shard folders into `out` (which must be empty or absent) and rebuilds the tables
-/// there. Refuses (ConfigError) shards of different manifests or shard counts, missing shards, shards with
-/// missing or invalid case files, unless `allow_partial` (then each is a warning). Ignores temporary files.
+/// Joins the journal records of shard folders into `out` (which must be empty or absent; journal/done.jsonl)
+/// and writes the tables there. Refuses (ConfigError) shards of different manifests or shard counts, missing
+/// shards, shards with missing or invalid records, unless `allow_partial` (then each is a warning). Ignores
+/// temporary files.
 MergeResult merge_batches(const std::vector<std::string>& dirs, const std::string& out, bool allow_partial = false);
 
 }  // namespace screwprop
