@@ -5,6 +5,7 @@
 #include <fmt/ranges.h>
 #include <sys/file.h>
 #include <sys/mman.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -95,7 +96,8 @@ class ProblemCache {
  public:
   static std::string key(const BatchCase& c) {
     std::string k = c.file;
-    for (const auto& [f, h] : c.input_files) k += "|" + h;
+    if (c.input_files)
+      for (const auto& [f, h] : *c.input_files) k += "|" + h;
     for (const auto& [name, v] : c.sets)
       if (!numeric_key(name)) k += "|" + name + "=" + v;
     return k;
@@ -411,8 +413,10 @@ json provenance(const Manifest& m, const BatchOptions& o, int selected) {
             {"cases_in_manifest", m.cases.size()},
             {"cases_selected", selected}};
   std::set<std::string> files(m.inputs.begin(), m.inputs.end());
+  const std::vector<std::pair<std::string, std::string>>* last = nullptr;
   for (const auto& c : m.cases)
-    for (const auto& [f, h] : c.input_files) files.insert(f);
+    if (c.input_files && c.input_files.get() != last)
+      for (const auto& [f, h] : *(last = c.input_files.get())) files.insert(f);
   for (const auto& f : files) prov["inputs"].push_back({{"file", f}, {"fnv1a", fmt::format("{:016x}", fnv1a(read_text(f)))}});
   return prov;
 }
@@ -420,7 +424,7 @@ json provenance(const Manifest& m, const BatchOptions& o, int selected) {
 // What changed in a case's inputs since `old` was written: the files whose content differs, or its settings.
 std::string change_reason(const CaseRecord& old, const BatchCase& c) {
   std::vector<std::string> files;
-  for (const auto& [f, h] : c.input_files) {
+  for (const auto& [f, h] : *c.input_files) {
     const auto it = old.input_files.find(f);
     if (it == old.input_files.end() || it->second != h) files.push_back(fs::path(f).filename().string());
   }
@@ -574,6 +578,18 @@ void write_tables_from(const fs::path& dir, std::vector<std::pair<const BatchCas
   }
   results += ",error\n";
   std::string timings = "index,id,seconds\n";
+  // Streamed through temporaries and renamed into place: memory of a megabyte, not of the table.
+  std::optional<AtomicFileWriter> results_file, timings_file;
+  auto spill = [&](bool last) {
+    if (!last && results.size() < (1u << 20)) return;
+    results_file->append(results);
+    timings_file->append(timings);
+    results.clear();
+    timings.clear();
+  };
+  try {
+    results_file.emplace((dir / "results.csv").string());
+    timings_file.emplace((dir / "timings.csv").string());
   std::vector<const Cell*> line(outputs.size());
   std::vector<const std::string*> values(inputs.size());
   for (const auto& [c, o] : rows) {
@@ -614,9 +630,15 @@ void write_tables_from(const fs::path& dir, std::vector<std::pair<const BatchCas
     results += csv_field(o->error);
     results += '\n';
     fmt::format_to(std::back_inserter(timings), "{},{},{:.6f}\n", c->index, c->id, o->seconds);
+    spill(false);
   }
-  write_output(dir / "results.csv", results, true);
-  write_output(dir / "timings.csv", timings, true);
+  spill(true);
+  results_file->commit(true);
+  timings_file->commit(true);
+  } catch (const std::runtime_error& e) {
+    if (dynamic_cast<const ConfigError*>(&e)) throw;
+    throw BatchOutputError(e.what());
+  }
 }
 
 // The summary table of the CLI: per study its counts and, for studies of up to 24 cases, every case.
@@ -665,30 +687,33 @@ struct Unit {
   bool chunk = false;
 };
 
-// Payload cases that payload_batch can take together: the same problem (cache key), substrate and numeric
-// keys, in order. "" for a case that runs alone.
-std::string payload_group(const BatchCase& c) {
-  if (c.kind != StudyKind::payload) return "";
-  std::string k = ProblemCache::key(c) + "|" + c.substrates.at(0);
+// Payload cases that payload_batch can take together: the same problem (file, content, non-numeric
+// overrides), substrate and numeric keys, in order.
+bool batchable(const BatchCase& c) {
+  if (c.kind != StudyKind::payload) return false;
   for (const auto& [name, v] : c.sets)
-    if (numeric_key(name)) {
-      if (!batch_key(name)) return "";
-      k += "|" + name;
-    }
-  return k;
+    if (numeric_key(name) && !batch_key(name)) return false;
+  return true;
+}
+bool same_group(const BatchCase& a, const BatchCase& b) {
+  if (a.study != b.study || a.file != b.file || a.input_files != b.input_files || a.substrates != b.substrates || a.sets.size() != b.sets.size())
+    return false;
+  for (std::size_t k = 0; k < a.sets.size(); ++k) {
+    if (a.sets[k].first != b.sets[k].first) return false;
+    if (!numeric_key(a.sets[k].first) && a.sets[k].second != b.sets[k].second) return false;
+  }
+  return true;
 }
 
 std::vector<Unit> plan_units(const std::vector<const BatchCase*>& todo) {
   std::vector<Unit> units;
-  std::string last;
   for (std::size_t k = 0; k < todo.size(); ++k) {
-    std::string g = payload_group(*todo[k]);
-    if (!g.empty() && !units.empty() && units.back().chunk && g == last && units.back().end - units.back().begin < kPayloadChunk) {
+    if (!units.empty() && units.back().chunk && units.back().end - units.back().begin < kPayloadChunk &&
+        todo[k]->kind == StudyKind::payload && same_group(*todo[units.back().begin], *todo[k])) {
       ++units.back().end;
       continue;
     }
-    units.push_back({k, k + 1, !g.empty()});
-    last = std::move(g);
+    units.push_back({k, k + 1, batchable(*todo[k])});
   }
   return units;
 }
@@ -962,6 +987,7 @@ void run_in_processes(int jobs, const std::vector<const BatchCase*>& todo, const
   Shared* sh = new (mem) Shared();
   std::fflush(nullptr);  // no buffered output duplicated into the children
   std::vector<pid_t> pids;
+  const pid_t parent = ::getpid();
   for (int w = 0; w < jobs && static_cast<std::size_t>(w) < units.size(); ++w) {
     const pid_t pid = ::fork();
     if (pid < 0) {
@@ -970,6 +996,10 @@ void run_in_processes(int jobs, const std::vector<const BatchCase*>& todo, const
       break;
     }
     if (pid == 0) {
+      // A worker dies with its parent: a SIGKILL of the batch loses the cases in flight, and leaves no
+      // process behind holding the folder's lock.
+      ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+      if (::getppid() != parent) std::_Exit(1);
       struct sigaction sa {};
       sigemptyset(&sa.sa_mask);
       sa.sa_handler = on_worker_stop;

@@ -38,6 +38,10 @@ std::string text(const json& j, const char* key) { return member(j, key, json::v
 
 void put_string(std::string& out, std::string_view s) {
   out += '"';
+  std::size_t plain = 0;  // the common case: nothing to escape, appended at once
+  while (plain < s.size() && s[plain] != '"' && s[plain] != '\\' && static_cast<unsigned char>(s[plain]) >= 0x20) ++plain;
+  out.append(s.data(), plain);
+  s.remove_prefix(plain);
   for (const char ch : s) {
     switch (ch) {
       case '"': out += "\\\""; break;
@@ -144,12 +148,13 @@ std::string case_record_line(const BatchCase& c, std::string_view status, std::s
     put_string(out, c.sets[k].first + "=" + c.sets[k].second);
   }
   out += "],\"inputs\":{";
-  for (std::size_t k = 0; k < c.input_files.size(); ++k) {
-    if (k) out += ',';
-    put_string(out, c.input_files[k].first);
-    out += ':';
-    put_string(out, c.input_files[k].second);
-  }
+  if (c.input_files)
+    for (std::size_t k = 0; k < c.input_files->size(); ++k) {
+      if (k) out += ',';
+      put_string(out, (*c.input_files)[k].first);
+      out += ':';
+      put_string(out, (*c.input_files)[k].second);
+    }
   out += "},\"status\":";
   put_string(out, status);
   out += ",\"outputs\":";

@@ -59,6 +59,7 @@ FileInputs file_inputs(const BatchCase& c) {
 void address_cases(Manifest& m) {
   std::map<std::string, std::string> hashes;  // path -> fnv1a of its content
   std::map<std::string, FileInputs> inputs;   // case file -> the files behind it
+  std::map<std::string, std::shared_ptr<const std::vector<std::pair<std::string, std::string>>>> lists;  // one per file set
   for (auto& c : m.cases) {
     auto it = inputs.find(c.file);
     if (it == inputs.end()) {
@@ -77,14 +78,20 @@ void address_cases(Manifest& m) {
         files.push_back(f->second);
       }
     }
-    c.input_files.clear();
+    std::vector<std::pair<std::string, std::string>> list;
     std::string text = fmt::format("screwprop {} {}|{}", kVersion, kGitRevision, study_kind_name(c.kind));
+    std::string files_key;
     for (const auto& f : files) {
       auto h = hashes.find(f);
       if (h == hashes.end()) h = hashes.emplace(f, file_hash(f, m.path)).first;
-      c.input_files.emplace_back(f, h->second);
+      list.emplace_back(f, h->second);
       text += "|" + h->second;
+      files_key += f + '\n';
     }
+    auto shared = lists.find(files_key);
+    if (shared == lists.end())
+      shared = lists.emplace(files_key, std::make_shared<const std::vector<std::pair<std::string, std::string>>>(std::move(list))).first;
+    c.input_files = shared->second;
     text += fmt::format("|{}|{}|{}|{}|{}|{}", c.substrate_label(), c.solver_name(), c.all_terrain, fmt::join(c.overrides(), ";"),
                         c.sweep_x, c.sweep_y);
     if (c.kind == StudyKind::uncertainty) text += "|" + uncertainty_text(c.uncertainty);

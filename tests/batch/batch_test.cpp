@@ -87,6 +87,12 @@ std::map<std::string, std::string> case_files(const fs::path& dir) {
   return out;
 }
 
+std::string fmt_double(double x) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  return buf;
+}
+
 // Waits until the batch in `dir` has finished at least `n` cases, or a few seconds.
 void wait_for_cases(const fs::path& dir, std::size_t n) {
   for (int i = 0; i < 400 && case_files(dir).size() < n; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -558,4 +564,113 @@ TEST(TypedData, TheDesignBlockReadsBackAsItWasWritten) {
   nlohmann::json missing = j;
   missing.erase("sinkage_m");
   EXPECT_THROW(screwprop::design_from_json(missing, back), nlohmann::json::exception);
+}
+
+// ---- Journals, worker processes and tables (issue 12 items 2 and 4, issue 13 item 5) ----
+
+namespace {
+// `n` Ipopt cases of some milliseconds each: long enough to be interrupted at -j 2.
+fs::path ipopt_batch(const fs::path& dir, int n) {
+  const fs::path m = dir / "ipopt.batch.yaml";
+  write(m, "name: ipopt\nstudies:\n  - name: opt\n    kind: optimize\n    problems: [" + std::string(SCREWPROP_SOURCE_DIR) +
+               "/problems/paper_maarco.yaml]\n    substrates: [snow]\n    solvers: [ipopt]\n    samples: {count: " + std::to_string(n) +
+               ", seed: 5, keys: {contact.mu_drive: [0.25, 0.45], contact.mu_substrate: [0.1, 0.3]}}\n");
+  return m;
+}
+}  // namespace
+
+TEST(Journal, IpoptCasesRunInWorkerProcessesThatStopOnSigtermAndResume) {
+  const fs::path dir = scratch("ipopt_workers");
+  const fs::path m = ipopt_batch(dir, 300), ref = dir / "ref", out = dir / "out", log = dir / "log";
+  ASSERT_EQ(run({"batch", m.string(), "--out", ref.string(), "-j", "2", "--quiet"}), 0);
+  // Two worker processes, each with its own journal.
+  EXPECT_TRUE(fs::exists(ref / "journal" / "p1.jsonl"));
+  EXPECT_TRUE(fs::exists(ref / "journal" / "p2.jsonl"));
+  EXPECT_EQ(case_files(ref).size(), 300u);
+  const pid_t pid = spawn({"batch", m.string(), "--out", out.string(), "-j", "2", "--quiet"});
+  wait_for_cases(out, 10);
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_NE(read(out / "summary.json").find("\"interrupted\": true"), std::string::npos);
+  const std::size_t done = case_files(out).size();
+  ASSERT_GE(done, 10u);
+  ASSERT_LT(done, 300u) << "the batch finished before the signal; make it longer";
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(case_files(out).size(), done) << "a worker process outlived its parent";
+  std::ifstream table(out / "results.csv");
+  std::size_t rows = 0;
+  for (std::string line; std::getline(table, line);) ++rows;
+  EXPECT_EQ(rows, done + 1);
+  ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "-j", "2", "--resume", "--quiet"}, log), 0) << read(log);
+  EXPECT_NE(read(log).find("300 cases selected (" + std::to_string(done) + " already done), " + std::to_string(300 - done) + " run"),
+            std::string::npos)
+      << read(log);
+  EXPECT_EQ(read(out / "results.csv"), read(ref / "results.csv"));
+  fs::remove_all(dir);
+}
+
+TEST(Journal, ASigkilledParentTakesItsWorkersWithItAndResumeRedoesNone) {
+  const fs::path dir = scratch("ipopt_kill");
+  const fs::path m = ipopt_batch(dir, 300), out = dir / "out", log = dir / "log";
+  const pid_t pid = spawn({"batch", m.string(), "--out", out.string(), "-j", "2", "--quiet"});
+  wait_for_cases(out, 10);
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, nullptr, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto before = case_files(out);
+  ASSERT_GE(before.size(), 10u);
+  ASSERT_LT(before.size(), 300u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(case_files(out).size(), before.size()) << "a worker process outlived its parent";
+  // The lock went with them: the resume runs at once.
+  ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--resume", "--quiet"}, log), 0) << read(log);
+  EXPECT_NE(read(log).find("(" + std::to_string(before.size()) + " already done)"), std::string::npos) << read(log);
+  const auto after = case_files(out);
+  EXPECT_EQ(after.size(), 300u);
+  for (const auto& [id, line] : before) EXPECT_EQ(after.at(id), line) << id << " was done twice";
+  fs::remove_all(dir);
+}
+
+TEST(Tables, ResultsCsvReadsIntoPandasWithANumericColumnPerInputAndOutput) {
+  const fs::path dir = scratch("pandas");
+  const fs::path out = dir / "out", log = dir / "log", script = dir / "check.py";
+  ASSERT_EQ(run({"batch", kData + "mixed.batch.yaml", "--out", out.string(), "--quiet"}), 3);
+  // pandas with no post-processing: inputs in SI (their unit in the name), outputs as numbers, no JSON cells.
+  write(script, R"(import sys, pandas as pd
+t = pd.read_csv(sys.argv[1], float_precision="round_trip")
+numeric = ["index", "drive.ballast_diameter_m", "drive.blade_height_m", "rover.payload_kg", "max_payload_kg",
+           "utilization", "tau_max_pa", "fails", "design.blade_height_m", "iterations", "best_max_payload_kg", "points"]
+wrong = [c for c in numeric if c not in t or not pd.api.types.is_numeric_dtype(t[c])]
+assert not wrong, ("not numeric columns", wrong, list(t.columns))
+assert not any(c in t for c in ("outputs", "parameters", "primary_value")), list(t.columns)
+assert not any(isinstance(v, str) and v.startswith("{") for v in t.values.ravel()), "a JSON cell"
+g = t[t.study == "grid"]
+assert sorted(set(g["drive.blade_height_m"].round(12))) == [0.0045, 0.009, 0.027], sorted(set(g["drive.blade_height_m"]))
+assert sorted(set(g["drive.ballast_diameter_m"].round(12))) == [0.024, 0.064, 0.104, 0.144], sorted(set(g["drive.ballast_diameter_m"]))
+assert set(t[t.study == "options"]["model.sinkage_reference"]) == {"ballast", "blade_tip"}
+assert t[t.kind == "check"]["fails"].isin([0, 1]).all()
+r = g.iloc[5]
+print(r["substrate"], repr(r["drive.ballast_diameter_m"]), repr(r["drive.blade_height_m"]), repr(r["max_payload_kg"]))
+)");
+  ASSERT_EQ(std::system(("/usr/bin/python3 '" + script.string() + "' '" + (out / "results.csv").string() + "' >'" + log.string() + "' 2>&1").c_str()), 0)
+      << read(log);
+  // The same design through `screwprop payload`, an independent path (the parser and the scalar model).
+  std::istringstream row(read(log));
+  std::string substrate;
+  double d = 0, h = 0, payload = 0;
+  ASSERT_TRUE(row >> substrate >> d >> h >> payload) << read(log);
+  const fs::path json = dir / "payload.json";
+  ASSERT_EQ(run({"payload", std::string(SCREWPROP_SOURCE_DIR) + "/problems/paper_maarco.yaml", "--substrate", substrate, "--set",
+                 "drive.ballast_diameter=" + fmt_double(d), "--set", "drive.blade_height=" + fmt_double(h), "--json"},
+                json),
+            0)
+      << read(json);
+  const std::string text = read(json);
+  const auto at = text.find("\"max_payload_kg\": ");
+  ASSERT_NE(at, std::string::npos) << text;
+  EXPECT_EQ(std::strtod(text.c_str() + at + 18, nullptr), payload) << text;
+  fs::remove_all(dir);
 }

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -59,7 +60,9 @@ struct BatchCase {
   std::vector<std::pair<std::string, std::string>> sets;  ///< parameter set, as --set key=value pairs
   std::string sweep_x, sweep_y;                           ///< sweep only
   UncertaintySpec uncertainty;                            ///< uncertainty only
-  std::vector<std::pair<std::string, std::string>> input_files;  ///< every file the case reads, with its fnv1a (hex)
+  /// Every file the case reads, with its fnv1a (hex); shared by the cases that read the same files (a
+  /// batch of 10^5 cases holds one list per problem and substrate, not one per case). Null until addressed.
+  std::shared_ptr<const std::vector<std::pair<std::string, std::string>>> input_files;
   std::string label() const;            ///< "key=value;key=value"
   std::string substrate_label() const;  ///< the substrates joined with "+" (tables only; never parsed back)
   std::string solver_name() const;      ///< "" when the kind has no solver
