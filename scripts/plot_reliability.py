@@ -7,7 +7,6 @@ study's reliability marked.
 """
 import argparse
 import csv
-import json
 import os
 
 import matplotlib
@@ -27,7 +26,10 @@ def main():
         raise SystemExit("plot_reliability: no finished uncertainty cases in " + args.batch_dir)
     fig, ax = plt.subplots(figsize=(8, 5))
     for k, r in enumerate(rows):
-        out = json.loads(r["outputs"])
+        # results.csv has a column per output (docs/batch.md#output): numbers as numbers, the CSV's path as text.
+        out = {key: r[key] if key == "csv" else float(r[key])
+               for key in ("csv", "reliability", "reliable_payload_kg", "nominal_payload_kg",
+                           "probability_of_failure_at_nominal", "samples")}
         with open(os.path.join(args.batch_dir, out["csv"])) as f:
             pts = list(csv.DictReader(f))
         m = [float(p["payload_kg"]) for p in pts]

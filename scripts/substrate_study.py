@@ -135,7 +135,9 @@ def main():
         row = next(csv.DictReader(f))
     if row["status"] != "ok":
         raise SystemExit(f"uncertainty case failed: {row}")
-    uqo = json.loads(row["outputs"])
+    # one column per output in results.csv (docs/batch.md#output)
+    uqo = {k: float(row[k]) for k in ("reliability", "reliable_payload_kg", "nominal_payload_kg")}
+    uqo["samples"] = int(float(row["samples"]))
 
     # 4. Coverage (the ctest's default seed count, and more).
     n_lo, cov_lo = coverage(stp, None)

@@ -218,7 +218,8 @@ shards=$tmp/slow-shards
 total=$(($(wc -l <"$tmp/slow-reference/results.csv") - 1))
 array=$(submit --array=1-4 --output="$tmp/out/slow-%A_%a.out" scripts/slurm/screwprop-array.sbatch "$manifest" "$shards")
 deadline=$((SECONDS + 60))
-until [ "$(job_state "${array}_2")" = RUNNING ] && compgen -G "$shards/shard-2/cases/*.json" >/dev/null; do
+records() { cat "$1"/journal/*.jsonl 2>/dev/null | grep -c '^{' || true; }
+until [ "$(job_state "${array}_2")" = RUNNING ] && [ "$(records "$shards/shard-2")" -gt 0 ]; do
   [ "$SECONDS" -lt "$deadline" ] || fail "array task 2 finished no case in 60 s"
   sleep 0.05
 done
@@ -226,7 +227,7 @@ scancel "${array}_2"
 states=$(wait_for "$array" 90)
 [ "$(job_state "${array}_2")" = CANCELLED ] || fail "array task 2 was not cancelled: $(job_state "${array}_2")"
 grep -qE '^ *3 COMPLETED  *1 CANCELLED $|^ *1 CANCELLED  *3 COMPLETED $' <<<"$states" || fail "slow array ended as: $states"
-done_before=$(find "$shards/shard-2/cases" -name '*.json' | wc -l)
+done_before=$(records "$shards/shard-2")
 [ "$done_before" -lt $((total / 4)) ] || fail "array task 2 finished all its cases before it was cancelled"
 grep -q '"interrupted": true' "$shards/shard-2/summary.json" || fail "the cancelled task did not stop cleanly on SIGTERM"
 again=$(submit --array=2 --output="$tmp/out/slow-resubmitted-%A_%a.out" scripts/slurm/screwprop-array.sbatch "$manifest" "$shards" 4)
