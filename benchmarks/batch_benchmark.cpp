@@ -1,11 +1,16 @@
-// Benchmarks of batch runs (issue targets: a 10,000-case payload batch <= 1 s with -j 2, a 1,000-case
-// optimize batch <= 10 s), through the same runner as `screwprop batch`, writing every case file.
+// Benchmarks of batch runs through the same runner as `screwprop batch`, journal and tables written (issue 12
+// targets: a 10^4-case payload batch within 2x the CPU of a sweep of the same designs, a 10^5-case payload batch
+// under 60 MB RSS, a 1 000-case Ipopt batch with -j 2 at least 1.7x faster than with -j 1). Whole-process
+// figures are in docs/batch.md#speed; these are the in-process parts, compared within one run.
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 
 #include <filesystem>
 #include <fstream>
 
 #include "screwprop/batch/batch_runner.hpp"
+#include "screwprop/config/problem_file.hpp"
+#include "screwprop/study/sweep.hpp"
 
 using namespace screwprop;
 namespace fs = std::filesystem;
@@ -19,8 +24,14 @@ std::string manifest(const std::string& name, const std::string& body) {
   return p.string();
 }
 
+double peak_rss_mb() {
+  rusage u{};
+  ::getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;
+}
+
 void run(benchmark::State& state, const std::string& path) {
-  const Manifest m = load_manifest(path);
+  const Manifest m = prepare_manifest(path);
   BatchOptions o;
   o.jobs = static_cast<int>(state.range(0));
   o.quiet = true;
@@ -33,18 +44,41 @@ void run(benchmark::State& state, const std::string& path) {
     benchmark::DoNotOptimize(s.ok);
   }
   state.counters["cases"] = static_cast<double>(m.cases.size());
+  state.counters["per_case"] = benchmark::Counter(static_cast<double>(m.cases.size()), benchmark::Counter::kIsIterationInvariantRate |
+                                                                                       benchmark::Counter::kInvert);
+  state.counters["peak_rss_mb"] = peak_rss_mb();
 }
 const std::string kProblem = std::string(SCREWPROP_SOURCE_DIR) + "/problems/paper_maarco.yaml";
+
+std::string payload_grid(int nx, int ny) {
+  return "  - name: grid\n    kind: payload\n    problems: [" + kProblem + "]\n    substrates: [snow]\n    parameters:\n" +
+         "      drive.ballast_diameter: {range: [24 mm, 144 mm, " + std::to_string(nx) + "]}\n" +
+         "      drive.blade_height: {range: [4.5 mm, 27 mm, " + std::to_string(ny) + "]}\n";
+}
 }  // namespace
 
-static void BM_Payload10000(benchmark::State& state) {
-  run(state, manifest("payload10k", "  - name: grid\n    kind: payload\n    problems: [" + kProblem +
-                                        "]\n    parameters:\n      drive.ballast_diameter: {range: [24 mm, 144 mm, 100]}\n"
-                                        "      drive.blade_height: {range: [4.5 mm, 27 mm, 25]}\n"));
-}
-BENCHMARK(BM_Payload10000)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(3);
+// A 10^4-case payload batch (100 x 100 designs on snow), against the sweep of the same designs below.
+static void BM_Payload10000(benchmark::State& state) { run(state, manifest("payload10k", payload_grid(100, 100))); }
+BENCHMARK(BM_Payload10000)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(5);
 
-// range(1): 0 SLSQP, 1 Ipopt with L-BFGS, 2 Ipopt with the exact Hessian.
+// The same 10^4 designs as one sweep (run_sweep, no CSV): the floor a payload batch is measured against.
+static void BM_Sweep10000(benchmark::State& state) {
+  const Problem p = load_problem(kProblem);
+  const Substrate s = select_substrates(p, {"snow"}).front();
+  const SweepAxis x = parse_axis("drive.ballast_diameter=24mm:144mm:100", p.vehicle, "x");
+  const SweepAxis y = parse_axis("drive.blade_height=4.5mm:27mm:100", p.vehicle, "y");
+  for (auto _ : state) benchmark::DoNotOptimize(run_sweep(p.vehicle, s, x, y).size());
+  state.counters["per_case"] = benchmark::Counter(1e4, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_Sweep10000)->Unit(benchmark::kMillisecond)->Iterations(5);
+
+// 10^5 cases: the per-case cost and the peak RSS of the whole benchmark process (the largest run decides it;
+// run it alone, --benchmark_filter=Payload100000, for the batch's own figure).
+static void BM_Payload100000(benchmark::State& state) { run(state, manifest("payload100k", payload_grid(400, 250))); }
+BENCHMARK(BM_Payload100000)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// A 1 000-case optimize batch; range(0) -j, range(1): 0 SLSQP, 1 Ipopt with L-BFGS, 2 Ipopt with the exact
+// Hessian. Ipopt with -j 2 runs in two worker processes: compare -j 1 and -j 2 within one run.
 static void BM_Optimize1000(benchmark::State& state) {
   const std::string solver = state.range(1) == 0 ? "slsqp" : "ipopt";
   const std::string hessian = state.range(1) == 2 ? "exact" : "lbfgs";
@@ -55,6 +89,6 @@ static void BM_Optimize1000(benchmark::State& state) {
                           "contact.mu_substrate: [0.1, 0.3]}}\n"));
   state.SetLabel(solver + (solver == "ipopt" ? " " + hessian : ""));
 }
-BENCHMARK(BM_Optimize1000)->Args({2, 0})->Args({2, 1})->Args({2, 2})->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Optimize1000)->Args({2, 0})->Args({1, 2})->Args({2, 2})->Args({2, 1})->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 
 BENCHMARK_MAIN();

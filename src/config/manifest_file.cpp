@@ -276,14 +276,22 @@ std::vector<std::vector<std::string>> case_substrates(const Study& s, const std:
 
 // Expand: file, substrate, solver, parameter set, in this order; each case gets its index and slot (the
 // batch layer adds the content part of its id).
-void expand(const Study& s, const YAML::Node& st, const Origin& o, Manifest& m) {
+// The study's parameter sets move into the cases of its last file, substrate and solver: a study of 10^5
+// sets is then held once, not twice, at the peak.
+void expand(Study&& s, const YAML::Node& st, const Origin& o, Manifest& m) {
   m.studies.push_back(s.name);
-  for (const auto& file : s.files) {
+  for (std::size_t fi = 0; fi < s.files.size(); ++fi) {
+    const std::string& file = s.files[fi];
     const auto sub_lists = case_substrates(s, file, st, o);
     check_count(s, m.cases.size() + sub_lists.size() * s.solvers.size() * s.sets.size(), "problems", st["problems"], o);
-    for (const auto& subs : sub_lists)
-      for (const auto& solver : s.solvers)
-        for (const auto& set : s.sets) {
+    const std::size_t need = m.cases.size() + sub_lists.size() * s.solvers.size() * s.sets.size();
+    if (need > m.cases.capacity()) m.cases.reserve(std::max(need, 2 * m.cases.capacity()));
+    for (std::size_t si = 0; si < sub_lists.size(); ++si)
+      for (std::size_t vi = 0; vi < s.solvers.size(); ++vi)
+        for (auto& set : s.sets) {
+          const auto& subs = sub_lists[si];
+          const auto& solver = s.solvers[vi];
+          const bool last = fi + 1 == s.files.size() && si + 1 == sub_lists.size() && vi + 1 == s.solvers.size();
           BatchCase c;
           c.index = static_cast<int>(m.cases.size());
           c.study = s.name;
@@ -292,7 +300,7 @@ void expand(const Study& s, const YAML::Node& st, const Origin& o, Manifest& m) 
           c.substrates = subs;
           if (!solver.empty()) c.solver = parse_solver(solver);
           c.all_terrain = s.all_terrain;
-          c.sets = set;
+          c.sets = last ? std::move(set) : set;
           c.sweep_x = s.sweep_x;
           c.sweep_y = s.sweep_y;
           c.uncertainty = s.uncertainty;

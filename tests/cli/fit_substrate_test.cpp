@@ -3,6 +3,9 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
 #include <numbers>
 #include <random>
 
@@ -96,13 +99,21 @@ TEST(FitSubstrate, RecoversTheParametersAndWritesAFileThatRuns) {
   std::stringstream rs;
   rs << rf.rdbuf();
   const std::string results = rs.str();
-  const std::smatch m = [&] {
-    std::smatch mm;
-    std::regex_search(results, mm, std::regex(R"re(nominal_payload_kg"":([0-9.]+).*reliable_payload_kg"":([0-9.]+))re"));
-    return mm;
-  }();
-  ASSERT_EQ(m.size(), 3u) << results;
-  EXPECT_LT(std::stod(m[2]), std::stod(m[1]) * 0.99) << results;  // the scatter lowers the reliable payload
+  // results.csv: a column per output (docs/batch.md#resultscsv); this row has no quoted cell.
+  std::istringstream lines(results);
+  std::string header, row;
+  std::getline(lines, header);
+  std::getline(lines, row);
+  std::map<std::string, std::string> cell;
+  {
+    std::istringstream h(header), r(row);
+    for (std::string name, value; std::getline(h, name, ',');) {
+      std::getline(r, value, ',');
+      cell[name] = value;
+    }
+  }
+  ASSERT_TRUE(cell.count("nominal_payload_kg") && cell.count("reliable_payload_kg")) << results;
+  EXPECT_LT(std::stod(cell["reliable_payload_kg"]), std::stod(cell["nominal_payload_kg"]) * 0.99) << results;  // the scatter lowers the reliable payload
   auto l = run(fmt::format("substrates {} --json", (d.path / "substrates").string()));
   ASSERT_EQ(l.code, 0) << l.err;
   const auto lj = nlohmann::json::parse(l.out);
