@@ -592,9 +592,19 @@ void write_tables_from(const fs::path& dir, std::vector<std::pair<const BatchCas
     timings_file.emplace((dir / "timings.csv").string());
   std::vector<const Cell*> line(outputs.size());
   std::vector<const std::string*> values(inputs.size());
+  // The descriptive cells of a row repeat along a study: formatted once per run of equal ones.
+  const BatchCase* last = nullptr;
+  std::string describe;
   for (const auto& [c, o] : rows) {
-    fmt::format_to(std::back_inserter(results), "{},{},{},{},{},{},{},{}", c->index, c->id, csv_field(c->study), study_kind_name(c->kind),
-                   csv_field(c->file), csv_field(c->substrate_label()), c->solver_name(), csv_field(o->status));
+    if (!last || c->study != last->study || c->file != last->file || c->substrates != last->substrates || c->solver != last->solver ||
+        c->kind != last->kind) {
+      describe = fmt::format("{},{},{},{},{},", csv_field(c->study), study_kind_name(c->kind), csv_field(c->file), csv_field(c->substrate_label()),
+                             c->solver_name());
+      last = c;
+    }
+    fmt::format_to(std::back_inserter(results), "{},{},", c->index, c->id);
+    results += describe;
+    results += csv_field(o->status);
     std::fill(values.begin(), values.end(), nullptr);
     for (const auto& [k, v] : c->sets) values[input_at.at(k)] = &v;
     for (std::size_t k = 0; k < inputs.size(); ++k) {
@@ -826,15 +836,20 @@ class Runner {
       for (const auto& [name, v] : c0.sets)
         if (numeric_key(name)) keys.push_back(*batch_key(name));
       std::vector<std::vector<double>> values(keys.size(), std::vector<double>(n));
+      std::vector<std::unordered_map<std::string_view, double>> parsed(keys.size());  // a grid repeats its values
       for (std::size_t i = 0; i < n; ++i) {
         std::size_t k = 0;
         for (const auto& [name, v] : todo_[u.begin + i]->sets) {
           if (!numeric_key(name)) continue;
-          try {
-            values[k][i] = parse_value(name, v, c0.file);
-          } catch (const std::exception&) {
-            alone[i] = true;
-            values[k][i] = get_value(base->vehicle, name);
+          if (const auto it = parsed[k].find(v); it != parsed[k].end()) {
+            values[k][i] = it->second;
+          } else {
+            try {
+              values[k][i] = parsed[k][v] = parse_value(name, v, c0.file);
+            } catch (const std::exception&) {
+              alone[i] = true;
+              values[k][i] = get_value(base->vehicle, name);
+            }
           }
           ++k;
         }

@@ -36,8 +36,8 @@ const json& member(const json& j, const char* key, json::value_t type) {
 }
 std::string text(const json& j, const char* key) { return member(j, key, json::value_t::string).get<std::string>(); }
 
-void put_string(std::string& out, std::string_view s) {
-  out += '"';
+// A JSON string's content, escaped, without its quotes.
+void put_raw(std::string& out, std::string_view s) {
   std::size_t plain = 0;  // the common case: nothing to escape, appended at once
   while (plain < s.size() && s[plain] != '"' && s[plain] != '\\' && static_cast<unsigned char>(s[plain]) >= 0x20) ++plain;
   out.append(s.data(), plain);
@@ -54,6 +54,10 @@ void put_string(std::string& out, std::string_view s) {
         else out += ch;
     }
   }
+}
+void put_string(std::string& out, std::string_view s) {
+  out += '"';
+  put_raw(out, s);
   out += '"';
 }
 
@@ -131,21 +135,33 @@ std::string case_record_line(const BatchCase& c, std::string_view status, std::s
   put_string(out, study_kind_name(c.kind));
   out += ",\"file\":";
   put_string(out, c.file);
-  out += ",\"substrate\":";
-  put_string(out, c.substrate_label());
-  out += ",\"substrates\":[";
+  out += ",\"substrate\":\"";
+  for (std::size_t k = 0; k < c.substrates.size(); ++k) {
+    if (k) out += '+';
+    put_raw(out, c.substrates[k]);
+  }
+  out += "\",\"substrates\":[";
   for (std::size_t k = 0; k < c.substrates.size(); ++k) {
     if (k) out += ',';
     put_string(out, c.substrates[k]);
   }
   out += "],\"solver\":";
-  put_string(out, c.solver_name());
-  out += ",\"parameters\":";
-  put_string(out, c.label());
-  out += ",\"overrides\":[";
+  put_string(out, c.solver ? solver_info(*c.solver).name : std::string_view());
+  out += ",\"parameters\":\"";
+  for (std::size_t k = 0; k < c.sets.size(); ++k) {
+    if (k) out += ';';
+    put_raw(out, c.sets[k].first);
+    out += '=';
+    put_raw(out, c.sets[k].second);
+  }
+  out += "\",\"overrides\":[";
   for (std::size_t k = 0; k < c.sets.size(); ++k) {
     if (k) out += ',';
-    put_string(out, c.sets[k].first + "=" + c.sets[k].second);
+    out += '"';
+    put_raw(out, c.sets[k].first);
+    out += '=';
+    put_raw(out, c.sets[k].second);
+    out += '"';
   }
   out += "],\"inputs\":{";
   if (c.input_files)

@@ -92,8 +92,14 @@ void address_cases(Manifest& m) {
     if (shared == lists.end())
       shared = lists.emplace(files_key, std::make_shared<const std::vector<std::pair<std::string, std::string>>>(std::move(list))).first;
     c.input_files = shared->second;
-    text += fmt::format("|{}|{}|{}|{}|{}|{}", c.substrate_label(), c.solver_name(), c.all_terrain, fmt::join(c.overrides(), ";"),
-                        c.sweep_x, c.sweep_y);
+    // "|substrates|solver|all_terrain|k=v;k=v|x|y", appended piece by piece (a manifest may have 10^6 cases)
+    text += '|';
+    for (std::size_t k = 0; k < c.substrates.size(); ++k) (text += k ? "+" : "") += c.substrates[k];
+    (text += '|') += c.solver_name();
+    text += c.all_terrain ? "|true|" : "|false|";
+    for (std::size_t k = 0; k < c.sets.size(); ++k) (((text += k ? ";" : "") += c.sets[k].first) += '=') += c.sets[k].second;
+    ((text += '|') += c.sweep_x) += '|';
+    text += c.sweep_y;
     if (c.kind == StudyKind::uncertainty) text += "|" + uncertainty_text(c.uncertainty);
     c.id = fmt::format("{}-{:016x}", c.slot, fnv1a(text));
   }

@@ -8,6 +8,7 @@
 #include <map>
 #include <numbers>
 #include <set>
+#include <unordered_set>
 
 #include "screwprop/batch/limits.hpp"
 #include "screwprop/batch/manifest.hpp"
@@ -107,7 +108,7 @@ void validate_manifest(const Manifest& m, const ManifestLimits& limits) {
     return it->second;
   };
   // Each distinct thing once: (study, key, value), (study, file), (study, file, substrate).
-  std::set<std::string> seen;
+  std::unordered_set<std::string> seen;
   auto first = [&](const std::string& what) { return seen.insert(what).second; };
   for (const auto& c : m.cases) {
     const std::string where = "studies." + c.study;

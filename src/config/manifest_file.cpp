@@ -282,6 +282,7 @@ void expand(Study&& s, const YAML::Node& st, const Origin& o, Manifest& m) {
   m.studies.push_back(s.name);
   for (std::size_t fi = 0; fi < s.files.size(); ++fi) {
     const std::string& file = s.files[fi];
+    const std::string head = s.name + "|" + s.kind_text + "|" + fs::path(file).filename().string() + "|";
     const auto sub_lists = case_substrates(s, file, st, o);
     check_count(s, m.cases.size() + sub_lists.size() * s.solvers.size() * s.sets.size(), "problems", st["problems"], o);
     const std::size_t need = m.cases.size() + sub_lists.size() * s.solvers.size() * s.sets.size();
@@ -304,8 +305,12 @@ void expand(Study&& s, const YAML::Node& st, const Origin& o, Manifest& m) {
           c.sweep_x = s.sweep_x;
           c.sweep_y = s.sweep_y;
           c.uncertainty = s.uncertainty;
-          const std::string canon = fmt::format("{}|{}|{}|{}|{}|{}|{}|{}|{}", s.name, s.kind_text, fs::path(file).filename().string(),
-                                                c.substrate_label(), solver, s.all_terrain, c.label(), s.sweep_x, s.sweep_y);
+          // "name|kind|file name|substrates|solver|all_terrain|k=v;k=v|x|y", appended piece by piece
+          std::string canon = head;
+          for (std::size_t k = 0; k < subs.size(); ++k) (canon += k ? "+" : "") += subs[k];
+          ((canon += '|') += solver) += s.all_terrain ? "|true|" : "|false|";
+          for (std::size_t k = 0; k < c.sets.size(); ++k) (((canon += k ? ";" : "") += c.sets[k].first) += '=') += c.sets[k].second;
+          ((((canon += '|') += s.sweep_x) += '|') += s.sweep_y);
           c.slot = fmt::format("{:06d}-{:016x}", c.index, fnv1a(canon));
           m.cases.push_back(std::move(c));
         }
