@@ -1,6 +1,7 @@
-// Benchmarks of batch runs through the same runner as `screwprop batch`, journal and tables written (issue 12
-// targets: a 10^4-case payload batch within 2x the CPU of a sweep of the same designs, a 10^5-case payload batch
-// under 60 MB RSS, a 1 000-case Ipopt batch with -j 2 at least 1.7x faster than with -j 1). Whole-process
+// Benchmarks of batch runs through the same runner as `screwprop batch`, journal and tables written; payload
+// and sweep runs count the CPU time of the whole process, all threads, and per_case from it (issue 12 targets:
+// a 10^4-case payload batch within 2x the CPU of a sweep of the same designs, a 10^5-case payload batch under
+// 60 MB RSS, a 1 000-case Ipopt batch with -j 2 at least 1.7x faster than with -j 1). Whole-process
 // figures are in docs/batch.md#speed; these are the in-process parts, compared within one run.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
@@ -59,7 +60,7 @@ std::string payload_grid(int nx, int ny) {
 
 // A 10^4-case payload batch (100 x 100 designs on snow), against the sweep of the same designs below.
 static void BM_Payload10000(benchmark::State& state) { run(state, manifest("payload10k", payload_grid(100, 100))); }
-BENCHMARK(BM_Payload10000)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_Payload10000)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(5)->MeasureProcessCPUTime();
 
 // The same 10^4 designs as one sweep (run_sweep, no CSV): the floor a payload batch is measured against.
 static void BM_Sweep10000(benchmark::State& state) {
@@ -70,12 +71,12 @@ static void BM_Sweep10000(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(run_sweep(p.vehicle, s, x, y).size());
   state.counters["per_case"] = benchmark::Counter(1e4, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_Sweep10000)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_Sweep10000)->Unit(benchmark::kMillisecond)->Iterations(5)->MeasureProcessCPUTime();
 
 // 10^5 cases: the per-case cost and the peak RSS of the whole benchmark process (the largest run decides it;
 // run it alone, --benchmark_filter=Payload100000, for the batch's own figure).
 static void BM_Payload100000(benchmark::State& state) { run(state, manifest("payload100k", payload_grid(400, 250))); }
-BENCHMARK(BM_Payload100000)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Payload100000)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1)->MeasureProcessCPUTime();
 
 // A 1 000-case optimize batch; range(0) -j, range(1): 0 SLSQP, 1 Ipopt with L-BFGS, 2 Ipopt with the exact
 // Hessian. Ipopt with -j 2 runs in two worker processes: compare -j 1 and -j 2 within one run.
