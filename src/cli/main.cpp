@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
   auto* bat = app.add_subcommand("batch", "run a manifest of studies in parallel, durably (resume, shards)");
   bat->add_option("manifest", batch.manifest, "batch manifest (YAML)")->required();
   bat->add_option("-j,--jobs", batch.jobs, "worker threads");
-  bat->add_option("--out", batch.out, "output folder (cases/, results.csv, timings.csv, provenance.json)")->check(non_empty);
+  bat->add_option("--out", batch.out, "output folder (journal/, results.csv, timings.csv, provenance.json)")->check(non_empty);
   bat->add_option("--shard", batch.shard, "K/N: run the K-th of N deterministic parts");
   bat->add_flag("--resume", batch.resume, "finish a stopped batch in --out without redoing finished cases");
   bat->add_flag("--quiet", batch.quiet, "no progress and no summary table");
