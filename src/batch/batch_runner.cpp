@@ -385,10 +385,17 @@ struct CaseRun {
 json provenance(const Manifest& m, const BatchOptions& o, int selected) {
   json studies = json::array();
   std::map<std::string, std::pair<int, std::set<std::string>>> per_study;
+  std::pair<int, std::set<std::string>>* study = nullptr;
+  const BatchCase* previous = nullptr;
   for (const auto& c : m.cases) {
-    auto& [count, keys] = per_study[c.study];
-    ++count;
-    for (const auto& [k, v] : c.sets) keys.insert(k);
+    if (!previous || previous->study != c.study) study = &per_study[c.study];  // cases come study by study
+    ++study->first;
+    if (!previous || previous->sets.size() != c.sets.size() || previous->study != c.study)
+      for (const auto& [k, v] : c.sets) study->second.insert(k);
+    else
+      for (std::size_t k = 0; k < c.sets.size(); ++k)
+        if (c.sets[k].first != previous->sets[k].first) study->second.insert(c.sets[k].first);
+    previous = &c;
   }
   for (const auto& name : m.studies) {
     const auto it = per_study.find(name);

@@ -59,7 +59,12 @@ FileInputs file_inputs(const BatchCase& c) {
 void address_cases(Manifest& m) {
   std::map<std::string, std::string> hashes;  // path -> fnv1a of its content
   std::map<std::string, FileInputs> inputs;   // case file -> the files behind it
-  std::map<std::string, std::shared_ptr<const std::vector<std::pair<std::string, std::string>>>> lists;  // one per file set
+  struct SharedInputs {
+    std::shared_ptr<const std::vector<std::pair<std::string, std::string>>> list;
+    std::string hashes;  // "|<hash>|<hash>", as the id hashes them
+  };
+  std::map<std::string, SharedInputs> lists;  // by file and substrates
+  const std::string prefix = fmt::format("screwprop {} {}|", kVersion, kGitRevision);
   for (auto& c : m.cases) {
     auto it = inputs.find(c.file);
     if (it == inputs.end()) {
@@ -69,29 +74,36 @@ void address_cases(Manifest& m) {
         throw ConfigError(m.path, "studies." + c.study, 0, e.what());
       }
     }
-    std::vector<std::string> files = it->second.all;
-    if (c.kind != StudyKind::replay) {
-      files = {c.file};
-      for (const auto& s : c.substrates) {
-        const auto f = it->second.substrate_files.find(s);
-        if (f == it->second.substrate_files.end()) throw ConfigError(m.path, "studies." + c.study + ".substrates", 0, fmt::format("{} lists no substrate '{}'", c.file, s));
-        files.push_back(f->second);
-      }
-    }
-    std::vector<std::pair<std::string, std::string>> list;
-    std::string text = fmt::format("screwprop {} {}|{}", kVersion, kGitRevision, study_kind_name(c.kind));
-    std::string files_key;
-    for (const auto& f : files) {
-      auto h = hashes.find(f);
-      if (h == hashes.end()) h = hashes.emplace(f, file_hash(f, m.path)).first;
-      list.emplace_back(f, h->second);
-      text += "|" + h->second;
-      files_key += f + '\n';
-    }
+    // The files of a case and their hashes, once per (file, substrates): shared by its cases.
+    std::string files_key = c.file;
+    for (const auto& sub : c.substrates) (files_key += '\n') += sub;
+    if (c.kind == StudyKind::replay) files_key += "\nreplay";
     auto shared = lists.find(files_key);
-    if (shared == lists.end())
-      shared = lists.emplace(files_key, std::make_shared<const std::vector<std::pair<std::string, std::string>>>(std::move(list))).first;
-    c.input_files = shared->second;
+    if (shared == lists.end()) {
+      std::vector<std::string> files = it->second.all;
+      if (c.kind != StudyKind::replay) {
+        files = {c.file};
+        for (const auto& sub : c.substrates) {
+          const auto f = it->second.substrate_files.find(sub);
+          if (f == it->second.substrate_files.end()) throw ConfigError(m.path, "studies." + c.study + ".substrates", 0, fmt::format("{} lists no substrate '{}'", c.file, sub));
+          files.push_back(f->second);
+        }
+      }
+      std::vector<std::pair<std::string, std::string>> list;
+      std::string hashes_text;
+      for (const auto& f : files) {
+        auto h = hashes.find(f);
+        if (h == hashes.end()) h = hashes.emplace(f, file_hash(f, m.path)).first;
+        list.emplace_back(f, h->second);
+        hashes_text += "|" + h->second;
+      }
+      shared = lists.emplace(files_key, SharedInputs{std::make_shared<const std::vector<std::pair<std::string, std::string>>>(std::move(list)),
+                                                     std::move(hashes_text)}).first;
+    }
+    c.input_files = shared->second.list;
+    std::string text = prefix;
+    text += study_kind_name(c.kind);
+    text += shared->second.hashes;
     // "|substrates|solver|all_terrain|k=v;k=v|x|y", appended piece by piece (a manifest may have 10^6 cases)
     text += '|';
     for (std::size_t k = 0; k < c.substrates.size(); ++k) (text += k ? "+" : "") += c.substrates[k];
