@@ -59,6 +59,12 @@ FileInputs file_inputs(const BatchCase& c) {
 void address_cases(Manifest& m) {
   std::map<std::string, std::string> hashes;  // path -> fnv1a of its content
   std::map<std::string, FileInputs> inputs;   // case file -> the files behind it
+  struct SharedInputs {
+    std::shared_ptr<const std::vector<std::pair<std::string, std::string>>> list;
+    std::string hashes;  // "|<hash>|<hash>", as the id hashes them
+  };
+  std::map<std::string, SharedInputs> lists;  // by file and substrates
+  const std::string prefix = fmt::format("screwprop {} {}|", kVersion, kGitRevision);
   for (auto& c : m.cases) {
     auto it = inputs.find(c.file);
     if (it == inputs.end()) {
@@ -68,25 +74,44 @@ void address_cases(Manifest& m) {
         throw ConfigError(m.path, "studies." + c.study, 0, e.what());
       }
     }
-    std::vector<std::string> files = it->second.all;
-    if (c.kind != StudyKind::replay) {
-      files = {c.file};
-      for (const auto& s : c.substrates) {
-        const auto f = it->second.substrate_files.find(s);
-        if (f == it->second.substrate_files.end()) throw ConfigError(m.path, "studies." + c.study + ".substrates", 0, fmt::format("{} lists no substrate '{}'", c.file, s));
-        files.push_back(f->second);
+    // The files of a case and their hashes, once per (file, substrates): shared by its cases.
+    std::string files_key = c.file;
+    for (const auto& sub : c.substrates) (files_key += '\n') += sub;
+    if (c.kind == StudyKind::replay) files_key += "\nreplay";
+    auto shared = lists.find(files_key);
+    if (shared == lists.end()) {
+      std::vector<std::string> files = it->second.all;
+      if (c.kind != StudyKind::replay) {
+        files = {c.file};
+        for (const auto& sub : c.substrates) {
+          const auto f = it->second.substrate_files.find(sub);
+          if (f == it->second.substrate_files.end()) throw ConfigError(m.path, "studies." + c.study + ".substrates", 0, fmt::format("{} lists no substrate '{}'", c.file, sub));
+          files.push_back(f->second);
+        }
       }
+      std::vector<std::pair<std::string, std::string>> list;
+      std::string hashes_text;
+      for (const auto& f : files) {
+        auto h = hashes.find(f);
+        if (h == hashes.end()) h = hashes.emplace(f, file_hash(f, m.path)).first;
+        list.emplace_back(f, h->second);
+        hashes_text += "|" + h->second;
+      }
+      shared = lists.emplace(files_key, SharedInputs{std::make_shared<const std::vector<std::pair<std::string, std::string>>>(std::move(list)),
+                                                     std::move(hashes_text)}).first;
     }
-    c.input_files.clear();
-    std::string text = fmt::format("screwprop {} {}|{}", kVersion, kGitRevision, study_kind_name(c.kind));
-    for (const auto& f : files) {
-      auto h = hashes.find(f);
-      if (h == hashes.end()) h = hashes.emplace(f, file_hash(f, m.path)).first;
-      c.input_files.emplace_back(f, h->second);
-      text += "|" + h->second;
-    }
-    text += fmt::format("|{}|{}|{}|{}|{}|{}", c.substrate_label(), c.solver_name(), c.all_terrain, fmt::join(c.overrides(), ";"),
-                        c.sweep_x, c.sweep_y);
+    c.input_files = shared->second.list;
+    std::string text = prefix;
+    text += study_kind_name(c.kind);
+    text += shared->second.hashes;
+    // "|substrates|solver|all_terrain|k=v;k=v|x|y", appended piece by piece (a manifest may have 10^6 cases)
+    text += '|';
+    for (std::size_t k = 0; k < c.substrates.size(); ++k) (text += k ? "+" : "") += c.substrates[k];
+    (text += '|') += c.solver_name();
+    text += c.all_terrain ? "|true|" : "|false|";
+    for (std::size_t k = 0; k < c.sets.size(); ++k) (((text += k ? ";" : "") += c.sets[k].first) += '=') += c.sets[k].second;
+    ((text += '|') += c.sweep_x) += '|';
+    text += c.sweep_y;
     if (c.kind == StudyKind::uncertainty) text += "|" + uncertainty_text(c.uncertainty);
     c.id = fmt::format("{}-{:016x}", c.slot, fnv1a(text));
   }

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
 #include <map>
 #include <sstream>
 #include <string>
@@ -69,11 +70,27 @@ pid_t spawn(const std::vector<std::string>& args) {
   return pid;
 }
 
+// The records of a batch folder's journals (journal/*.jsonl), by case id: whole lines only.
 std::map<std::string, std::string> case_files(const fs::path& dir) {
   std::map<std::string, std::string> out;
-  if (!fs::exists(dir / "cases")) return out;
-  for (const auto& e : fs::directory_iterator(dir / "cases")) out[e.path().filename().string()] = read(e.path());
+  if (!fs::exists(dir / "journal")) return out;
+  for (const auto& e : fs::directory_iterator(dir / "journal")) {
+    if (e.path().extension() != ".jsonl") continue;
+    std::istringstream in(read(e.path()));
+    for (std::string line; std::getline(in, line);) {
+      if (in.eof()) break;  // a last line without its newline: not a record
+      const auto at = line.find("\"id\":\"");
+      if (at == std::string::npos) continue;
+      out[line.substr(at + 6, line.find('"', at + 6) - at - 6)] = line;
+    }
+  }
   return out;
+}
+
+std::string fmt_double(double x) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  return buf;
 }
 
 // Waits until the batch in `dir` has finished at least `n` cases, or a few seconds.
@@ -94,8 +111,11 @@ TEST(Batch, SigkillLosesNothingAndResumeFinishesWithoutRedoing) {
   const auto before = case_files(dir);
   ASSERT_GE(before.size(), 5u);
   ASSERT_LT(before.size(), 40u) << "the batch finished before it was killed; make the cases slower";
-  for (const auto& e : fs::directory_iterator(dir / "cases"))
-    EXPECT_EQ(e.path().extension(), ".json") << "a half-written file is left: " << e.path();  // no temporaries
+  for (const auto& e : fs::directory_iterator(dir / "journal")) {
+    EXPECT_EQ(e.path().extension(), ".jsonl") << e.path();
+    const std::string text = read(e.path());
+    EXPECT_TRUE(text.empty() || text.back() == '\n') << "a torn record after SIGKILL: " << e.path();  // one write(2) per record
+  }
   // Refuses to mix a new run into the folder, then resumes.
   EXPECT_EQ(run({"batch", kData + "slow.batch.yaml", "--out", dir.string(), "--quiet"}), 2);
   const fs::path log = dir / "resume.log";
@@ -108,6 +128,13 @@ TEST(Batch, SigkillLosesNothingAndResumeFinishesWithoutRedoing) {
   const auto after = case_files(dir);
   EXPECT_EQ(after.size(), 40u);
   for (const auto& [name, content] : before) EXPECT_EQ(after.at(name), content) << name << " was done twice";
+  // The journal after a resume: one record per case, nothing else.
+  std::size_t lines = 0;
+  for (const auto& e : fs::directory_iterator(dir / "journal")) {
+    const std::string text = read(e.path());
+    lines += static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+  }
+  EXPECT_EQ(lines, 40u);
   EXPECT_EQ(read(dir / "results.csv"), read(ref / "results.csv"));
   fs::remove_all(ref);
   fs::remove_all(dir);
@@ -221,12 +248,33 @@ std::size_t count(const std::string& text, const std::string& what) {
   return n;
 }
 
-fs::path first_case(const fs::path& dir, int index) {
-  char prefix[16];
-  std::snprintf(prefix, sizeof prefix, "%06d-", index);
-  for (const auto& e : fs::directory_iterator(dir / "cases"))
-    if (e.path().filename().string().rfind(prefix, 0) == 0) return e.path();
-  return {};
+// Replaces the journal record of case `index` with `text` (a line; "" deletes the record). True when found.
+bool edit_record(const fs::path& dir, int index, const std::string& text) {
+  const std::string key = "{\"index\":" + std::to_string(index) + ",";
+  for (const auto& e : fs::directory_iterator(dir / "journal")) {
+    std::istringstream in(read(e.path()));
+    std::string out;
+    bool found = false;
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind(key, 0) == 0) {
+        found = true;
+        if (!text.empty()) out += text + "\n";
+      } else {
+        out += line + "\n";
+      }
+    }
+    if (found) {
+      write(e.path(), out);
+      return true;
+    }
+  }
+  return false;
+}
+std::string record_of(const fs::path& dir, int index) {
+  const std::string key = "{\"index\":" + std::to_string(index) + ",";
+  for (const auto& [id, line] : case_files(dir))
+    if (line.rfind(key, 0) == 0) return line;
+  return "";
 }
 }  // namespace
 
@@ -294,15 +342,23 @@ TEST(Integrity, ResumeRedoesTruncatedAndEmptyCaseFiles) {
   const fs::path out = dir / "out", log = dir / "log";
   ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--quiet"}), 0);
   const std::string ref = read(out / "results.csv");
-  const fs::path truncated = first_case(out, 2), empty = first_case(out, 5);
-  const std::string text = read(truncated);
-  write(truncated, text.substr(0, text.size() / 2));
-  write(empty, "{}");
-  write(out / "cases" / "000001-x.json.tmp.AbC123", "{\"ind");  // a temporary a killed batch left behind
+  const std::string text = record_of(out, 2), last = record_of(out, 7);
+  ASSERT_FALSE(text.empty());
+  ASSERT_TRUE(edit_record(out, 2, text.substr(0, text.size() / 2)));  // a record cut in the middle of the journal
+  ASSERT_TRUE(edit_record(out, 5, "{}"));
+  ASSERT_TRUE(edit_record(out, 7, ""));
+  {
+    // A torn last record: the write a SIGKILL cut short.
+    std::ofstream f(out / "journal" / "t1.jsonl", std::ios::app | std::ios::binary);
+    f << last.substr(0, last.size() - 10);
+  }
+  write(out / "journal" / "done.jsonl.tmp.AbC123", "{\"ind");  // a temporary a killed compaction left behind
   ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--resume", "--quiet"}, log), 0) << read(log);
-  EXPECT_NE(read(log).find("8 cases selected (6 already done), 2 run"), std::string::npos) << read(log);
-  EXPECT_NE(read(log).find("2 unreadable or incomplete case files redone"), std::string::npos) << read(log);
+  EXPECT_NE(read(log).find("8 cases selected (5 already done), 3 run"), std::string::npos) << read(log);
+  EXPECT_NE(read(log).find("3 unreadable or incomplete journal records dropped"), std::string::npos) << read(log);
   EXPECT_NE(read(log).find("'index' is not a whole number"), std::string::npos) << read(log);
+  EXPECT_NE(read(log).find("torn last record"), std::string::npos) << read(log);
+  EXPECT_FALSE(fs::exists(out / "journal" / "done.jsonl.tmp.AbC123"));
   EXPECT_EQ(read(out / "results.csv"), ref);
   EXPECT_EQ(case_files(out).size(), 8u);
   fs::remove_all(dir);
@@ -313,9 +369,9 @@ TEST(Integrity, MergeRefusesAnInvalidCaseFileInsteadOfReadingPastIt) {
   const fs::path m = editable_batch(dir);
   const fs::path out = dir / "out", merged = dir / "merged", log = dir / "log";
   ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--quiet"}), 0);
-  write(first_case(out, 3), "{}");  // was a heap-buffer-overflow in write_tables under ASan
+  ASSERT_TRUE(edit_record(out, 3, "{}"));
   EXPECT_EQ(run({"merge", out.string(), "--out", merged.string()}, log), 2);
-  EXPECT_NE(read(log).find("1 invalid case file"), std::string::npos) << read(log);
+  EXPECT_NE(read(log).find("1 invalid journal record"), std::string::npos) << read(log);
   EXPECT_NE(read(log).find("'index' is not a whole number"), std::string::npos) << read(log);
   EXPECT_EQ(run({"merge", out.string(), "--out", (dir / "partial").string(), "--allow-partial"}, log), 0) << read(log);
   EXPECT_NE(read(log).find("warning"), std::string::npos) << read(log);
@@ -350,7 +406,7 @@ TEST(Integrity, MergeRefusesMissingForeignAndIncompleteShardsAndANonEmptyTarget)
   EXPECT_EQ(merge({s1, s2}, "m5") == 2 && merge({s1, s2, "--allow-partial"}, "m5") == 0, true) << read(log);
   EXPECT_NE(read(log).find("warning"), std::string::npos);
   // Leftover temporaries are not copied; a non-empty target is refused.
-  write(fs::path(s3) / "cases" / "000002-a.json.tmp.Zx81Qa", "{");
+  write(fs::path(s3) / "journal" / "done.jsonl.tmp.Zx81Qa", "{");
   write(fs::path(s3) / "sweeps" / "000003-b.csv.tmp.Zx81Qa", "x");
   EXPECT_EQ(merge({s1, s2, s3}, "m6"), 0) << read(log);
   for (const auto& e : fs::recursive_directory_iterator(dir / "m6"))
@@ -358,7 +414,7 @@ TEST(Integrity, MergeRefusesMissingForeignAndIncompleteShardsAndANonEmptyTarget)
   EXPECT_EQ(merge({s1, s2, s3}, "m6"), 2);
   EXPECT_NE(read(log).find("is not empty"), std::string::npos) << read(log);
   // A shard that lost a case file.
-  fs::remove(first_case(s2, 1));
+  ASSERT_TRUE(edit_record(s2, 1, ""));
   EXPECT_EQ(merge({s1, s2, s3}, "m7"), 2);
   EXPECT_NE(read(log).find("holds 21 of its 22 cases"), std::string::npos) << read(log);
   fs::remove_all(dir);
@@ -479,7 +535,7 @@ TEST(Integrity, ResultFilesRecordTheOverrides) {
   ASSERT_EQ(run({"batch", m.string(), "--out", (dir / "out").string(), "--quiet"}), 0);
   const auto files = case_files(dir / "out");
   ASSERT_EQ(files.size(), 1u);
-  EXPECT_NE(files.begin()->second.find("\"overrides\": [\n  \"drive.blade_height=12 mm\"\n ]"), std::string::npos) << files.begin()->second;
+  EXPECT_NE(files.begin()->second.find("\"overrides\":[\"drive.blade_height=12 mm\"]"), std::string::npos) << files.begin()->second;
   fs::remove_all(dir);
   fs::remove(log);
 }
@@ -508,4 +564,113 @@ TEST(TypedData, TheDesignBlockReadsBackAsItWasWritten) {
   nlohmann::json missing = j;
   missing.erase("sinkage_m");
   EXPECT_THROW(screwprop::design_from_json(missing, back), nlohmann::json::exception);
+}
+
+// ---- Journals, worker processes and tables (issue 12 items 2 and 4, issue 13 item 5) ----
+
+namespace {
+// `n` Ipopt cases of some milliseconds each: long enough to be interrupted at -j 2.
+fs::path ipopt_batch(const fs::path& dir, int n) {
+  const fs::path m = dir / "ipopt.batch.yaml";
+  write(m, "name: ipopt\nstudies:\n  - name: opt\n    kind: optimize\n    problems: [" + std::string(SCREWPROP_SOURCE_DIR) +
+               "/problems/paper_maarco.yaml]\n    substrates: [snow]\n    solvers: [ipopt]\n    samples: {count: " + std::to_string(n) +
+               ", seed: 5, keys: {contact.mu_drive: [0.25, 0.45], contact.mu_substrate: [0.1, 0.3]}}\n");
+  return m;
+}
+}  // namespace
+
+TEST(Journal, IpoptCasesRunInWorkerProcessesThatStopOnSigtermAndResume) {
+  const fs::path dir = scratch("ipopt_workers");
+  const fs::path m = ipopt_batch(dir, 300), ref = dir / "ref", out = dir / "out", log = dir / "log";
+  ASSERT_EQ(run({"batch", m.string(), "--out", ref.string(), "-j", "2", "--quiet"}), 0);
+  // Two worker processes, each with its own journal.
+  EXPECT_TRUE(fs::exists(ref / "journal" / "p1.jsonl"));
+  EXPECT_TRUE(fs::exists(ref / "journal" / "p2.jsonl"));
+  EXPECT_EQ(case_files(ref).size(), 300u);
+  const pid_t pid = spawn({"batch", m.string(), "--out", out.string(), "-j", "2", "--quiet"});
+  wait_for_cases(out, 10);
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_NE(read(out / "summary.json").find("\"interrupted\": true"), std::string::npos);
+  const std::size_t done = case_files(out).size();
+  ASSERT_GE(done, 10u);
+  ASSERT_LT(done, 300u) << "the batch finished before the signal; make it longer";
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(case_files(out).size(), done) << "a worker process outlived its parent";
+  std::ifstream table(out / "results.csv");
+  std::size_t rows = 0;
+  for (std::string line; std::getline(table, line);) ++rows;
+  EXPECT_EQ(rows, done + 1);
+  ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "-j", "2", "--resume", "--quiet"}, log), 0) << read(log);
+  EXPECT_NE(read(log).find("300 cases selected (" + std::to_string(done) + " already done), " + std::to_string(300 - done) + " run"),
+            std::string::npos)
+      << read(log);
+  EXPECT_EQ(read(out / "results.csv"), read(ref / "results.csv"));
+  fs::remove_all(dir);
+}
+
+TEST(Journal, ASigkilledParentTakesItsWorkersWithItAndResumeRedoesNone) {
+  const fs::path dir = scratch("ipopt_kill");
+  const fs::path m = ipopt_batch(dir, 300), out = dir / "out", log = dir / "log";
+  const pid_t pid = spawn({"batch", m.string(), "--out", out.string(), "-j", "2", "--quiet"});
+  wait_for_cases(out, 10);
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, nullptr, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto before = case_files(out);
+  ASSERT_GE(before.size(), 10u);
+  ASSERT_LT(before.size(), 300u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(case_files(out).size(), before.size()) << "a worker process outlived its parent";
+  // The lock went with them: the resume runs at once.
+  ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--resume", "--quiet"}, log), 0) << read(log);
+  EXPECT_NE(read(log).find("(" + std::to_string(before.size()) + " already done)"), std::string::npos) << read(log);
+  const auto after = case_files(out);
+  EXPECT_EQ(after.size(), 300u);
+  for (const auto& [id, line] : before) EXPECT_EQ(after.at(id), line) << id << " was done twice";
+  fs::remove_all(dir);
+}
+
+TEST(Tables, ResultsCsvReadsIntoPandasWithANumericColumnPerInputAndOutput) {
+  const fs::path dir = scratch("pandas");
+  const fs::path out = dir / "out", log = dir / "log", script = dir / "check.py";
+  ASSERT_EQ(run({"batch", kData + "mixed.batch.yaml", "--out", out.string(), "--quiet"}), 3);
+  // pandas with no post-processing: inputs in SI (their unit in the name), outputs as numbers, no JSON cells.
+  write(script, R"(import sys, pandas as pd
+t = pd.read_csv(sys.argv[1], float_precision="round_trip")
+numeric = ["index", "drive.ballast_diameter_m", "drive.blade_height_m", "rover.payload_kg", "max_payload_kg",
+           "utilization", "tau_max_pa", "fails", "design.blade_height_m", "iterations", "best_max_payload_kg", "points"]
+wrong = [c for c in numeric if c not in t or not pd.api.types.is_numeric_dtype(t[c])]
+assert not wrong, ("not numeric columns", wrong, list(t.columns))
+assert not any(c in t for c in ("outputs", "parameters", "primary_value")), list(t.columns)
+assert not any(isinstance(v, str) and v.startswith("{") for v in t.values.ravel()), "a JSON cell"
+g = t[t.study == "grid"]
+assert sorted(set(g["drive.blade_height_m"].round(12))) == [0.0045, 0.009, 0.027], sorted(set(g["drive.blade_height_m"]))
+assert sorted(set(g["drive.ballast_diameter_m"].round(12))) == [0.024, 0.064, 0.104, 0.144], sorted(set(g["drive.ballast_diameter_m"]))
+assert set(t[t.study == "options"]["model.sinkage_reference"]) == {"ballast", "blade_tip"}
+assert t[t.kind == "check"]["fails"].isin([0, 1]).all()
+r = g.iloc[5]
+print(r["substrate"], repr(r["drive.ballast_diameter_m"]), repr(r["drive.blade_height_m"]), repr(r["max_payload_kg"]))
+)");
+  ASSERT_EQ(std::system(("/usr/bin/python3 '" + script.string() + "' '" + (out / "results.csv").string() + "' >'" + log.string() + "' 2>&1").c_str()), 0)
+      << read(log);
+  // The same design through `screwprop payload`, an independent path (the parser and the scalar model).
+  std::istringstream row(read(log));
+  std::string substrate;
+  double d = 0, h = 0, payload = 0;
+  ASSERT_TRUE(row >> substrate >> d >> h >> payload) << read(log);
+  const fs::path json = dir / "payload.json";
+  ASSERT_EQ(run({"payload", std::string(SCREWPROP_SOURCE_DIR) + "/problems/paper_maarco.yaml", "--substrate", substrate, "--set",
+                 "drive.ballast_diameter=" + fmt_double(d), "--set", "drive.blade_height=" + fmt_double(h), "--json"},
+                json),
+            0)
+      << read(json);
+  const std::string text = read(json);
+  const auto at = text.find("\"max_payload_kg\": ");
+  ASSERT_NE(at, std::string::npos) << text;
+  EXPECT_EQ(std::strtod(text.c_str() + at + 18, nullptr), payload) << text;
+  fs::remove_all(dir);
 }
