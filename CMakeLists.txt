@@ -26,6 +26,7 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Boost 1.70 REQUIRED)
 find_package(SUNDIALS 6 REQUIRED COMPONENTS cvode)
+find_package(hwy REQUIRED)  # Google Highway: the SIMD kernel of model/design_batch (docs/performance.md)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 

@@ -31,9 +31,13 @@ find_package(Threads REQUIRED)
 
 screwprop_area(model
   SOURCES model/keys.cpp model/geometry.cpp model/stress.cpp model/check.cpp model/payload.cpp
-          model/terramechanics.cpp model/traction_curve.cpp model/design_batch.cpp
+          model/terramechanics.cpp model/traction_curve.cpp model/design_batch.cpp model/kernel/batch_kernel.cpp
   PUBLIC Eigen3::Eigen
-  PRIVATE fmt::fmt Boost::headers)
+  PRIVATE fmt::fmt Boost::headers hwy::hwy)
+# The kernel's own headers (src/model/kernel), and no FMA contraction in it: each lane keeps the scalar
+# reference's roundings (docs/performance.md).
+target_include_directories(screwprop_model PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+set_source_files_properties(model/kernel/batch_kernel.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 screwprop_area(optimize
   SOURCES optimize/solver.cpp optimize/ipopt_solver.cpp optimize/nlopt_solver.cpp optimize/design_problem.cpp
           optimize/design_optimizer.cpp

@@ -2,7 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <vector>
+
+#include "model/kernel/batch_kernel.hpp"
 
 namespace screwprop {
 
@@ -36,49 +41,255 @@ bool DesignBatch::design(std::size_t i, Vehicle& v, Substrate& s, std::string& w
   return true;
 }
 
-void payload_batch(const DesignBatch& batch, std::size_t first, std::size_t count, PayloadPoint* out) {
-  Vehicle v;
-  Substrate s;
-  for (std::size_t i = 0; i < count; ++i) {
-    PayloadPoint& p = out[i];
-    p = PayloadPoint{};
-    if (!batch.design(first + i, v, s, p.message)) {
-      p.invalid = true;
-      continue;
-    }
-    try {
-      p.payload = max_payload(v, s);
-    } catch (const DesignError& e) {
-      p.invalid = true;
-      p.message = e.what();
-    }
+namespace {
+
+// The scalar reference for one design of a batch.
+void payload_scalar(const DesignBatch& batch, std::size_t i, Vehicle& v, Substrate& s, PayloadPoint& p) {
+  p = PayloadPoint{};
+  if (!batch.design(i, v, s, p.message)) {
+    p.invalid = true;
+    return;
+  }
+  try {
+    p.payload = max_payload(v, s);
+  } catch (const DesignError& e) {
+    p.invalid = true;
+    p.message = e.what();
   }
 }
 
-void check_batch(const DesignBatch& batch, std::size_t first, std::size_t count, CheckPoint* out) {
+void check_scalar(const DesignBatch& batch, std::size_t i, Vehicle& v, Substrate& s, CheckPoint& p) {
+  p = CheckPoint{};
+  if (!batch.design(i, v, s, p.message)) {
+    p.invalid = true;
+    return;
+  }
+  try {
+    const CheckResult r = check_design(v, s);
+    p.fails = !r.limits_hold();
+    p.utilization = r.utilization;
+    p.tau_max = r.tau_max;
+    p.strength = r.strength;
+    p.sigma_at_max_shear = r.sigma_at_max_shear;
+    p.drive_mass = r.drive_mass;
+    p.normal_force = r.steady.normal_force;
+    p.motor_torque = r.steady.motor_torque;
+  } catch (const DesignError& e) {
+    p.invalid = true;
+    p.message = e.what();
+  }
+}
+
+// Which kernel input each batch key feeds, and the base value of every input (docs/performance.md).
+struct KernelPlan {
+  bool usable = false;
+  kernel::Options options;
+  double base[kernel::kInputs] = {};
+  int source[kernel::kInputs];  ///< the batch key that sets the input, or -1 (the base value)
+};
+
+KernelPlan kernel_plan(const DesignBatch& batch) {
+  KernelPlan plan;
+  std::fill(std::begin(plan.source), std::end(plan.source), -1);
+  const Vehicle& v = *batch.base;
+  const Substrate& sub = *batch.substrate;
+  // The tier has no kernel: its whole batch is scalar.
+  if (!batch.use_kernel || tier_on(v)) return plan;
+  const ModelOptions& o = v.options;
+  plan.options = {o.pitch_mode == PitchMode::fixed_angle, o.sinkage_reference == SinkageReference::ballast,
+                  o.load_sharing == LoadSharing::distributed, o.failure_criterion == FailureCriterion::paper,
+                  v.drive.mass_model == DriveMassModel::shell};
+  using namespace kernel;
+  const bool fixed_angle = plan.options.fixed_angle;
+  double* b = plan.base;
+  b[kBallastDiameter] = v.drive.ballast_diameter;
+  b[kBladeHeight] = v.drive.blade_height;
+  b[kPitch] = fixed_angle ? v.drive.pitch_angle : v.drive.pitch_length;
+  b[kLength] = v.drive.length;
+  b[kSinkage] = v.drive.sinkage;
+  b[kDriveMass] = v.drive.mass;
+  b[kShellThickness] = v.drive.shell_thickness;
+  b[kBladeThickness] = v.drive.blade_thickness;
+  b[kMaterialDensity] = v.drive.material_density;
+  b[kFittingsMass] = v.drive.fittings_mass;
+  b[kMuDrive] = v.contact.mu_drive;
+  b[kMuSubstrate] = v.contact.mu_substrate;
+  b[kCohesion] = sub.cohesion;
+  b[kFrictionAngle] = sub.friction_angle;
+  b[kDensity] = sub.density;
+  b[kPayload] = v.rover.payload;
+  // A vehicle key is known by the member its field names.
+  Vehicle probe = v;
+  const std::pair<const double*, int> members[] = {
+      {&probe.rover.payload, kPayload},
+      {&probe.drive.ballast_diameter, kBallastDiameter},
+      {&probe.drive.blade_height, kBladeHeight},
+      {&probe.drive.pitch_angle, fixed_angle ? kPitch : -2},
+      {&probe.drive.pitch_length, fixed_angle ? -2 : kPitch},
+      {&probe.drive.length, kLength},
+      {&probe.drive.sinkage, kSinkage},
+      {&probe.drive.mass, kDriveMass},
+      {&probe.drive.shell_thickness, kShellThickness},
+      {&probe.drive.blade_thickness, kBladeThickness},
+      {&probe.drive.material_density, kMaterialDensity},
+      {&probe.drive.fittings_mass, kFittingsMass},
+      {&probe.contact.mu_drive, kMuDrive},
+      {&probe.contact.mu_substrate, kMuSubstrate},
+      // Inputs of the transient model or of the tier only: no part of check or payload without the tier.
+      {&probe.rover.half_track, -2},
+      {&probe.rover.yaw_inertia, -2},
+      {&probe.drive.inertia, -2},
+      {&probe.options.max_slip, -2},
+  };
+  for (std::size_t k = 0; k < batch.keys.size(); ++k) {
+    const BatchKey& key = batch.keys[k];
+    int input = -1;
+    if (key.vehicle) {
+      const double* member = &key.vehicle->field(probe);
+      for (const auto& [m, in] : members)
+        if (m == member) input = in;
+    } else {
+      const std::string_view name = key.substrate->spec.key;
+      if (name == "cohesion") input = kCohesion;
+      else if (name == "friction_angle") input = kFrictionAngle;
+      else if (name == "density") input = kDensity;
+      else input = -2;  // the Bekker and Janosi values: the tier's
+    }
+    if (input == -1) return plan;  // a key the kernel does not know (the drawbar pull turns the tier on)
+    if (input >= 0) plan.source[input] = static_cast<int>(k);
+  }
+  plan.usable = true;
+  return plan;
+}
+
+// Designs per block of the kernel's input arrays.
+constexpr std::size_t kBlock = 512;
+static_assert(kBlock % kernel::kBlockMultiple == 0);
+
+// One block's inputs as the kernel reads them, and which designs pass their keys' range checks.
+struct BlockInputs {
+  std::vector<double> values[kernel::kInputs];
+  std::vector<char> valid;
+  const double* pointers[kernel::kInputs];
+  BlockInputs() {
+    for (int k = 0; k < kernel::kInputs; ++k) {
+      values[k].resize(kBlock);
+      pointers[k] = values[k].data();
+    }
+    valid.resize(kBlock);
+  }
+  // Designs [first, first + n) of the batch; returns n rounded up to kBlockMultiple (padded with the last).
+  std::size_t fill(const DesignBatch& batch, const KernelPlan& plan, std::size_t first, std::size_t n) {
+    const std::size_t padded = (n + kernel::kBlockMultiple - 1) / kernel::kBlockMultiple * kernel::kBlockMultiple;
+    for (int k = 0; k < kernel::kInputs; ++k) {
+      double* x = values[k].data();
+      if (plan.source[k] < 0) {
+        std::fill(x, x + padded, plan.base[k]);
+      } else {
+        const double* src = batch.values[static_cast<std::size_t>(plan.source[k])] + first;
+        std::copy(src, src + n, x);
+        std::fill(x + n, x + padded, src[n - 1]);
+      }
+    }
+    std::fill(valid.begin(), valid.begin() + static_cast<std::ptrdiff_t>(n), 1);
+    for (std::size_t k = 0; k < batch.keys.size(); ++k) {
+      const KeySpec& spec = batch.keys[k].spec();
+      const double* src = batch.values[k] + first;
+      for (std::size_t j = 0; j < n; ++j)
+        if (!(std::isfinite(src[j]) && in_range(spec, src[j]))) valid[j] = 0;
+    }
+    return padded;
+  }
+};
+
+}  // namespace
+
+const char* batch_kernel_target() { return kernel::dispatch_target_name(); }
+
+void payload_batch(const DesignBatch& batch, std::size_t first, std::size_t count, PayloadPoint* out,
+                   BatchStats* stats) {
   Vehicle v;
   Substrate s;
-  for (std::size_t i = 0; i < count; ++i) {
-    CheckPoint& p = out[i];
-    p = CheckPoint{};
-    if (!batch.design(first + i, v, s, p.message)) {
-      p.invalid = true;
-      continue;
+  BatchStats local;
+  const KernelPlan plan = kernel_plan(batch);
+  if (!plan.usable) {
+    for (std::size_t i = 0; i < count; ++i) payload_scalar(batch, first + i, v, s, out[i]);
+    local.scalar = count;
+  } else {
+    BlockInputs in;
+    std::vector<double> lanes(4 * kBlock);
+    const kernel::PayloadLanes res{lanes.data(), lanes.data() + kBlock, lanes.data() + 2 * kBlock,
+                                   lanes.data() + 3 * kBlock};
+    for (std::size_t b0 = 0; b0 < count; b0 += kBlock) {
+      const std::size_t n = std::min(kBlock, count - b0);
+      const std::size_t padded = in.fill(batch, plan, first + b0, n);
+      kernel::payload_lanes(plan.options, in.pointers, padded, res);
+      for (std::size_t j = 0; j < n; ++j) {
+        PayloadPoint& p = out[b0 + j];
+        const int code = static_cast<int>(res.code[j]);
+        if (!in.valid[j] || code == kernel::kUndecided) {
+          payload_scalar(batch, first + b0 + j, v, s, p);
+          ++local.scalar;
+          continue;
+        }
+        ++local.kernel;
+        p = PayloadPoint{};
+        p.payload.status = code == kernel::kOk ? PayloadStatus::ok
+                           : code == kernel::kInfeasible ? PayloadStatus::infeasible
+                                                         : PayloadStatus::unbounded;
+        p.payload.max_payload = code == kernel::kInfeasible ? 0.0 : res.max_payload[j];
+        p.payload.utilization_at_max = res.utilization[j];
+        p.payload.evaluations = static_cast<int>(res.evaluations[j]);
+      }
     }
-    try {
-      const CheckResult r = check_design(v, s);
-      p.fails = !r.limits_hold();
-      p.utilization = r.utilization;
-      p.tau_max = r.tau_max;
-      p.strength = r.strength;
-      p.sigma_at_max_shear = r.sigma_at_max_shear;
-      p.drive_mass = r.drive_mass;
-      p.normal_force = r.steady.normal_force;
-      p.motor_torque = r.steady.motor_torque;
-    } catch (const DesignError& e) {
-      p.invalid = true;
-      p.message = e.what();
+  }
+  if (stats) {
+    stats->kernel += local.kernel;
+    stats->scalar += local.scalar;
+  }
+}
+
+void check_batch(const DesignBatch& batch, std::size_t first, std::size_t count, CheckPoint* out, BatchStats* stats) {
+  Vehicle v;
+  Substrate s;
+  BatchStats local;
+  const KernelPlan plan = kernel_plan(batch);
+  if (!plan.usable) {
+    for (std::size_t i = 0; i < count; ++i) check_scalar(batch, first + i, v, s, out[i]);
+    local.scalar = count;
+  } else {
+    BlockInputs in;
+    std::vector<double> lanes(9 * kBlock);
+    double* l = lanes.data();
+    const kernel::CheckLanes res{l, l + kBlock, l + 2 * kBlock, l + 3 * kBlock, l + 4 * kBlock,
+                                 l + 5 * kBlock, l + 6 * kBlock, l + 7 * kBlock, l + 8 * kBlock};
+    for (std::size_t b0 = 0; b0 < count; b0 += kBlock) {
+      const std::size_t n = std::min(kBlock, count - b0);
+      const std::size_t padded = in.fill(batch, plan, first + b0, n);
+      kernel::check_lanes(plan.options, in.pointers, padded, res);
+      for (std::size_t j = 0; j < n; ++j) {
+        CheckPoint& p = out[b0 + j];
+        if (!in.valid[j] || static_cast<int>(res.code[j]) == kernel::kUndecided) {
+          check_scalar(batch, first + b0 + j, v, s, p);
+          ++local.scalar;
+          continue;
+        }
+        ++local.kernel;
+        p = CheckPoint{};
+        p.fails = res.fails[j] != 0;
+        p.utilization = res.utilization[j];
+        p.tau_max = res.tau_max[j];
+        p.strength = res.strength[j];
+        p.sigma_at_max_shear = res.sigma_at_max_shear[j];
+        p.drive_mass = res.drive_mass[j];
+        p.normal_force = res.normal_force[j];
+        p.motor_torque = res.motor_torque[j];
+      }
     }
+  }
+  if (stats) {
+    stats->kernel += local.kernel;
+    stats->scalar += local.scalar;
   }
 }
 

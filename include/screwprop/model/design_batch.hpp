@@ -32,6 +32,8 @@ struct DesignBatch {
   std::span<const BatchKey> keys;
   std::span<const double* const> values;  ///< one array of `size` values per key
   std::size_t size = 0;
+  /// false: every design through the scalar functions (the reference the kernel is tested against).
+  bool use_kernel = true;
 
   /// Design i as a vehicle and substrate; false with `why` when a value is outside its key's range.
   bool design(std::size_t i, Vehicle& v, Substrate& s, std::string& why) const;
@@ -58,9 +60,22 @@ struct CheckPoint {
   double motor_torque = 0;         ///< tau per drive, eq 50 [N m]
 };
 
-/// max_payload of designs [first, first + count) of the batch into out[0 .. count).
-void payload_batch(const DesignBatch& batch, std::size_t first, std::size_t count, PayloadPoint* out);
+/// How a batch call's designs were answered (docs/performance.md, the fallback rules).
+struct BatchStats {
+  std::size_t kernel = 0;  ///< decided by the SIMD kernel
+  std::size_t scalar = 0;  ///< by the scalar functions: out of the kernel's reach, or undecided by it
+};
+
+/// max_payload of designs [first, first + count) of the batch into out[0 .. count). Without the
+/// terramechanics tier the SIMD kernel answers (PayloadResult::evaluations then counts its own margin
+/// evaluations); every status, maximum payload and utilisation equals the scalar one to rounding.
+void payload_batch(const DesignBatch& batch, std::size_t first, std::size_t count, PayloadPoint* out,
+                   BatchStats* stats = nullptr);
 /// check_design (at each design's own rover.payload) of designs [first, first + count) into out[0 .. count).
-void check_batch(const DesignBatch& batch, std::size_t first, std::size_t count, CheckPoint* out);
+void check_batch(const DesignBatch& batch, std::size_t first, std::size_t count, CheckPoint* out,
+                 BatchStats* stats = nullptr);
+
+/// The instruction set the kernel runs on this machine now ("AVX3" is AVX-512, "AVX2", "SSE4", ...).
+const char* batch_kernel_target();
 
 }  // namespace screwprop

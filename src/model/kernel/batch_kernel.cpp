@@ -1,0 +1,464 @@
+// The lane-wise kernel of batch_kernel.hpp, compiled once per instruction set by Highway's foreach_target and
+// dispatched at run time (HWY_DYNAMIC_DISPATCH). Each function mirrors the scalar model operation for
+// operation (geometry.hpp, steady_state.hpp, stress.hpp, Eigen's computeDirect, payload.cpp) so that a lane
+// agrees with the scalar reference to rounding; this file is compiled without FMA contraction for the same
+// reason. A lane whose answer could differ from the scalar one (a domain edge, a sign within rounding of
+// zero, a non-finite value, a non-convex margin) is marked undecided and the scalar path takes the design.
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "model/kernel/batch_kernel.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+
+#include <hwy/contrib/math/math-inl.h>
+#include <hwy/highway.h>
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "model/kernel/batch_kernel.hpp"
+
+HWY_BEFORE_NAMESPACE();
+namespace screwprop::kernel {
+namespace HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+using D = hn::ScalableTag<double>;
+using V = hn::Vec<D>;
+using M = hn::Mask<D>;
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kG = 9.81;  // kGravity (parameters.hpp)
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// payload.cpp: the root tolerance's floor [kg], the iteration cap and the bracket's "unbounded" top.
+constexpr double kFloor = 1e-12;
+constexpr int kCap = 400;
+// Relative bands inside which a sign or a domain test could round the other way in the scalar code.
+constexpr double kSignBand = 1e-11;
+// Rounding error of a margin evaluation, in units of its terms (8 ulps).
+constexpr double kNoise = 8 * 2.220446049250313e-16;
+
+HWY_INLINE M Finite(D d, V x) { return hn::Lt(hn::Abs(x), hn::Set(d, kInf)); }
+
+// atan2(y, x) for y >= 0, as Eigen's computeRoots calls it (theta in [0, pi]).
+HWY_INLINE V Atan2Upper(D d, V y, V x) {
+  const V ax = hn::Abs(x);
+  const M y_small = hn::Le(y, ax);
+  const V num = hn::IfThenElse(y_small, y, ax), den = hn::IfThenElse(y_small, ax, y);
+  const V t = hn::Atan(d, hn::IfThenElse(hn::Gt(den, hn::Zero(d)), hn::Div(num, den), hn::Zero(d)));
+  V a = hn::IfThenElse(y_small, t, hn::Sub(hn::Set(d, kPi / 2), t));
+  a = hn::IfThenElse(hn::Lt(x, hn::Zero(d)), hn::Sub(hn::Set(d, kPi), a), a);
+  return a;
+}
+
+struct Segment {
+  V area, alpha, terms;  // terms: |R^2 alpha| + |d half_chord|, the size of the cancellation
+};
+
+// segment_area of geometry.hpp.
+HWY_INLINE Segment SegmentArea(D d, V R, V depth) {
+  const V ratio = hn::Div(depth, R);
+  const V one = hn::Set(d, 1.0);
+  V alpha = hn::Acos(d, hn::Min(hn::Max(ratio, hn::Neg(one)), one));
+  alpha = hn::IfThenElse(hn::Ge(ratio, one), hn::Zero(d), alpha);
+  alpha = hn::IfThenElse(hn::Le(ratio, hn::Neg(one)), hn::Set(d, kPi), alpha);
+  const V RR = hn::Mul(R, R);
+  const V chord2 = hn::Sub(RR, hn::Mul(depth, depth));
+  const V half_chord = hn::IfThenElseZero(hn::Gt(chord2, hn::Zero(d)), hn::Sqrt(hn::Max(chord2, hn::Zero(d))));
+  const V first = hn::Mul(RR, alpha), second = hn::Mul(depth, half_chord);
+  return {hn::Sub(first, second), alpha, hn::Add(hn::Abs(first), hn::Abs(second))};
+}
+
+// The lowest and highest eigenvalue of the symmetric tensor
+//   [m00 0 m02; 0 0 m12; m02 m12 m22]  (eq 60's pattern)
+// by Eigen's computeDirect (SelfAdjointEigenSolver.h), operation for operation; the terms in m(1,0) = 0 that
+// it adds are exact zeros and left out.
+HWY_INLINE void Eigen3(D d, V m00, V m02, V m12, V m22, V& lmin, V& lmax, V* spread = nullptr) {
+  const V zero = hn::Zero(d);
+  const V three = hn::Set(d, 3.0);
+  const V shift = hn::Div(hn::Add(m00, m22), three);  // trace / 3 (m11 = 0)
+  V a00 = hn::Sub(m00, shift), a11 = hn::Neg(shift), a22 = hn::Sub(m22, shift), a20 = m02, a21 = m12;
+  const V scale = hn::Max(hn::Max(hn::Max(hn::Abs(a00), hn::Abs(a11)), hn::Max(hn::Abs(a22), hn::Abs(a20))),
+                          hn::Abs(a21));
+  const M scaled = hn::Gt(scale, zero);
+  const V div = hn::IfThenElse(scaled, scale, hn::Set(d, 1.0));
+  a00 = hn::IfThenElse(scaled, hn::Div(a00, div), a00);
+  a11 = hn::IfThenElse(scaled, hn::Div(a11, div), a11);
+  a22 = hn::IfThenElse(scaled, hn::Div(a22, div), a22);
+  a20 = hn::IfThenElse(scaled, hn::Div(a20, div), a20);
+  a21 = hn::IfThenElse(scaled, hn::Div(a21, div), a21);
+  // computeRoots
+  const V inv3 = hn::Set(d, 1.0 / 3.0);
+  const V sqrt3 = hn::Set(d, std::sqrt(3.0));
+  const V c0 = hn::Sub(hn::Sub(hn::Mul(hn::Mul(a00, a11), a22), hn::Mul(hn::Mul(a00, a21), a21)),
+                       hn::Mul(hn::Mul(a11, a20), a20));
+  const V c1 = hn::Sub(hn::Add(hn::Sub(hn::Add(hn::Mul(a00, a11), hn::Mul(a00, a22)), hn::Mul(a20, a20)),
+                               hn::Mul(a11, a22)),
+                       hn::Mul(a21, a21));
+  const V c2 = hn::Add(hn::Add(a00, a11), a22);
+  const V c2_over_3 = hn::Mul(c2, inv3);
+  V a_over_3 = hn::Mul(hn::Sub(hn::Mul(c2, c2_over_3), c1), inv3);
+  a_over_3 = hn::IfThenElse(hn::Lt(a_over_3, zero), zero, a_over_3);
+  const V half_b = hn::Mul(
+      hn::Set(d, 0.5),
+      hn::Add(c0, hn::Mul(c2_over_3, hn::Sub(hn::Mul(hn::Mul(hn::Set(d, 2.0), c2_over_3), c2_over_3), c1))));
+  V q = hn::Sub(hn::Mul(hn::Mul(a_over_3, a_over_3), a_over_3), hn::Mul(half_b, half_b));
+  q = hn::IfThenElse(hn::Lt(q, zero), zero, q);
+  const V rho = hn::Sqrt(a_over_3);
+  const V theta = hn::Mul(Atan2Upper(d, hn::Sqrt(q), half_b), inv3);
+  const V cos_theta = hn::Cos(d, theta), sin_theta = hn::Sin(d, theta);
+  const V r0 = hn::Sub(c2_over_3, hn::Mul(rho, hn::Add(cos_theta, hn::Mul(sqrt3, sin_theta))));
+  const V r2 = hn::Add(c2_over_3, hn::Mul(hn::Mul(hn::Set(d, 2.0), rho), cos_theta));
+  lmin = hn::Add(hn::Mul(r0, scale), shift);
+  lmax = hn::Add(hn::Mul(r2, scale), shift);
+  // The closed form loses digits as two eigenvalues meet: q = a^3 - b^2 cancels, and theta moves by about
+  // eps a^1.5 / sqrt(q). `spread` is that sensitivity in units of eps (of the unscaled tensor).
+  if (spread) {
+    const V sq = hn::Sqrt(q);
+    const V a15 = hn::Mul(a_over_3, rho);
+    *spread = hn::Mul(scale, hn::Add(hn::Set(d, 4.0), hn::IfThenElse(hn::Gt(sq, zero), hn::Div(a15, sq), hn::Set(d, kInf))));
+  }
+}
+
+HWY_INLINE V Load(D d, const double* const* in, int k, std::size_t i) { return hn::LoadU(d, in[k] + i); }
+
+// Everything of one design that does not depend on the payload, and whether the lane may be decided here.
+struct Design {
+  M ok;  // false: the scalar path decides this lane
+  V mass_drive, sin_phi, cos_phi, den, share_blade, share_top, elements, area_wall, element_mass;
+  V mu1, mu2, intercept, slope, radius;
+};
+
+HWY_INLINE Design Prepare(D d, const Options& opt, const double* const* in, std::size_t i) {
+  const V zero = hn::Zero(d), one = hn::Set(d, 1.0), two = hn::Set(d, 2.0);
+  const V D_ = Load(d, in, kBallastDiameter, i), h = Load(d, in, kBladeHeight, i), pitch = Load(d, in, kPitch, i);
+  const V L = Load(d, in, kLength, i), s = Load(d, in, kSinkage, i);
+  Design g;
+  g.mu1 = Load(d, in, kMuDrive, i);
+  g.mu2 = Load(d, in, kMuSubstrate, i);
+  // geometry_problem (geometry.cpp): any lane outside the domain goes to the scalar path for its message.
+  auto positive = [&](V x) { return hn::And(hn::Gt(x, zero), Finite(d, x)); };
+  M ok = hn::And(hn::And(positive(D_), positive(h)), hn::And(positive(L), positive(s)));
+  if (opt.fixed_angle)
+    ok = hn::And(ok, hn::And(hn::Gt(pitch, zero), hn::Lt(pitch, hn::Set(d, kPi / 2))));
+  else
+    ok = hn::And(ok, positive(pitch));
+  const V Rb = hn::Div(D_, two);
+  const V r = hn::Add(Rb, h);  // tip_radius: D / 2 + h
+  if (!opt.ballast_reference) ok = hn::And(ok, hn::Lt(h, s));
+  const V depth = hn::Sub(opt.ballast_reference ? Rb : r, s);
+  ok = hn::And(ok, hn::Gt(depth, hn::Neg(Rb)));
+  // compute_geometry (geometry.hpp)
+  const V two_pi_r = hn::Mul(hn::Set(d, 2.0 * kPi), r);
+  V phi, P;
+  if (opt.fixed_angle) {
+    phi = pitch;
+    P = hn::Mul(two_pi_r, hn::Div(hn::Sin(d, pitch), hn::Cos(d, pitch)));  // 2 pi r tan(phi)
+  } else {
+    P = pitch;
+    phi = hn::Atan(d, hn::Div(pitch, two_pi_r));  // atan2(P, 2 pi r), both positive
+    // checked_geometry's (0, 90) deg test, with a band for the two atans' rounding
+    ok = hn::And(ok, hn::And(hn::Gt(phi, hn::Set(d, 1e-9)), hn::Lt(phi, hn::Set(d, kPi / 2 - 1e-9))));
+  }
+  g.sin_phi = hn::Sin(d, phi);
+  g.cos_phi = hn::Cos(d, phi);
+  g.radius = r;
+  // self_locking: mu1 tan(phi) >= 1, decided here only away from 1
+  const V lock = hn::Mul(g.mu1, hn::Div(g.sin_phi, g.cos_phi));
+  ok = hn::And(ok, hn::Lt(lock, hn::Set(d, 1.0 - 1e-9)));
+  const Segment tip = SegmentArea(d, r, depth), ballast = SegmentArea(d, Rb, depth);
+  const V area_blade = hn::Sub(tip.area, ballast.area);
+  const V area_ballast = hn::Mul(hn::Mul(hn::Mul(two, ballast.alpha), Rb), P);
+  g.area_wall = hn::Mul(hn::Mul(hn::Mul(two, tip.alpha), r), P);
+  const V volume = hn::Mul(area_blade, P);
+  g.elements = opt.distributed ? hn::Div(L, P) : one;
+  // "no substrate element": decided here only when the blade area is not a cancellation of its terms
+  const V terms = hn::Add(tip.terms, ballast.terms);
+  ok = hn::And(ok, hn::Gt(area_blade, hn::Mul(hn::Set(d, 1e-3), terms)));
+  ok = hn::And(ok, hn::And(hn::Gt(area_ballast, zero), hn::Gt(g.area_wall, zero)));
+  ok = hn::And(ok, hn::Gt(g.elements, zero));
+  // drive_mass (geometry.hpp)
+  if (opt.shell_mass) {
+    const V two_pi_rb = hn::Mul(hn::Set(d, 2.0 * kPi), Rb);
+    const V shell = hn::Mul(hn::Add(hn::Mul(two_pi_rb, L), hn::Mul(two_pi_rb, Rb)), Load(d, in, kShellThickness, i));
+    const V c = hn::Div(P, hn::Set(d, 2.0 * kPi));
+    const V cc = hn::Mul(c, c);
+    auto F = [&](V rho) {
+      const V q = hn::Sqrt(hn::Add(hn::Mul(rho, rho), cc));
+      return hn::Add(hn::Mul(rho, q), hn::Mul(cc, hn::Log(d, hn::Add(rho, q))));
+    };
+    const V turn = hn::Mul(hn::Set(d, kPi), hn::Sub(F(r), F(Rb)));
+    const V blade = hn::Mul(hn::Mul(hn::Div(L, P), turn), Load(d, in, kBladeThickness, i));
+    g.mass_drive = hn::Add(Load(d, in, kFittingsMass, i), hn::Mul(Load(d, in, kMaterialDensity, i), hn::Add(shell, blade)));
+  } else {
+    g.mass_drive = Load(d, in, kDriveMass, i);
+  }
+  g.den = hn::Sub(g.cos_phi, hn::Mul(g.mu1, g.sin_phi));
+  g.share_blade = hn::Mul(g.elements, area_blade);
+  g.share_top = hn::Mul(g.elements, area_ballast);
+  g.element_mass = hn::Mul(Load(d, in, kDensity, i), volume);
+  // strength_line (stress.hpp)
+  const V c = Load(d, in, kCohesion, i), phi_f = Load(d, in, kFrictionAngle, i);
+  const V sin_f = hn::Sin(d, phi_f), cos_f = hn::Cos(d, phi_f);
+  if (opt.paper_criterion) {
+    g.intercept = c;
+    g.slope = hn::Div(sin_f, cos_f);
+    // convexity (payload.cpp margin_form): b = (1 - k) / 2 >= 0, decided here only away from 45 deg
+    ok = hn::And(ok, hn::Lt(g.slope, hn::Set(d, 1.0 - 1e-9)));
+  } else {
+    g.intercept = hn::Mul(c, cos_f);
+    g.slope = sin_f;
+  }
+  ok = hn::And(ok, Finite(d, g.mass_drive));
+  g.ok = ok;
+  return g;
+}
+
+struct Tensor {
+  V m00, m02, m12, m22;
+};
+
+// element_stresses (stress.hpp) at drive load W with N from eq 51 (steady_normal_force).
+HWY_INLINE Tensor TensorAtLoad(D d, const Design& g, V W) {
+  const V two = hn::Set(d, 2.0);
+  const V N = hn::Div(hn::Mul(hn::Mul(g.mu1, W), g.sin_phi), g.den);
+  const V sigma_blade = hn::Div(N, g.share_blade);
+  const V tau_blade = hn::Div(hn::Mul(g.mu1, N), g.share_blade);
+  const V sigma_ballast = hn::Div(W, g.share_top);
+  const V tau_ballast = hn::Div(hn::Mul(g.mu1, W), g.share_top);
+  const V wall_force = hn::Add(hn::Div(W, g.elements), hn::Mul(g.element_mass, hn::Set(d, kG)));
+  const V sigma_wall = hn::Div(wall_force, g.area_wall);
+  const V tau_wall = hn::Mul(g.mu2, sigma_wall);
+  const V sigma_gw = hn::Div(hn::Add(sigma_ballast, sigma_wall), two);
+  const V tau_1w = hn::Div(hn::Add(tau_ballast, tau_wall), two);
+  return {hn::Neg(sigma_blade), tau_1w, tau_blade, hn::Neg(sigma_gw)};
+}
+
+// drive_load(rover_mass(payload, m_HD)) = (m_cc + 2 m_HD) g / 2
+HWY_INLINE V DriveLoad(D d, const Design& g, V payload) {
+  return hn::Div(hn::Mul(hn::Add(payload, hn::Mul(hn::Set(d, 2.0), g.mass_drive)), hn::Set(d, kG)), hn::Set(d, 2.0));
+}
+
+struct Margin {
+  V value, tau_max, sigma_ms, strength, terms;
+  V noise;  // the rounding error the margin may carry [Pa]
+};
+
+// safety_margin with SF = 1 (stress.hpp): (l3 - l1)/2 - (intercept - slope (l3 + l1)/2).
+HWY_INLINE Margin MarginOf(D d, const Design& g, V lmin, V lmax, V spread) {
+  const V two = hn::Set(d, 2.0);
+  Margin m;
+  m.tau_max = hn::Div(hn::Sub(lmax, lmin), two);
+  m.sigma_ms = hn::Div(hn::Add(lmax, lmin), two);
+  const V lost = hn::Mul(m.sigma_ms, g.slope);
+  m.strength = hn::Sub(g.intercept, lost);
+  m.value = hn::Sub(hn::Mul(hn::Set(d, 1.0), m.tau_max), m.strength);
+  // The size of what the margin is a difference of: its rounding error is a few ulps of this.
+  m.terms = hn::Add(hn::Add(hn::Add(hn::Abs(m.tau_max), hn::Abs(g.intercept)), hn::Abs(lost)),
+                    hn::Add(hn::Abs(lmin), hn::Abs(lmax)));
+  m.noise = hn::Mul(hn::Set(d, kNoise), hn::Add(m.terms, hn::Mul(hn::Add(hn::Set(d, 1.0), hn::Abs(g.slope)), spread)));
+  return m;
+}
+
+HWY_INLINE Margin MarginAtPayload(D d, const Design& g, V payload) {
+  const Tensor t = TensorAtLoad(d, g, DriveLoad(d, g, payload));
+  V lmin, lmax, spread;
+  Eigen3(d, t.m00, t.m02, t.m12, t.m22, lmin, lmax, &spread);
+  return MarginOf(d, g, lmin, lmax, spread);
+}
+
+// utilization (stress.cpp): tau_max / strength, +inf when the strength is not positive.
+HWY_INLINE V Utilization(D d, const Margin& m) {
+  return hn::IfThenElse(hn::Le(m.strength, hn::Zero(d)), hn::Set(d, kInf), hn::Div(m.tau_max, m.strength));
+}
+
+// The strength is a difference: U is decided here only when it does not cancel.
+HWY_INLINE M StrengthWellConditioned(D d, const Design& g, const Margin& m) {
+  const V size = hn::Add(hn::Abs(g.intercept), hn::Abs(hn::Mul(m.sigma_ms, g.slope)));
+  return hn::Gt(hn::Abs(m.strength), hn::Mul(hn::Set(d, 1e-3), size));
+}
+
+void PayloadKernel(const Options& opt, const double* const* in, std::size_t n, const PayloadLanes& out) {
+  const D d;
+  const std::size_t N = hn::Lanes(d);
+  const V zero = hn::Zero(d), one = hn::Set(d, 1.0), half = hn::Set(d, 0.5);
+  const V band = hn::Set(d, kSignBand);
+  for (std::size_t i = 0; i < n; i += N) {
+    const Design g = Prepare(d, opt, in, i);
+    M undecided = hn::Not(g.ok);
+    V evaluations = hn::Set(d, 3.0);
+    // element_payload_limit (payload.cpp): the margin along the payload, its asymptotic slope from the
+    // tensor's slope per kg, infeasible when it fails empty.
+    const V W0 = DriveLoad(d, g, zero), W1 = DriveLoad(d, g, one);
+    const Tensor t0 = TensorAtLoad(d, g, W0), t1 = TensorAtLoad(d, g, W1);
+    V smin, smax;
+    Eigen3(d, hn::Sub(t1.m00, t0.m00), hn::Sub(t1.m02, t0.m02), hn::Sub(t1.m12, t0.m12), hn::Sub(t1.m22, t0.m22), smin,
+           smax);
+    const V form_a = hn::Div(hn::Add(one, g.slope), hn::Set(d, 2.0));
+    const V form_b = hn::Div(hn::Sub(one, g.slope), hn::Set(d, 2.0));
+    const V slope_margin = hn::Sub(hn::Mul(form_a, smax), hn::Mul(form_b, smin));
+    const V slope_size = hn::Add(hn::Abs(hn::Mul(form_a, smax)), hn::Abs(hn::Mul(form_b, smin)));
+    V l0min, l0max, spread0;
+    Eigen3(d, t0.m00, t0.m02, t0.m12, t0.m22, l0min, l0max, &spread0);
+    const Margin f0 = MarginOf(d, g, l0min, l0max, spread0);
+    undecided = hn::Or(undecided, hn::Not(Finite(d, f0.value)));
+    undecided = hn::Or(undecided, hn::Le(hn::Abs(f0.value), hn::Max(hn::Mul(band, f0.terms), hn::Mul(hn::Set(d, 4.0), f0.noise))));
+    const M infeasible = hn::AndNot(undecided, hn::Ge(f0.value, zero));
+    undecided = hn::Or(undecided, hn::AndNot(infeasible, hn::Not(Finite(d, slope_margin))));
+    undecided = hn::Or(undecided, hn::AndNot(infeasible, hn::Le(hn::Abs(slope_margin), hn::Mul(band, slope_size))));
+    M unbounded = hn::AndNot(hn::Or(undecided, infeasible), hn::Le(slope_margin, zero));
+    // Lanes still searching: bracket by x4 from 1 kg (payload.cpp first_failure).
+    M active = hn::Not(hn::Or(hn::Or(undecided, infeasible), unbounded));
+    V lo = zero, flo = f0.value, hi = one;
+    Margin fh = MarginAtPayload(d, g, hi);
+    evaluations = hn::Add(evaluations, hn::IfThenElseZero(active, one));
+    for (int it = 0;; ++it) {
+      undecided = hn::Or(undecided, hn::And(active, hn::Not(Finite(d, fh.value))));
+      active = hn::AndNot(undecided, active);
+      const M grow = hn::And(active, hn::Lt(fh.value, zero));
+      if (hn::AllFalse(d, grow)) break;
+      lo = hn::IfThenElse(grow, hi, lo);
+      flo = hn::IfThenElse(grow, fh.value, flo);
+      hi = hn::IfThenElse(grow, hn::Mul(hi, hn::Set(d, 4.0)), hi);
+      // Above 1e15 kg the scalar search says unbounded; near it, the scalar path decides.
+      const M top = hn::And(grow, hn::Gt(hi, hn::Set(d, 1e14)));
+      undecided = hn::Or(undecided, top);
+      active = hn::AndNot(top, active);
+      const Margin f = MarginAtPayload(d, g, hi);
+      const M grown = hn::AndNot(top, grow);
+      evaluations = hn::Add(evaluations, hn::IfThenElseZero(grown, one));
+      fh.value = hn::IfThenElse(grown, f.value, fh.value);
+      if (it > kCap) {
+        undecided = hn::Or(undecided, active);
+        active = hn::And(active, hn::Not(active));
+      }
+    }
+    // Root of the margin in [lo, hi], flo < 0 <= fhi: Anderson-Bjorck regula falsi, a bisection whenever
+    // the bracket has not halved in three steps, and steps pushed half a tolerance inside the ends so the
+    // bracket closes to TOMS 748's tolerance |hi - lo| <= max(1e-12 kg, 4e-16 hi). lo always fails-free
+    // (f < 0), so it is the answer, like the scalar search's step back to the failing-free side.
+    V a = lo, fa = flo, b = hi, fb = fh.value;
+    V side = zero;  // +1: the last step moved b, -1: it moved a
+    V width_ref = hn::Sub(b, a);
+    const V floor = hn::Set(d, kFloor), rel = hn::Set(d, 4e-16);
+    for (int it = 0;; ++it) {
+      const V tol = hn::Max(floor, hn::Mul(rel, hn::Abs(b)));
+      active = hn::AndNot(hn::Le(hn::Sub(b, a), tol), active);
+      if (hn::AllFalse(d, active)) break;
+      if (it >= kCap) {
+        undecided = hn::Or(undecided, active);
+        break;
+      }
+      const V w = hn::Sub(b, a);
+      V x = hn::Sub(a, hn::Mul(fa, hn::Div(w, hn::Sub(fb, fa))));
+      const bool check_width = it % 3 == 2;
+      M bisect = hn::Not(hn::And(hn::Gt(x, a), hn::Lt(x, b)));
+      if (check_width) {
+        bisect = hn::Or(bisect, hn::Gt(w, hn::Mul(half, width_ref)));
+        width_ref = w;
+      }
+      x = hn::IfThenElse(bisect, hn::Add(a, hn::Mul(half, w)), x);
+      const V nudge = hn::Mul(half, tol);
+      x = hn::Max(x, hn::Add(a, nudge));
+      x = hn::Min(x, hn::Sub(b, nudge));
+      const Margin f = MarginAtPayload(d, g, x);
+      evaluations = hn::Add(evaluations, hn::IfThenElseZero(active, one));
+      undecided = hn::Or(undecided, hn::And(active, hn::Not(Finite(d, f.value))));
+      active = hn::AndNot(undecided, active);
+      const M fails = hn::And(active, hn::Ge(f.value, zero));
+      const M holds = hn::AndNot(fails, active);
+      // Anderson-Bjorck: when the same end moves twice, scale the other end's value down.
+      const M again_b = hn::And(fails, hn::Gt(side, zero));
+      const M again_a = hn::And(holds, hn::Lt(side, zero));
+      V mb = hn::Sub(one, hn::Div(f.value, fb));
+      mb = hn::IfThenElse(hn::Gt(mb, zero), mb, half);
+      V ma = hn::Sub(one, hn::Div(f.value, fa));
+      ma = hn::IfThenElse(hn::Gt(ma, zero), ma, half);
+      fa = hn::IfThenElse(again_b, hn::Mul(fa, mb), fa);
+      fb = hn::IfThenElse(again_a, hn::Mul(fb, ma), fb);
+      b = hn::IfThenElse(fails, x, b);
+      fb = hn::IfThenElse(fails, f.value, fb);
+      a = hn::IfThenElse(holds, x, a);
+      fa = hn::IfThenElse(holds, f.value, fa);
+      side = hn::IfThenElse(fails, one, hn::IfThenElse(holds, hn::Neg(one), side));
+    }
+    const M found = hn::Not(hn::Or(hn::Or(undecided, infeasible), unbounded));
+    const V m_star = hn::IfThenElseZero(found, a);
+    const Margin at = MarginAtPayload(d, g, m_star);
+    const V u = Utilization(d, at);
+    undecided = hn::Or(undecided, hn::And(found, hn::Not(StrengthWellConditioned(d, g, at))));
+    // Where rounding moves the root: a margin that rounds by kNoise ulps of its terms, over its slope at the
+    // root (at least the secant slope -f(0) / m* of a convex margin). Roots that rounding could move by
+    // more than a quarter of the agreement asked (1e-12 relative) are the scalar path's, and so are
+    // utilisations whose strength is too small beside those terms.
+    const V noise = at.noise;
+    const V secant = hn::Div(hn::Neg(f0.value), hn::Max(m_star, hn::Set(d, 1e-300)));
+    const V spread = hn::Div(noise, secant);
+    const M root_ill = hn::Gt(spread, hn::Add(hn::Mul(hn::Set(d, 2.5e-13), m_star), hn::Set(d, 2.5e-13)));
+    const M u_ill = hn::Gt(noise, hn::Mul(hn::Set(d, 2.5e-13), hn::Abs(at.strength)));
+    undecided = hn::Or(undecided, hn::And(found, hn::Or(root_ill, u_ill)));
+    V code = hn::IfThenElse(infeasible, hn::Set(d, kInfeasible), hn::Set(d, kOk));
+    code = hn::IfThenElse(unbounded, hn::Set(d, kUnbounded), code);
+    code = hn::IfThenElse(undecided, hn::Set(d, kUndecided), code);
+    hn::StoreU(code, d, out.code + i);
+    hn::StoreU(hn::IfThenElse(unbounded, hn::Set(d, kInf), m_star), d, out.max_payload + i);
+    hn::StoreU(hn::IfThenElseZero(found, u), d, out.utilization + i);
+    hn::StoreU(evaluations, d, out.evaluations + i);
+  }
+}
+
+void CheckKernel(const Options& opt, const double* const* in, std::size_t n, const CheckLanes& out) {
+  const D d;
+  const std::size_t N = hn::Lanes(d);
+  for (std::size_t i = 0; i < n; i += N) {
+    const Design g = Prepare(d, opt, in, i);
+    M undecided = hn::Not(g.ok);
+    const V W = DriveLoad(d, g, Load(d, in, kPayload, i));
+    const Tensor t = TensorAtLoad(d, g, W);
+    V lmin, lmax, spread;
+    Eigen3(d, t.m00, t.m02, t.m12, t.m22, lmin, lmax, &spread);
+    const Margin m = MarginOf(d, g, lmin, lmax, spread);
+    const V N_ = hn::Div(hn::Mul(hn::Mul(g.mu1, W), g.sin_phi), g.den);
+    const V torque = hn::Div(hn::Mul(g.radius, N_), g.sin_phi);  // eq 50: r N / sin(phi)
+    undecided = hn::Or(undecided, hn::Not(hn::And(Finite(d, m.value), hn::And(Finite(d, torque), Finite(d, W)))));
+    undecided = hn::Or(undecided, hn::Le(hn::Abs(m.value), hn::Max(hn::Mul(hn::Set(d, kSignBand), m.terms),
+                                                                    hn::Mul(hn::Set(d, 4.0), m.noise))));
+    undecided = hn::Or(undecided, hn::Not(StrengthWellConditioned(d, g, m)));
+    // the check's stresses to 1e-12 of their size: not where the eigenvalues' closed form loses digits
+    undecided = hn::Or(undecided, hn::Gt(m.noise, hn::Mul(hn::Set(d, 2.5e-13), m.terms)));
+    hn::StoreU(hn::IfThenElse(undecided, hn::Set(d, kUndecided), hn::Zero(d)), d, out.code + i);
+    hn::StoreU(hn::IfThenElseZero(hn::Ge(m.value, hn::Zero(d)), hn::Set(d, 1.0)), d, out.fails + i);
+    hn::StoreU(Utilization(d, m), d, out.utilization + i);
+    hn::StoreU(m.tau_max, d, out.tau_max + i);
+    hn::StoreU(m.strength, d, out.strength + i);
+    hn::StoreU(m.sigma_ms, d, out.sigma_at_max_shear + i);
+    hn::StoreU(g.mass_drive, d, out.drive_mass + i);
+    hn::StoreU(N_, d, out.normal_force + i);
+    hn::StoreU(torque, d, out.motor_torque + i);
+  }
+}
+
+int64_t ThisTarget() { return HWY_TARGET; }
+
+}  // namespace HWY_NAMESPACE
+}  // namespace screwprop::kernel
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace screwprop::kernel {
+
+HWY_EXPORT(PayloadKernel);
+HWY_EXPORT(CheckKernel);
+HWY_EXPORT(ThisTarget);
+
+void payload_lanes(const Options& opt, const double* const* in, std::size_t n, const PayloadLanes& out) {
+  HWY_DYNAMIC_DISPATCH(PayloadKernel)(opt, in, n, out);
+}
+
+void check_lanes(const Options& opt, const double* const* in, std::size_t n, const CheckLanes& out) {
+  HWY_DYNAMIC_DISPATCH(CheckKernel)(opt, in, n, out);
+}
+
+const char* dispatch_target_name() { return hwy::TargetName(HWY_DYNAMIC_DISPATCH(ThisTarget)()); }
+
+}  // namespace screwprop::kernel
+#endif
