@@ -10,3 +10,5 @@ target_link_libraries(replay_benchmark PRIVATE screwprop_lib benchmark::benchmar
 add_executable(batch_benchmark batch_benchmark.cpp)
 target_link_libraries(batch_benchmark PRIVATE screwprop_lib benchmark::benchmark)
 target_compile_definitions(batch_benchmark PRIVATE SCREWPROP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_executable(kernel_benchmark kernel_benchmark.cpp)
+target_link_libraries(kernel_benchmark PRIVATE screwprop_lib benchmark::benchmark hwy::hwy)

@@ -233,7 +233,9 @@ void payload_batch(const DesignBatch& batch, std::size_t first, std::size_t coun
           continue;
         }
         ++local.kernel;
-        p = PayloadPoint{};
+        p.invalid = false;
+        p.message.clear();
+        p.payload = PayloadResult{};
         p.payload.status = code == kernel::kOk ? PayloadStatus::ok
                            : code == kernel::kInfeasible ? PayloadStatus::infeasible
                                                          : PayloadStatus::unbounded;
@@ -275,7 +277,8 @@ void check_batch(const DesignBatch& batch, std::size_t first, std::size_t count,
           continue;
         }
         ++local.kernel;
-        p = CheckPoint{};
+        p.invalid = false;
+        p.message.clear();
         p.fails = res.fails[j] != 0;
         p.utilization = res.utilization[j];
         p.tau_max = res.tau_max[j];

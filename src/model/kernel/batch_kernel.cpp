@@ -80,12 +80,13 @@ HWY_INLINE void Eigen3(D d, V m00, V m02, V m12, V m22, V& lmin, V& lmax, V* spr
   const V scale = hn::Max(hn::Max(hn::Max(hn::Abs(a00), hn::Abs(a11)), hn::Max(hn::Abs(a22), hn::Abs(a20))),
                           hn::Abs(a21));
   const M scaled = hn::Gt(scale, zero);
-  const V div = hn::IfThenElse(scaled, scale, hn::Set(d, 1.0));
-  a00 = hn::IfThenElse(scaled, hn::Div(a00, div), a00);
-  a11 = hn::IfThenElse(scaled, hn::Div(a11, div), a11);
-  a22 = hn::IfThenElse(scaled, hn::Div(a22, div), a22);
-  a20 = hn::IfThenElse(scaled, hn::Div(a20, div), a20);
-  a21 = hn::IfThenElse(scaled, hn::Div(a21, div), a21);
+  // One division and five products where Eigen divides five times: an ulp apart, well inside the agreement.
+  const V inv = hn::Div(hn::Set(d, 1.0), hn::IfThenElse(scaled, scale, hn::Set(d, 1.0)));
+  a00 = hn::Mul(a00, inv);
+  a11 = hn::Mul(a11, inv);
+  a22 = hn::Mul(a22, inv);
+  a20 = hn::Mul(a20, inv);
+  a21 = hn::Mul(a21, inv);
   // computeRoots
   const V inv3 = hn::Set(d, 1.0 / 3.0);
   const V sqrt3 = hn::Set(d, std::sqrt(3.0));
@@ -126,6 +127,7 @@ struct Design {
   M ok;  // false: the scalar path decides this lane
   V mass_drive, sin_phi, cos_phi, den, share_blade, share_top, elements, area_wall, element_mass;
   V mu1, mu2, intercept, slope, radius;
+  V inv_share_blade, inv_share_top, inv_elements, inv_area_wall;
 };
 
 HWY_INLINE Design Prepare(D d, const Options& opt, const double* const* in, std::size_t i) {
@@ -196,6 +198,10 @@ HWY_INLINE Design Prepare(D d, const Options& opt, const double* const* in, std:
   g.share_blade = hn::Mul(g.elements, area_blade);
   g.share_top = hn::Mul(g.elements, area_ballast);
   g.element_mass = hn::Mul(Load(d, in, kDensity, i), volume);
+  g.inv_share_blade = hn::Div(one, g.share_blade);
+  g.inv_share_top = hn::Div(one, g.share_top);
+  g.inv_elements = hn::Div(one, g.elements);
+  g.inv_area_wall = hn::Div(one, g.area_wall);
   // strength_line (stress.hpp)
   const V c = Load(d, in, kCohesion, i), phi_f = Load(d, in, kFrictionAngle, i);
   const V sin_f = hn::Sin(d, phi_f), cos_f = hn::Cos(d, phi_f);
@@ -219,23 +225,25 @@ struct Tensor {
 
 // element_stresses (stress.hpp) at drive load W with N from eq 51 (steady_normal_force).
 HWY_INLINE Tensor TensorAtLoad(D d, const Design& g, V W) {
-  const V two = hn::Set(d, 2.0);
+  const V half = hn::Set(d, 0.5);
+  // The divisions by per-design areas are products with their reciprocals (an ulp from the scalar's).
   const V N = hn::Div(hn::Mul(hn::Mul(g.mu1, W), g.sin_phi), g.den);
-  const V sigma_blade = hn::Div(N, g.share_blade);
-  const V tau_blade = hn::Div(hn::Mul(g.mu1, N), g.share_blade);
-  const V sigma_ballast = hn::Div(W, g.share_top);
-  const V tau_ballast = hn::Div(hn::Mul(g.mu1, W), g.share_top);
-  const V wall_force = hn::Add(hn::Div(W, g.elements), hn::Mul(g.element_mass, hn::Set(d, kG)));
-  const V sigma_wall = hn::Div(wall_force, g.area_wall);
+  const V sigma_blade = hn::Mul(N, g.inv_share_blade);
+  const V tau_blade = hn::Mul(hn::Mul(g.mu1, N), g.inv_share_blade);
+  const V sigma_ballast = hn::Mul(W, g.inv_share_top);
+  const V tau_ballast = hn::Mul(hn::Mul(g.mu1, W), g.inv_share_top);
+  const V wall_force = hn::Add(hn::Mul(W, g.inv_elements), hn::Mul(g.element_mass, hn::Set(d, kG)));
+  const V sigma_wall = hn::Mul(wall_force, g.inv_area_wall);
   const V tau_wall = hn::Mul(g.mu2, sigma_wall);
-  const V sigma_gw = hn::Div(hn::Add(sigma_ballast, sigma_wall), two);
-  const V tau_1w = hn::Div(hn::Add(tau_ballast, tau_wall), two);
+  const V sigma_gw = hn::Mul(hn::Add(sigma_ballast, sigma_wall), half);  // (a + b) / 2 exactly
+  const V tau_1w = hn::Mul(hn::Add(tau_ballast, tau_wall), half);
   return {hn::Neg(sigma_blade), tau_1w, tau_blade, hn::Neg(sigma_gw)};
 }
 
 // drive_load(rover_mass(payload, m_HD)) = (m_cc + 2 m_HD) g / 2
 HWY_INLINE V DriveLoad(D d, const Design& g, V payload) {
-  return hn::Div(hn::Mul(hn::Add(payload, hn::Mul(hn::Set(d, 2.0), g.mass_drive)), hn::Set(d, kG)), hn::Set(d, 2.0));
+  // (x / 2 and x * 0.5 round alike)
+  return hn::Mul(hn::Mul(hn::Add(payload, hn::Mul(hn::Set(d, 2.0), g.mass_drive)), hn::Set(d, kG)), hn::Set(d, 0.5));
 }
 
 struct Margin {
@@ -245,10 +253,10 @@ struct Margin {
 
 // safety_margin with SF = 1 (stress.hpp): (l3 - l1)/2 - (intercept - slope (l3 + l1)/2).
 HWY_INLINE Margin MarginOf(D d, const Design& g, V lmin, V lmax, V spread) {
-  const V two = hn::Set(d, 2.0);
+  const V half = hn::Set(d, 0.5);  // x / 2 and x * 0.5 round alike
   Margin m;
-  m.tau_max = hn::Div(hn::Sub(lmax, lmin), two);
-  m.sigma_ms = hn::Div(hn::Add(lmax, lmin), two);
+  m.tau_max = hn::Mul(hn::Sub(lmax, lmin), half);
+  m.sigma_ms = hn::Mul(hn::Add(lmax, lmin), half);
   const V lost = hn::Mul(m.sigma_ms, g.slope);
   m.strength = hn::Sub(g.intercept, lost);
   m.value = hn::Sub(hn::Mul(hn::Set(d, 1.0), m.tau_max), m.strength);
@@ -357,6 +365,13 @@ void PayloadKernel(const Options& opt, const double* const* in, std::size_t n, c
         width_ref = w;
       }
       x = hn::IfThenElse(bisect, hn::Add(a, hn::Mul(half, w)), x);
+      // Near the end that moved last, bet on the root being within a tolerance of it: a step 0.9 tol past
+      // that end closes the bracket in one evaluation (the noise of the margin keeps regula falsi from it).
+      const V near = hn::Mul(hn::Set(d, 16.0), tol), step = hn::Mul(hn::Set(d, 0.9), tol);
+      const M near_a = hn::And(hn::Lt(side, zero), hn::Lt(hn::Sub(x, a), near));
+      const M near_b = hn::And(hn::Gt(side, zero), hn::Lt(hn::Sub(b, x), near));
+      x = hn::IfThenElse(near_a, hn::Add(a, step), x);
+      x = hn::IfThenElse(near_b, hn::Sub(b, step), x);
       const V nudge = hn::Mul(half, tol);
       x = hn::Max(x, hn::Add(a, nudge));
       x = hn::Min(x, hn::Sub(b, nudge));
