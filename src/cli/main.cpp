@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
   sw->add_option("--x", sweep.x, "KEY=LO:HI:N; LO/HI with units or as factors of the file's value (0.5x)")->required();
   sw->add_option("--y", sweep.y, "KEY=LO:HI:N")->required();
   sw->add_option("--out", sweep.out, "output folder (one CSV per substrate and sweep.json)")->required()->check(non_empty);
+  sw->add_option("-j,--threads", sweep.threads, "worker threads (0: one per core; the CSV is the same)")
+      ->check(CLI::Range(0, 1024));
 
   CommonArgs traction_args;
   TractionArgs traction;

@@ -2,7 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <thread>
 #include <numbers>
 
 #include "screwprop/config/problem_file.hpp"
@@ -102,53 +105,110 @@ SweepAxis parse_axis(const std::string& text, const Vehicle& base, const std::st
   return axis;
 }
 
-std::vector<SweepPoint> run_sweep(const Vehicle& base, const Substrate& sub, const SweepAxis& x, const SweepAxis& y,
-                                  const std::atomic<bool>* cancel) {
+void SweepSummary::add(const SweepPoint& p) {
+  ++points;
+  switch (p.status) {
+    case SweepStatus::ok:
+      ++ok;
+      best_max_payload = std::max(best_max_payload, p.payload.max_payload);
+      break;
+    case SweepStatus::infeasible: ++infeasible; break;
+    case SweepStatus::unbounded: ++unbounded; break;
+    case SweepStatus::buried: ++buried; break;
+    case SweepStatus::immobile: ++immobile; break;
+    case SweepStatus::invalid: ++invalid; break;
+  }
+}
+
+SweepSummary stream_sweep(const Vehicle& base, const Substrate& sub, const SweepAxis& x, const SweepAxis& y,
+                          const std::function<void(const SweepPoint&)>& row, int threads,
+                          const std::atomic<bool>* cancel) {
   const std::size_t nx = x.values.size(), n = nx * y.values.size();
-  std::vector<double> xs(n), ys(n);
-  for (std::size_t i = 0; i < n; ++i) xs[i] = x.values[i % nx], ys[i] = y.values[i / nx];
   const std::optional<BatchKey> kx = batch_key(x.key), ky = batch_key(y.key);
   if (!kx || !ky) throw std::logic_error("run_sweep: an axis is not a numeric key");  // parse_axis checked them
   const BatchKey keys[] = {*kx, *ky};
-  const double* values[] = {xs.data(), ys.data()};
-  const DesignBatch batch{&base, &sub, keys, values, n};
+  // The grid's values a slice at a time: a slice is one round of chunks of every worker.
+  const std::size_t workers = threads > 0 ? static_cast<std::size_t>(threads)
+                                          : std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t slice = kDesignChunk * workers;
+  std::vector<double> xs(std::min(slice, n)), ys(std::min(slice, n));
+  SweepSummary summary;
+  SweepPoint point;
+  for (std::size_t first = 0; first < n; first += slice) {
+    const std::size_t count = std::min(slice, n - first);
+    for (std::size_t k = 0; k < count; ++k) {
+      const std::size_t i = first + k;
+      xs[k] = x.values[i % nx];
+      ys[k] = y.values[i / nx];
+    }
+    const double* values[] = {xs.data(), ys.data()};
+    const DesignBatch batch{&base, &sub, keys, values, count};
+    for_each_payload_chunk(
+        batch, threads,
+        [&](std::size_t chunk_first, std::span<const PayloadPoint> pts) {
+          for (std::size_t k = 0; k < pts.size(); ++k) {
+            const std::size_t local = chunk_first + k, i = first + local;
+            point.x = xs[local];
+            point.y = ys[local];
+            point.x_factor = x.factors[i % nx];
+            point.y_factor = y.factors[i / nx];
+            point.status = point_status(pts[k]);
+            point.payload = pts[k].payload;
+            point.message = pts[k].message;
+            summary.add(point);
+            row(point);
+          }
+        },
+        cancel);
+  }
+  return summary;
+}
+
+std::vector<SweepPoint> run_sweep(const Vehicle& base, const Substrate& sub, const SweepAxis& x, const SweepAxis& y,
+                                  const std::atomic<bool>* cancel) {
   std::vector<SweepPoint> out;
-  out.reserve(n);
-  for_each_payload_chunk(
-      batch, 1,
-      [&](std::size_t first, std::span<const PayloadPoint> pts) {
-        for (std::size_t k = 0; k < pts.size(); ++k) {
-          const std::size_t i = first + k;
-          out.push_back({xs[i], ys[i], x.factors[i % nx], y.factors[i / nx], point_status(pts[k]), pts[k].payload,
-                         pts[k].message});
-        }
-      },
-      cancel);
+  out.reserve(x.values.size() * y.values.size());
+  stream_sweep(base, sub, x, y, [&](const SweepPoint& p) { out.push_back(p); }, 1, cancel);
   return out;
 }
 
-std::string sweep_csv(const SweepAxis& x, const SweepAxis& y, const std::vector<SweepPoint>& points, bool tier_columns) {
-  std::string out = fmt::format("{}{},{}{},x_factor,y_factor,max_payload_kg,status,utilization_at_max,message{}\n",
-                                x.key, unit_suffix(x.key), y.key, unit_suffix(y.key),
-                                tier_columns ? ",limit,sinkage_m,slip,bearing_utilization" : "");
-  for (const auto& p : points) {
-    const bool ok = p.payload.status == PayloadStatus::ok && p.status == SweepStatus::ok;
-    std::string msg = p.message.empty() ? p.payload.reason : p.message;
-    for (auto& ch : msg)
-      if (ch == ',' || ch == '\n') ch = ';';
-    out += fmt::format("{:.17g},{:.17g},{:.6g},{:.6g},{},{},{},{}", display(x.key, p.x), display(y.key, p.y),
-                       p.x_factor, p.y_factor, ok ? fmt::format("{:.17g}", p.payload.max_payload) : "",
-                       sweep_status_name(p.status), ok ? fmt::format("{:.17g}", p.payload.utilization_at_max) : "", msg);
-    if (tier_columns) {
-      const bool known = p.status != SweepStatus::invalid && p.status != SweepStatus::unbounded;
-      const auto& at = p.payload.at_max;
-      out += fmt::format(",{},{},{},{}", known ? limit_name(p.payload.limit) : "",
-                         at ? fmt::format("{:.17g}", at->tier->sinkage) : "",
-                         at ? fmt::format("{:.17g}", at->tier->slip) : "",
-                         at ? fmt::format("{:.17g}", at->tier->bearing.utilization) : "");
-    }
-    out += "\n";
+std::string sweep_csv_header(const SweepAxis& x, const SweepAxis& y, bool tier_columns) {
+  return fmt::format("{}{},{}{},x_factor,y_factor,max_payload_kg,status,utilization_at_max,message{}\n", x.key,
+                     unit_suffix(x.key), y.key, unit_suffix(y.key),
+                     tier_columns ? ",limit,sinkage_m,slip,bearing_utilization" : "");
+}
+
+void append_sweep_csv_row(std::string& out, const SweepAxis& x, const SweepAxis& y, const SweepPoint& p,
+                          bool tier_columns) {
+  const bool ok = p.payload.status == PayloadStatus::ok && p.status == SweepStatus::ok;
+  std::string msg = p.message.empty() ? p.payload.reason : p.message;
+  for (auto& ch : msg)
+    if (ch == ',' || ch == '\n') ch = ';';
+  auto it = std::back_inserter(out);
+  fmt::format_to(it, "{:.17g},{:.17g},{:.6g},{:.6g},", display(x.key, p.x), display(y.key, p.y), p.x_factor,
+                 p.y_factor);
+  if (ok) fmt::format_to(it, "{:.17g}", p.payload.max_payload);
+  fmt::format_to(it, ",{},", sweep_status_name(p.status));
+  if (ok) fmt::format_to(it, "{:.17g}", p.payload.utilization_at_max);
+  fmt::format_to(it, ",{}", msg);
+  if (tier_columns) {
+    const bool known = p.status != SweepStatus::invalid && p.status != SweepStatus::unbounded;
+    const auto& at = p.payload.at_max;
+    out += ',';
+    if (known) out += limit_name(p.payload.limit);
+    out += ',';
+    if (at) fmt::format_to(it, "{:.17g}", at->tier->sinkage);
+    out += ',';
+    if (at) fmt::format_to(it, "{:.17g}", at->tier->slip);
+    out += ',';
+    if (at) fmt::format_to(it, "{:.17g}", at->tier->bearing.utilization);
   }
+  out += '\n';
+}
+
+std::string sweep_csv(const SweepAxis& x, const SweepAxis& y, const std::vector<SweepPoint>& points, bool tier_columns) {
+  std::string out = sweep_csv_header(x, y, tier_columns);
+  for (const auto& p : points) append_sweep_csv_row(out, x, y, p, tier_columns);
   return out;
 }
 

@@ -1,4 +1,6 @@
 // Runs the screwprop program as a user would: exit codes, error messages, JSON round trips.
+#include <algorithm>
+#include <iterator>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -72,6 +74,30 @@ TEST(Cli, SweepWritesOneCsvPerSubstrate) {
   EXPECT_EQ(rows, 36);
   EXPECT_TRUE(fs::exists(out / "snow.csv"));
   EXPECT_TRUE(fs::exists(out / "sweep.json"));
+  fs::remove_all(out);
+}
+
+// The streamed CSV: the same bytes with one or two threads, and nothing but the results left in the folder
+// (the temporary file is renamed into place).
+TEST(Cli, SweepStreamsTheSameCsvWithThreads) {
+  const fs::path out = fs::temp_directory_path() / ("screwprop_sweep_j_" + std::to_string(::getpid()));
+  auto csv_with = [&](const std::string& threads) {
+    const fs::path dir = out / threads;
+    const CmdResult r = run("sweep " + kPaper + " --x drive.ballast_diameter=0.5x:3x:120 --y drive.blade_height=0.5x:3x:80 " +
+                            "--substrate snow -j " + threads + " --out " + dir.string());
+    EXPECT_EQ(r.code, 0) << r.err;
+    std::size_t files = 0;
+    for (const auto& e : fs::directory_iterator(dir)) {
+      ++files;
+      EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
+    }
+    EXPECT_EQ(files, 2u);  // snow.csv and sweep.json
+    std::ifstream f(dir / "snow.csv");
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  };
+  const std::string one = csv_with("1"), two = csv_with("2");
+  EXPECT_EQ(std::count(one.begin(), one.end(), '\n'), 1 + 120 * 80);
+  EXPECT_EQ(one, two);
   fs::remove_all(out);
 }
 

@@ -34,6 +34,7 @@ int run_traction(const CommonArgs& args, const TractionArgs& traction);
 
 struct SweepArgs {
   std::string x, y, out;
+  int threads = 1;  ///< -j: worker threads of the payload kernel (0: the hardware's)
 };
 int run_sweep(const CommonArgs& args, const SweepArgs& sweep);
 

@@ -1,6 +1,8 @@
 #pragma once
 // A two-axis grid of maximum payloads (`screwprop sweep`, the paper's Figs 7-10).
 #include <atomic>
+#include <cstddef>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -37,6 +39,25 @@ struct SweepPoint {
 /// sweep between two chunks of points (study/design_points.hpp) by throwing std::runtime_error (a batch case past its time limit).
 std::vector<SweepPoint> run_sweep(const Vehicle& base, const Substrate& sub, const SweepAxis& x, const SweepAxis& y,
                                   const std::atomic<bool>* cancel = nullptr);
+
+/// What a sweep gave, counted as its points come (the summary of `screwprop sweep`).
+struct SweepSummary {
+  std::size_t points = 0, ok = 0, infeasible = 0, unbounded = 0, invalid = 0, buried = 0, immobile = 0;
+  double best_max_payload = 0;  ///< the largest finite maximum payload of an ok point [kg]
+  void add(const SweepPoint& p);
+};
+
+/// The sweep of run_sweep streamed: `row(point)` for every point in grid order (x fastest), computed a few
+/// chunks at a time on `threads` workers (study/design_points.hpp), so that memory does not grow with the
+/// grid. Returns the counts. An error of the model or of `row` is rethrown; `cancel` as in run_sweep.
+SweepSummary stream_sweep(const Vehicle& base, const Substrate& sub, const SweepAxis& x, const SweepAxis& y,
+                          const std::function<void(const SweepPoint&)>& row, int threads = 1,
+                          const std::atomic<bool>* cancel = nullptr);
+
+/// The CSV header line of sweep_csv, and one point's row appended to `out` (both with their newline).
+std::string sweep_csv_header(const SweepAxis& x, const SweepAxis& y, bool tier_columns = false);
+void append_sweep_csv_row(std::string& out, const SweepAxis& x, const SweepAxis& y, const SweepPoint& p,
+                          bool tier_columns = false);
 
 /// CSV text of a sweep: one row per point. `tier_columns` adds what binds and the terramechanics tier's
 /// sinkage, slip and bearing utilisation at the maximum payload (docs/model.md §9).

@@ -1,0 +1,78 @@
+// stream_sweep (the streaming `screwprop sweep`) against run_sweep and sweep_csv: same points, same bytes,
+// same counts, whatever the number of threads.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "screwprop/config/problem_file.hpp"
+#include "screwprop/study/design_points.hpp"
+#include "screwprop/study/sweep.hpp"
+
+namespace screwprop {
+namespace {
+
+const std::string kProblem = std::string(SCREWPROP_SOURCE_DIR) + "/problems/paper_maarco.yaml";
+
+TEST(StreamSweep, RowsCountsAndBytesMatchTheVectorSweep) {
+  // blade_tip: part of the grid leaves the domain, so invalid rows with messages are in the file too.
+  const Problem p = load_problem(kProblem, {"model.sinkage_reference=blade_tip"});
+  // More points than one chunk, not a multiple of it: the slices and their seams are exercised.
+  const SweepAxis x = parse_axis("drive.ballast_diameter=0.5x:3x:97", p.vehicle, "--x");
+  const SweepAxis y = parse_axis("drive.blade_height=0.2x:3x:91", p.vehicle, "--y");
+  ASSERT_GT(x.values.size() * y.values.size(), 2 * kDesignChunk);
+  for (const Substrate& sub : p.substrates) {
+    const auto points = run_sweep(p.vehicle, sub, x, y);
+    const std::string expected = sweep_csv(x, y, points);
+    SweepSummary counted;
+    for (const auto& pt : points) counted.add(pt);
+    EXPECT_GT(counted.ok, 0u);
+    EXPECT_GT(counted.invalid, 0u);
+    for (int threads : {1, 2, 3}) {
+      std::string csv = sweep_csv_header(x, y);
+      std::size_t rows = 0;
+      const SweepSummary sum = stream_sweep(
+          p.vehicle, sub, x, y,
+          [&](const SweepPoint& pt) {
+            ASSERT_LT(rows, points.size());
+            EXPECT_EQ(pt.x, points[rows].x);
+            EXPECT_EQ(pt.y, points[rows].y);
+            ++rows;
+            append_sweep_csv_row(csv, x, y, pt);
+          },
+          threads);
+      EXPECT_EQ(rows, points.size());
+      EXPECT_EQ(csv, expected) << sub.name << " with " << threads << " threads";
+      EXPECT_EQ(sum.points, points.size());
+      EXPECT_EQ(sum.ok, counted.ok);
+      EXPECT_EQ(sum.infeasible, counted.infeasible);
+      EXPECT_EQ(sum.unbounded, counted.unbounded);
+      EXPECT_EQ(sum.invalid, counted.invalid);
+      EXPECT_EQ(sum.best_max_payload, counted.best_max_payload);
+    }
+  }
+}
+
+// The counts are those of the points: a summary of a hand-made list.
+TEST(StreamSweep, SummaryCountsEveryStatus) {
+  SweepSummary s;
+  SweepPoint p;
+  p.status = SweepStatus::ok;
+  p.payload.max_payload = 3;
+  s.add(p);
+  p.payload.max_payload = 7;
+  s.add(p);
+  p.status = SweepStatus::invalid;
+  p.payload.max_payload = 100;  // not an ok point: not the best
+  s.add(p);
+  p.status = SweepStatus::unbounded;
+  s.add(p);
+  EXPECT_EQ(s.points, 4u);
+  EXPECT_EQ(s.ok, 2u);
+  EXPECT_EQ(s.invalid, 1u);
+  EXPECT_EQ(s.unbounded, 1u);
+  EXPECT_EQ(s.infeasible, 0u);
+  EXPECT_EQ(s.best_max_payload, 7);
+}
+
+}  // namespace
+}  // namespace screwprop
