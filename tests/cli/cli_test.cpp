@@ -374,7 +374,9 @@ TEST_F(CliFile, OnePitchRuleForEveryCommand) {
     const CmdResult sw = run("sweep " + problem + " --substrate snow --x drive.blade_height=18mm:18mm:1 --y "
                              "drive.length=1x:1x:1 --out " + out.string());
     ASSERT_EQ(sw.code, 0) << sw.err;
-    EXPECT_DOUBLE_EQ(sweep_payload((out / "snow.csv").string()), payload) << mode;
+    // The sweep goes through the batch kernel, which agrees with payload's scalar search to 1e-12 relative
+    // (docs/performance.md); a wrong pitch rule moves the payload by percents.
+    EXPECT_NEAR(sweep_payload((out / "snow.csv").string()), payload, 1e-12 * payload) << mode;
 
     const std::string manifest = file("studies:\n  - {name: p, kind: payload, problems: [" + problem +
                                       "], substrates: [snow], parameters: {drive.blade_height: 18mm}}\n");

@@ -66,7 +66,8 @@ def test_payload_grid_and_points(paper):
     np.testing.assert_array_equal(pts["status"], g["status"].ravel())
     # each point equals payload() of the problem with those values
     one = screwprop.payload(paper.with_(**{"drive.ballast_diameter": d[2], "drive.blade_height": h[1]}), "snow")
-    assert one["max_payload_kg"] == g["max_payload_kg"][1, 2]
+    # (the grid goes through the batch kernel: equal to the scalar search to 1e-12, docs/performance.md)
+    assert math.isclose(one["max_payload_kg"], g["max_payload_kg"][1, 2], rel_tol=1e-12, abs_tol=2e-12)
     # substrate keys, and a design outside the domain is an invalid point, not an exception
     s = screwprop.payload_points(paper, "snow", {"substrate.cohesion": [500.0, 1000.0, 2000.0]})
     assert list(s["status"]) == [0, 0, 0]

@@ -56,8 +56,10 @@ def test_payload_grid_is_the_clis(paper):
             g = grids[r["substrate"]]
             assert screwprop.STATUS_NAMES[g["status"][j, i]] == r["status"]
             if r["status"] == "ok":
-                assert g["max_payload_kg"][j, i] == r["max_payload_kg"]
-                assert g["utilization_at_max"][j, i] == r["utilization_at_max"]
+                # the grid goes through the batch kernel, the CLI's payload through the scalar search: equal to
+                # 1e-12 relative (docs/performance.md)
+                assert math.isclose(g["max_payload_kg"][j, i], r["max_payload_kg"], rel_tol=1e-12, abs_tol=2e-12)
+                assert math.isclose(g["utilization_at_max"][j, i], r["utilization_at_max"], rel_tol=1e-12)
                 ok += 1
             else:
                 assert math.isnan(g["max_payload_kg"][j, i])
