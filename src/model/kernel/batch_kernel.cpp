@@ -267,10 +267,12 @@ HWY_INLINE Margin MarginOf(D d, const Design& g, V lmin, V lmax, V spread) {
   return m;
 }
 
+// with_noise: also the margin's rounding estimate (a square root and a division more: only where read).
+template <bool with_noise = false>
 HWY_INLINE Margin MarginAtPayload(D d, const Design& g, V payload) {
   const Tensor t = TensorAtLoad(d, g, DriveLoad(d, g, payload));
-  V lmin, lmax, spread;
-  Eigen3(d, t.m00, t.m02, t.m12, t.m22, lmin, lmax, &spread);
+  V lmin, lmax, spread = hn::Zero(d);
+  Eigen3(d, t.m00, t.m02, t.m12, t.m22, lmin, lmax, with_noise ? &spread : nullptr);
   return MarginOf(d, g, lmin, lmax, spread);
 }
 
@@ -316,9 +318,24 @@ void PayloadKernel(const Options& opt, const double* const* in, std::size_t n, c
     M unbounded = hn::AndNot(hn::Or(undecided, infeasible), hn::Le(slope_margin, zero));
     // Lanes still searching: bracket by x4 from 1 kg (payload.cpp first_failure).
     M active = hn::Not(hn::Or(hn::Or(undecided, infeasible), unbounded));
-    V lo = zero, flo = f0.value, hi = one;
+    // The scalar search starts from 1 kg; any bracket gives the same root to the tolerance, so the kernel
+    // starts from a lower bound: a convex margin rises no faster than its asymptotic slope s, so
+    // f(m) <= f(0) + s m < 0 below m0 = -f(0) / s. Just under m0 (0.999 m0) the margin holds; 2 x that is
+    // the first trial for the failing end. If rounding made f(0.999 m0) fail, [0, 0.999 m0] is the bracket.
+    const V m0 = hn::Mul(hn::Set(d, 0.999), hn::Div(hn::Neg(f0.value), hn::IfThenElse(active, slope_margin, one)));
+    const V start = hn::IfThenElse(hn::And(active, hn::And(Finite(d, m0), hn::Gt(m0, zero))), m0, zero);
+    const Margin fs = MarginAtPayload(d, g, start);
+    const M start_holds = hn::And(hn::Gt(start, zero), hn::Lt(fs.value, zero));
+    V lo = hn::IfThenElse(start_holds, start, zero);
+    V flo = hn::IfThenElse(start_holds, fs.value, f0.value);
+    V hi = hn::IfThenElse(start_holds, hn::Mul(start, hn::Set(d, 2.0)), hn::IfThenElse(hn::Gt(start, zero), start, one));
     Margin fh = MarginAtPayload(d, g, hi);
-    evaluations = hn::Add(evaluations, hn::IfThenElseZero(active, one));
+    fh.value = hn::IfThenElse(hn::AndNot(start_holds, hn::Gt(start, zero)), fs.value, fh.value);
+    evaluations = hn::Add(evaluations, hn::IfThenElseZero(active, hn::Set(d, 2.0)));
+    undecided = hn::Or(undecided, hn::And(active, hn::Not(Finite(d, fs.value))));
+    // Near 1e15 kg the scalar search says unbounded: the scalar path decides there.
+    undecided = hn::Or(undecided, hn::And(active, hn::Gt(hi, hn::Set(d, 1e14))));
+    active = hn::AndNot(undecided, active);
     for (int it = 0;; ++it) {
       undecided = hn::Or(undecided, hn::And(active, hn::Not(Finite(d, fh.value))));
       active = hn::AndNot(undecided, active);
@@ -365,13 +382,14 @@ void PayloadKernel(const Options& opt, const double* const* in, std::size_t n, c
         width_ref = w;
       }
       x = hn::IfThenElse(bisect, hn::Add(a, hn::Mul(half, w)), x);
-      // Near the end that moved last, bet on the root being within a tolerance of it: a step 0.9 tol past
-      // that end closes the bracket in one evaluation (the noise of the margin keeps regula falsi from it).
-      const V near = hn::Mul(hn::Set(d, 16.0), tol), step = hn::Mul(hn::Set(d, 0.9), tol);
+      // When the estimate lands within 16 tol of the end that moved last, regula falsi creeps: step 0.45 tol
+      // past the estimate instead, so that the next step from the other side closes the bracket to 0.9 tol
+      // (the margin's rounding noise keeps plain regula falsi from closing it).
+      const V near = hn::Mul(hn::Set(d, 16.0), tol), step = hn::Mul(hn::Set(d, 0.45), tol);
       const M near_a = hn::And(hn::Lt(side, zero), hn::Lt(hn::Sub(x, a), near));
       const M near_b = hn::And(hn::Gt(side, zero), hn::Lt(hn::Sub(b, x), near));
-      x = hn::IfThenElse(near_a, hn::Add(a, step), x);
-      x = hn::IfThenElse(near_b, hn::Sub(b, step), x);
+      x = hn::IfThenElse(near_a, hn::Add(x, step), x);
+      x = hn::IfThenElse(near_b, hn::Sub(x, step), x);
       const V nudge = hn::Mul(half, tol);
       x = hn::Max(x, hn::Add(a, nudge));
       x = hn::Min(x, hn::Sub(b, nudge));
@@ -398,7 +416,7 @@ void PayloadKernel(const Options& opt, const double* const* in, std::size_t n, c
     }
     const M found = hn::Not(hn::Or(hn::Or(undecided, infeasible), unbounded));
     const V m_star = hn::IfThenElseZero(found, a);
-    const Margin at = MarginAtPayload(d, g, m_star);
+    const Margin at = MarginAtPayload<true>(d, g, m_star);
     const V u = Utilization(d, at);
     undecided = hn::Or(undecided, hn::And(found, hn::Not(StrengthWellConditioned(d, g, at))));
     // Where rounding moves the root: a margin that rounds by kNoise ulps of its terms, over its slope at the
