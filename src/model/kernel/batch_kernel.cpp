@@ -320,7 +320,7 @@ void PayloadKernel(const Options& opt, const double* const* in, std::size_t n, c
     M active = hn::Not(hn::Or(hn::Or(undecided, infeasible), unbounded));
     // The scalar search starts from 1 kg; any bracket gives the same root to the tolerance, so the kernel
     // starts from a lower bound: a convex margin rises no faster than its asymptotic slope s, so
-    // f(m) <= f(0) + s m < 0 below m0 = -f(0) / s. Just under m0 (0.999 m0) the margin holds; 2 x that is
+    // f(m) <= f(0) + s m < 0 below m0 = -f(0) / s. Just under m0 (0.999 m0) the margin holds; 1.25 x that is
     // the first trial for the failing end. If rounding made f(0.999 m0) fail, [0, 0.999 m0] is the bracket.
     const V m0 = hn::Mul(hn::Set(d, 0.999), hn::Div(hn::Neg(f0.value), hn::IfThenElse(active, slope_margin, one)));
     const V start = hn::IfThenElse(hn::And(active, hn::And(Finite(d, m0), hn::Gt(m0, zero))), m0, zero);
@@ -328,7 +328,7 @@ void PayloadKernel(const Options& opt, const double* const* in, std::size_t n, c
     const M start_holds = hn::And(hn::Gt(start, zero), hn::Lt(fs.value, zero));
     V lo = hn::IfThenElse(start_holds, start, zero);
     V flo = hn::IfThenElse(start_holds, fs.value, f0.value);
-    V hi = hn::IfThenElse(start_holds, hn::Mul(start, hn::Set(d, 2.0)), hn::IfThenElse(hn::Gt(start, zero), start, one));
+    V hi = hn::IfThenElse(start_holds, hn::Mul(start, hn::Set(d, 1.25)), hn::IfThenElse(hn::Gt(start, zero), start, one));
     Margin fh = MarginAtPayload(d, g, hi);
     fh.value = hn::IfThenElse(hn::AndNot(start_holds, hn::Gt(start, zero)), fs.value, fh.value);
     evaluations = hn::Add(evaluations, hn::IfThenElseZero(active, hn::Set(d, 2.0)));
