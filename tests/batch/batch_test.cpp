@@ -671,6 +671,8 @@ print(r["substrate"], repr(r["drive.ballast_diameter_m"]), repr(r["drive.blade_h
   const std::string text = read(json);
   const auto at = text.find("\"max_payload_kg\": ");
   ASSERT_NE(at, std::string::npos) << text;
-  EXPECT_EQ(std::strtod(text.c_str() + at + 18, nullptr), payload) << text;
+  // Batch payload cases go through the batch kernel, which agrees with the scalar search to 1e-12 relative
+  // (docs/performance.md).
+  EXPECT_NEAR(std::strtod(text.c_str() + at + 18, nullptr), payload, 1e-12 * payload) << text;
   fs::remove_all(dir);
 }

@@ -386,7 +386,16 @@ TEST_F(CliFile, OnePitchRuleForEveryCommand) {
     std::string header, row;
     std::getline(csv, header);
     std::getline(csv, row);
-    EXPECT_NE(row.find(nlohmann::json(payload).dump()), std::string::npos) << mode << ": " << row;
+    auto cells = [](const std::string& line) {
+      std::vector<std::string> out;
+      std::stringstream ss(line);
+      for (std::string c; std::getline(ss, c, ',');) out.push_back(c);
+      return out;
+    };
+    const auto names = cells(header), values = cells(row);
+    const auto col = std::find(names.begin(), names.end(), "max_payload_kg") - names.begin();
+    ASSERT_LT(static_cast<std::size_t>(col), values.size()) << header << "\n" << row;
+    EXPECT_NEAR(std::stod(values[col]), payload, 1e-12 * payload) << mode << ": " << row;  // the kernel, as above
 
     const std::string replay = file("problem: " + problem + "\nsubstrate: snow\npayload: 1 kg\nmotors: {both: {mode: constant, "
                                     "torque: 0.1 N m}}\nduration: 0.1 s\n");
