@@ -44,6 +44,7 @@ struct Integration {
   std::array<Regime, 2> regime{Regime::stick, Regime::stick};
   std::exception_ptr error;
   void* cvode = nullptr;  ///< for the error weights and the step in jacobian()
+  long rhs_calls = 0;     ///< every call of rhs(), the cross-check of CVODE's statistics (ReplayResult::rhs_calls)
 };
 
 PlanarState mechanical(const double* y) { return Eigen::Map<const PlanarState>(y); }
@@ -88,6 +89,7 @@ void closed_loop(const Integration& c, double t, const double* y, double* yd) {
 
 int rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* data) {
   auto& c = *static_cast<Integration*>(data);
+  ++c.rhs_calls;
   try {
     closed_loop(c, t, N_VGetArrayPointer(yv), N_VGetArrayPointer(ydot));
     return 0;
@@ -348,6 +350,15 @@ ReplayResult run_replay(const ReplayInput& input) {
       if (b > 0 && b < st.duration) breaks.push_back(b);
   std::sort(breaks.begin(), breaks.end());
 
+  // CVodeReInit sets CVODE's counters to zero: add each integration's counts before it restarts.
+  auto add_counts = [&] {
+    long nst = 0, nfe = 0;
+    CVodeGetNumSteps(cv.mem, &nst);
+    CVodeGetNumRhsEvals(cv.mem, &nfe);
+    out.steps += nst;
+    out.rhs_evaluations += nfe;
+  };
+
   auto sample = [&](double t, const PlanarState* motion = nullptr) {
     const double* y = N_VGetArrayPointer(cv.y);
     const auto tau = torques(c, t, y, nullptr);
@@ -423,6 +434,7 @@ ReplayResult run_replay(const ReplayInput& input) {
         }
       }
       if (restart) {
+        add_counts();
         check(CVodeReInit(cv.mem, t, cv.y), "CVodeReInit");
         if (!smooth) set_directions(cv.mem, c.regime);
       }
@@ -430,11 +442,8 @@ ReplayResult run_replay(const ReplayInput& input) {
     if (!out.warning.empty()) break;
     sample(t);
   }
-  long nst = 0, nfe = 0;
-  CVodeGetNumSteps(cv.mem, &nst);
-  CVodeGetNumRhsEvals(cv.mem, &nfe);
-  out.steps = nst;
-  out.rhs_evaluations = nfe;
+  add_counts();
+  out.rhs_calls = c.rhs_calls;
   return out;
 }
 

@@ -203,6 +203,33 @@ TEST(Replay, ConvergesAsTolerancesTighten) {
   EXPECT_LT(e3, 1e-6 * finals[3].norm());
 }
 
+// CVodeReInit at every stick/slip switch and every kink of a motor command sets CVODE's counters to zero; the
+// replay's counts are totals over all of it, checked against a counter in the right-hand side itself.
+TEST(Replay, CountsAreTotalsOverEveryReinitialisation) {
+  ReplayInput in = straight_input(10, 0);
+  const PlanarParameters p = planar_parameters(in.vehicle, in.substrate, in.settings);
+  in.motors[0].torque = 1.05 * closed_form(p, 0).steady_torque;
+  in.motors[1].torque = 1.25 * closed_form(p, 0).steady_torque;  // a turn with slip: switches, each a restart
+  in.settings.duration = 10;
+  const ReplayResult turn = run_replay(in);
+  ASSERT_GE(turn.events.size(), 2u);
+  EXPECT_EQ(turn.rhs_evaluations, turn.rhs_calls);
+  EXPECT_GE(turn.rhs_evaluations, turn.steps);
+  EXPECT_GT(turn.steps, 0);
+  // A speed command restarts the integration at the end of its ramp (a kink), even without switches.
+  ReplayInput ramp = straight_input(10, 0);
+  ramp.motors[0] = ramp.motors[1] = speed_command(0.2, 50, 1.0);
+  ramp.settings.duration = 3;
+  const ReplayResult r = run_replay(ramp);
+  EXPECT_EQ(r.rhs_evaluations, r.rhs_calls);
+  EXPECT_GE(r.rhs_evaluations, r.steps);
+  // The first second alone (before the kink) takes fewer steps than all three.
+  ramp.settings.duration = 0.99;
+  const ReplayResult head = run_replay(ramp);
+  EXPECT_EQ(head.rhs_evaluations, head.rhs_calls);
+  EXPECT_LT(head.steps, r.steps);
+}
+
 TEST(MotorCommand, DcLineAndTableAndAntiWindup) {
   MotorCommand c;
   c.mode = MotorCommand::Mode::speed;

@@ -86,7 +86,8 @@ struct ReplayResult {
   std::optional<SmoothSteadyState> smooth_steady;  ///< smooth slip (model.traction = janosi): what it must reach
   std::vector<ReplaySample> samples;
   std::vector<ReplayEvent> events;
-  long steps = 0, rhs_evaluations = 0;
+  long steps = 0, rhs_evaluations = 0;  ///< CVODE's counts, totals over every re-initialisation of the replay
+  long rhs_calls = 0;  ///< the right-hand side's calls counted in the callback itself (equals rhs_evaluations)
   std::string warning;  ///< set when the replay stopped early
 };
 
