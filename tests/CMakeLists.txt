@@ -43,6 +43,11 @@ if(DEBIAN_PYTHON)
   # The pure functions of scripts/validation_study.py (root finding, axis sensitivity, input parsing).
   add_test(NAME validation_study.pure_functions
            COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/validation/test_validation_study.py)
+  # The vectorised NumPy peer of benchmarks/peers/ (what the kernel is timed against) computes what `sweep` and
+  # `check` compute: the paper grid under all 16 option sets, to 1e-9 relative.
+  add_test(NAME peers.agree_with_sweep_and_check
+           COMMAND ${DEBIAN_PYTHON} ${CMAKE_SOURCE_DIR}/benchmarks/peers/test_peer.py $<TARGET_FILE:screwprop>)
+  set_tests_properties(peers.agree_with_sweep_and_check PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 endif()
 
 # The Python module (python/, docs/python.md) with pytest, one ctest per test file: every API call, the CLI's

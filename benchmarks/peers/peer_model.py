@@ -156,17 +156,16 @@ def tensor_line(p: Problem, substrate: str, values: dict):
     return S0, S1, (k, c0), valid
 
 
+@np.errstate(invalid="ignore", divide="ignore")  # NaN lanes (invalid designs) stay NaN
 def extreme_eigenvalues(xx, xz, yz, zz):
     """lam1 <= lam3 of [[xx, 0, xz], [0, 0, yz], [xz, yz, zz]], closed form (trigonometric, Smith 1961)."""
-    q = (xx + zz) / 3
+    q = (xx + zz) / 3  # the trace over 3 (the yy entry is zero)
     p1 = xz * xz + yz * yz
     a, b, cc = xx - q, -q, zz - q
     p2 = a * a + b * b + cc * cc + 2 * p1
     pp = np.sqrt(p2 / 6)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        inv = np.where(pp > 0, 1 / pp, 0.0)
-        # det(B), B = (S - q I) / p, expanded for the zero at (x, y)
-        det = (a * (b * cc - yz * yz) - xz * (xz * b)) * inv ** 3
+    inv = np.where(pp > 0, 1 / pp, 0.0)
+    det = (a * (b * cc - yz * yz) - xz * (xz * b)) * inv ** 3  # det(B), B = (S - q I) / p; S_xy = 0
     phi = np.arccos(np.clip(det / 2, -1.0, 1.0)) / 3
     lam3 = q + 2 * pp * np.cos(phi)
     lam1 = q + 2 * pp * np.cos(phi + 2 * np.pi / 3)
@@ -176,8 +175,9 @@ def extreme_eigenvalues(xx, xz, yz, zz):
 def margin_on_line(S0, S1, strength, m):
     """The failure margin tau_max - tau_sub at payload m (arrays), >= 0 where the element fails."""
     k, c0 = strength
-    l1, l3 = extreme_eigenvalues(*(S0[e] + m * S1[e] for e in ("xx", "xz", "yz", "zz")))
-    return (1 + k) / 2 * l3 - (1 - k) / 2 * l1 - c0, l1, l3
+    with np.errstate(invalid="ignore"):  # NaN lanes of invalid designs stay NaN
+        l1, l3 = extreme_eigenvalues(*(S0[e] + m * S1[e] for e in ("xx", "xz", "yz", "zz")))
+        return (1 + k) / 2 * l3 - (1 - k) / 2 * l1 - c0, l1, l3
 
 
 OK, INFEASIBLE, UNBOUNDED, INVALID = 0, 1, 2, 3
