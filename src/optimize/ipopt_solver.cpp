@@ -131,7 +131,14 @@ SolveResult solve_ipopt(const NlpProblem& problem, const Eigen::VectorXd& x0, co
   std::lock_guard<std::mutex> lock(mumps);
   const bool exact = options.exact_hessian && problem.has_exact_hessian();
   Ipopt::SmartPtr<TnlpAdapter> nlp = new TnlpAdapter(problem, x0, exact);
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  SolveResult r;
+  // One application for the quiet solves of the process (under the lock above): creating one registers all of
+  // Ipopt's ~300 options and initialising it sets up its journalists, about a fifth of a small solve here
+  // (docs/benchmarks.md "Ipopt per solve"). Every option a solve depends on is set again below, each time.
+  static Ipopt::SmartPtr<Ipopt::IpoptApplication> quiet;
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = options.verbose ? nullptr : quiet;
+  const bool fresh = !Ipopt::IsValid(app);
+  if (fresh) app = IpoptApplicationFactory();
   app->Options()->SetIntegerValue("print_level", options.verbose ? 5 : 0);
   app->Options()->SetStringValue("sb", "yes");
   app->Options()->SetStringValue("hessian_approximation", exact ? "exact" : "limited-memory");
@@ -143,13 +150,19 @@ SolveResult solve_ipopt(const NlpProblem& problem, const Eigen::VectorXd& x0, co
   // workspace cut it by a quarter (HS071: 21 -> 15 ms here).
   app->Options()->SetStringValue("mu_strategy", "monotone");
   app->Options()->SetIntegerValue("mumps_mem_percent", 1);
-  SolveResult r;
+  // Every MUMPS call costs its own bookkeeping (MUMPS 5.5 sizes its save/restore structure on each call, most of
+  // a call on these tiny systems): no iterative-refinement solve where the first solve's residual already meets
+  // Ipopt's residual test (it still refines when it does not).
+  app->Options()->SetIntegerValue("min_refinement_steps", 0);
   // Initialize("") reads no options file: a stray ipopt.opt in the working directory must neither change an
   // optimum nor, with an option this Ipopt does not know, stop it.
-  if (app->Initialize("") != Ipopt::Solve_Succeeded) {
-    r.message = "Ipopt failed to initialise";
-    r.x = x0;
-    return r;
+  if (fresh) {
+    if (app->Initialize("") != Ipopt::Solve_Succeeded) {
+      r.message = "Ipopt failed to initialise";
+      r.x = x0;
+      return r;
+    }
+    if (!options.verbose) quiet = app;
   }
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
   if (nlp->error) std::rethrow_exception(nlp->error);
