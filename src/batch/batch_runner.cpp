@@ -142,7 +142,7 @@ json run_case(const BatchCase& c, const fs::path& out, ProblemCache& cache, cons
       so.starts = sec.starts.value_or(1);
       so.seed = sec.seed.value_or(1u);
       so.exact_hessian = sec.exact_hessian.value_or(true);
-      const DesignResult r = optimize_design(p.vehicle, subs, sec.spec, c.solver.value_or(SolverKind::ipopt), so);
+      const DesignResult r = optimize_design(p.vehicle, subs, sec.spec, c.solver.value_or(sec.solver.value_or(kDefaultSolver)), so);
       json j = to_json(r, c.all_terrain ? "all_terrain" : c.substrates.at(0));
       j.erase("seconds");  // timings live in timings.csv, so that results.csv is the same whatever -j is
       status = j.at("status").get<std::string>();

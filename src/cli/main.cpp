@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
   OptimizeArgs optimize;
   auto* opt = app.add_subcommand("optimize", "maximise the payload over the drive geometry (Ipopt or NLopt)");
   add_common_options(*opt, optimize_args);
-  opt->add_option("--solver", optimize.solver, "ipopt | slsqp | mma | cobyla | isres (default: the file's, else ipopt)");
+  opt->add_option("--solver", optimize.solver, "ipopt | slsqp | mma | cobyla | isres (default: the file's, else slsqp)");
   opt->add_flag("--all-terrain", optimize.all_terrain, "one design that holds on every selected substrate at once");
   opt->add_option("--out", optimize.out, "folder for the result JSON")->check(non_empty);
   opt->add_option("--starts", optimize.starts, "multi-start: number of starting points (seeded)")->check(CLI::Range(1, 100000));

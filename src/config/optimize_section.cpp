@@ -74,6 +74,8 @@ void read_solver_defaults(const YAML::Node& sec, OptimizeSection& out, const Ori
     const std::string name = read_text(n, o, "optimize.solver");
     out.solver = parse_solver(name);
     if (!out.solver) o.fail("optimize.solver", n, fmt::format("'{}' is not one of {}", name, solver_names()));
+  } else {
+    out.solver = kDefaultSolver;
   }
   if (const YAML::Node n = sec["starts"]) out.starts = static_cast<int>(read_unsigned(n, o, "optimize.starts", 1, kMaxStarts));
   if (const YAML::Node n = sec["seed"])

@@ -114,8 +114,8 @@ TEST(OptimizeHardening, TheGlobalSolverIsReproducible) {
 
 TEST(OptimizeHardening, TheTierProblemVerifiesAndNotesTheHessianFallback) {
   // problems/maarco_terramechanics.yaml: the optimiser carries the tier, so `payload` at the optimum agrees
-  // (payload_recheck holds), and the default exact Hessian falls back to L-BFGS with a note.
-  const CmdResult r = run("optimize " + kSource + "/problems/maarco_terramechanics.yaml --json");
+  // (payload_recheck holds), and Ipopt's default exact Hessian falls back to L-BFGS with a note.
+  const CmdResult r = run("optimize " + kSource + "/problems/maarco_terramechanics.yaml --solver ipopt --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json all = nlohmann::json::parse(r.out);
   for (const auto& res : all.at("results")) {
@@ -127,7 +127,7 @@ TEST(OptimizeHardening, TheTierProblemVerifiesAndNotesTheHessianFallback) {
     EXPECT_NE(res.at("message").get<std::string>().find("L-BFGS"), std::string::npos);
   }
   // --hessian lbfgs: the same answer, no note.
-  const CmdResult l = run("optimize " + kSource + "/problems/maarco_terramechanics.yaml --substrate snow --hessian lbfgs --json");
+  const CmdResult l = run("optimize " + kSource + "/problems/maarco_terramechanics.yaml --substrate snow --solver ipopt --hessian lbfgs --json");
   ASSERT_EQ(l.code, 0) << l.err;
   EXPECT_EQ(first_result(l).at("message").get<std::string>().find("L-BFGS"), std::string::npos);
   // A solver on the reduced formulation cannot carry the Bekker sinkage: bad input, naming the option.

@@ -9,9 +9,15 @@
 
 namespace screwprop {
 
+/// The solver of `optimize`, of batches and of the Python module when neither the command line nor the file
+/// names one: SLSQP, chosen by measurement (docs/benchmarks.md "Solver survey", scripts/solver_survey.py): on
+/// every example problem, per substrate and all-terrain, from the file's start and from seeded multi-starts, it
+/// finds the same optimum as Ipopt (to 1.5e-7 relative) in every case Ipopt does, at a fifth of its CPU time.
+inline constexpr SolverKind kDefaultSolver = SolverKind::slsqp;
+
 struct OptimizeSection {
   OptimizeSpec spec;
-  std::optional<SolverKind> solver;  ///< the file's default solver
+  std::optional<SolverKind> solver;  ///< the file's `optimize.solver`, else kDefaultSolver (always set)
   std::optional<int> starts;
   std::optional<unsigned> seed;
   std::optional<bool> exact_hessian;  ///< `hessian: exact | lbfgs` (Ipopt)
