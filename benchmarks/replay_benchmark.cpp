@@ -30,15 +30,17 @@ ReplayInput input(double left_speed, double right_speed) {
 }
 
 void run(benchmark::State& state, const ReplayInput& in) {
-  long steps = 0;
+  long steps = 0, rhs = 0;  // totals over every re-initialisation of CVODE
   std::size_t events = 0;
   for (auto _ : state) {
     const ReplayResult r = run_replay(in);
     steps = r.steps;
+    rhs = r.rhs_evaluations;
     events = r.events.size();
     benchmark::DoNotOptimize(r.samples.back().state);
   }
   state.counters["steps"] = static_cast<double>(steps);
+  state.counters["rhs"] = static_cast<double>(rhs);
   state.counters["events"] = static_cast<double>(events);
 }
 }  // namespace

@@ -27,21 +27,26 @@ const nlohmann::json* row(const nlohmann::json& result, const std::string& name)
 }  // namespace
 
 TEST(OptimizeHardening, StrayIpoptOptionsFileInTheWorkingDirectoryIsNotRead) {
-  const std::string args = "optimize " + kDesign + " --substrate snow --solver ipopt --json";
-  const nlohmann::json clean = first_result(run(args));
-  ASSERT_EQ(clean.at("status"), "converged");
-  const fs::path dir = fs::temp_directory_path() / ("screwprop_ipopt_opt_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  // An option this Ipopt does not know (crashed `optimize` before), then a valid one that would change the answer.
-  for (const std::string text : {"no_such_option_of_ipopt 3\n", "max_iter 1\n"}) {
-    std::ofstream(dir / "ipopt.opt") << text;
-    const CmdResult r = run(args, "cd " + dir.string() + " && ");
-    ASSERT_EQ(r.code, 0) << text << r.err;
-    const nlohmann::json j = first_result(r);
-    EXPECT_EQ(j.at("status"), "converged") << text;
-    EXPECT_EQ(j.at("max_payload_kg").get<double>(), clean.at("max_payload_kg").get<double>()) << text;
+  // One solve, and three in one process (the later ones reuse the process's Ipopt application).
+  for (const std::string args : {"optimize " + kDesign + " --substrate snow --solver ipopt --json",
+                                 "optimize " + kDesign + " --substrate snow --solver ipopt --starts 3 --json"}) {
+    const nlohmann::json clean = first_result(run(args));
+    ASSERT_EQ(clean.at("status"), "converged");
+    const fs::path dir = fs::temp_directory_path() / ("screwprop_ipopt_opt_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    // An option this Ipopt does not know (crashed `optimize` before), a valid one that would stop the solve, and
+    // valid ones that would move the optimum without a word (bounds relaxed by 10 %, loose tolerances).
+    for (const std::string text : {"no_such_option_of_ipopt 3\n", "max_iter 1\n",
+                                   "bound_relax_factor 0.1\ntol 1e-2\nconstr_viol_tol 1e-2\n"}) {
+      std::ofstream(dir / "ipopt.opt") << text;
+      const CmdResult r = run(args, "cd " + dir.string() + " && ");
+      ASSERT_EQ(r.code, 0) << text << r.err;
+      const nlohmann::json j = first_result(r);
+      EXPECT_EQ(j.at("status"), "converged") << text;
+      EXPECT_EQ(j.at("max_payload_kg").get<double>(), clean.at("max_payload_kg").get<double>()) << text;
+    }
+    fs::remove_all(dir);
   }
-  fs::remove_all(dir);
 }
 
 TEST(OptimizeHardening, MmaStuckAtACornerIsNotCalledConverged) {
