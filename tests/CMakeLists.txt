@@ -49,6 +49,11 @@ if(DEBIAN_PYTHON)
   # (scripts/docs_tables.py --write regenerates them).
   add_test(NAME docs.tables_from_the_program
            COMMAND ${DEBIAN_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/docs_tables.py --check --bin $<TARGET_FILE:screwprop>)
+  # The vectorised NumPy peer of benchmarks/peers/ (what the kernel is timed against) computes what `sweep` and
+  # `check` compute: the paper grid under all 16 option sets, to 1e-9 relative.
+  add_test(NAME peers.agree_with_sweep_and_check
+           COMMAND ${DEBIAN_PYTHON} ${CMAKE_SOURCE_DIR}/benchmarks/peers/test_peer.py $<TARGET_FILE:screwprop>)
+  set_tests_properties(peers.agree_with_sweep_and_check PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 endif()
 
 # The Python module (python/, docs/python.md) with pytest, one ctest per test file: every API call, the CLI's

@@ -78,6 +78,8 @@ void read_solver_defaults(const YAML::Node& sec, OptimizeSection& out, const Ori
     const std::string name = read_text(n, o, "optimize.solver");
     out.solver = parse_solver(name);
     if (!out.solver) o.fail("optimize.solver", n, fmt::format("'{}' is not one of {}", name, solver_names()));
+  } else {
+    out.solver = kDefaultSolver;
   }
   if (const YAML::Node n = sec["starts"]) out.starts = static_cast<int>(read_unsigned(n, o, "optimize.starts", 1, kMaxStarts));
   if (const YAML::Node n = sec["seed"])
@@ -137,7 +139,7 @@ const std::vector<SectionKeyDoc>& optimize_section_keys() {
         {"optimize.flotation_reserve", "-", "none", "k: the ballasts' displaced water 2 rho_w pi R_b^2 L >= k x the rover's mass"},
         {"optimize.water_density", "kg/m^3", fmt::format("{:g}", d.water_density), "rho_w of the flotation limit"},
         {"optimize.envelope_max", "m", "none", "outer diameter D + 2h <= this"},
-        {"optimize.solver", "choice", "ipopt", std::string(solver_names())},
+        {"optimize.solver", "choice", std::string(solver_info(kDefaultSolver).name), std::string(solver_names())},
         {"optimize.starts", "count", "1", "multi-start: the file's design, then seeded points in the bounds"},
         {"optimize.seed", "count", "1", "seed of the multi-start points"},
         {"optimize.hessian", "choice", "exact", "Ipopt: exact (AutoDiff) | lbfgs"}};
