@@ -425,7 +425,7 @@ py::object optimize(const PyProblem& p, const std::optional<std::string>& solver
                     const std::optional<std::string>& hessian) {
   const Problem& pr = *p.problem;
   const OptimizeSection section = read_optimize_section(pr);
-  SolverKind solver = section.solver.value_or(SolverKind::ipopt);
+  SolverKind solver = section.solver.value_or(kDefaultSolver);
   if (solver_name) {
     const auto k = parse_solver(*solver_name);
     if (!k) throw ConfigError("solver", "solver", 0, fmt::format("'{}' is not one of {}", *solver_name, solver_names()));

@@ -987,7 +987,8 @@ class Runner {
 };
 
 // Ipopt cases need worker processes to run in parallel: Debian's Ipopt uses sequential MUMPS, whose global
-// Fortran state allows one solve at a time per process.
+// Fortran state allows one solve at a time per process. A case that names no solver runs its file's
+// optimize.solver, unknown here: it goes to a process too, which suits any solver.
 bool needs_process(const BatchCase& c) { return c.kind == StudyKind::optimize && c.solver.value_or(SolverKind::ipopt) == SolverKind::ipopt; }
 
 // Worker processes: SIGINT/SIGTERM stop taking cases (the parent forwards the first signal as SIGTERM),

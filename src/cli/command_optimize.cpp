@@ -17,7 +17,7 @@ namespace screwprop::cli {
 
 
 SolverKind chosen_solver(const OptimizeSection& section, const OptimizeArgs& opt) {
-  if (opt.solver.empty()) return section.solver.value_or(SolverKind::ipopt);
+  if (opt.solver.empty()) return section.solver.value_or(kDefaultSolver);
   const auto k = parse_solver(opt.solver);
   if (!k) throw ConfigError("--solver", "--solver", 0, fmt::format("'{}' is not one of {}", opt.solver, solver_names()));
   return *k;

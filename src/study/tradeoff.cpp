@@ -93,7 +93,7 @@ TradeoffAxis parse_tradeoff_axis(const std::string& text, const Problem& p, cons
 }
 
 SolverKind tradeoff_solver(const TradeoffRequest& req, const OptimizeSection& section) {
-  return req.solver.value_or(section.solver.value_or(SolverKind::ipopt));
+  return req.solver.value_or(section.solver.value_or(kDefaultSolver));
 }
 
 std::string binding_constraint(const DesignResult& r) {

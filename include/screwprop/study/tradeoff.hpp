@@ -45,7 +45,7 @@ struct TradeoffRequest {
   SolveOptions options;
 };
 
-/// The solver a request uses: its own, else the problem file's, else Ipopt.
+/// The solver a request uses: its own, else the problem file's, else kDefaultSolver.
 SolverKind tradeoff_solver(const TradeoffRequest& req, const OptimizeSection& section);
 
 /// The fronts: one per substrate, or one all-terrain front. `progress(done, total)` after every point.
