@@ -10,3 +10,6 @@ target_link_libraries(replay_benchmark PRIVATE screwprop_lib benchmark::benchmar
 add_executable(batch_benchmark batch_benchmark.cpp)
 target_link_libraries(batch_benchmark PRIVATE screwprop_lib benchmark::benchmark)
 target_compile_definitions(batch_benchmark PRIVATE SCREWPROP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# Not Google Benchmark: the library's own time for benchmarks/python_payload_points.py (docs/python.md).
+add_executable(payload_points_timing payload_points_timing.cpp)
+target_link_libraries(payload_points_timing PRIVATE screwprop_lib)

@@ -12,6 +12,8 @@
 #include <atomic>
 #include <cmath>
 #include <exception>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -474,8 +476,61 @@ py::object traction(const PyProblem& p, const py::object& substrate, int points)
 
 // --------------------------------------------------------------------------------------------- replay
 
-py::dict replay(const std::string& path, const std::vector<std::string>& overrides, bool dataframe) {
-  const ReplayFile rf = load_replay(path, overrides);
+// A replay given as a dict (the content of a replay file): written as JSON (a YAML flow document, so the
+// library's reader and its checks apply unchanged) into a fresh temporary folder, read, and removed. Its two
+// paths, `problem` and `design.from_optimize`, are taken relative to `base_dir` (the replay file's folder plays
+// that part for a file). Errors name "<replay dict>" instead of the temporary file.
+ReplayFile load_replay_dict(const py::dict& content, const std::string& base_dir, const std::vector<std::string>& overrides) {
+  namespace fs = std::filesystem;
+  const fs::path base = fs::absolute(base_dir.empty() ? fs::current_path() : fs::path(base_dir));
+  auto absolute = [&](const py::handle& v) -> py::object {
+    if (!py::isinstance<py::str>(v)) return py::reinterpret_borrow<py::object>(v);  // the reader says what is wrong
+    const fs::path p(v.cast<std::string>());
+    return py::str(p.is_absolute() ? p.string() : (base / p).lexically_normal().string());
+  };
+  // Shallow copies (py::dict(d) would be the same object): the caller's dicts are not changed.
+  py::dict doc = content.attr("copy")();
+  if (doc.contains("problem")) doc["problem"] = absolute(doc["problem"]);
+  if (doc.contains("design") && py::isinstance<py::dict>(doc["design"])) {
+    py::dict design = doc["design"].attr("copy")();
+    if (design.contains("from_optimize")) design["from_optimize"] = absolute(design["from_optimize"]);
+    doc["design"] = design;
+  }
+  const std::string text = py::module_::import("json").attr("dumps")(doc, py::arg("indent") = 1).cast<std::string>();
+
+  const fs::path dir(py::module_::import("tempfile").attr("mkdtemp")(py::arg("prefix") = "screwprop-replay-").cast<std::string>());
+  struct Remove {
+    fs::path dir;
+    ~Remove() {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+    }
+  } remove{dir};
+  const std::string file = (dir / "replay.yaml").string();  // the stem is the replay's name unless it has `name`
+  {
+    std::ofstream out(file);
+    out << text << "\n";
+    if (!out) throw std::runtime_error("replay: cannot write the temporary file " + file);
+  }
+  try {
+    return load_replay(file, overrides);
+  } catch (const ConfigError& e) {
+    if (e.file() != file) throw;
+    // The message without the "file:line: key: " prefix the constructor puts in front of it.
+    const std::string prefix = ConfigError(file, e.key(), e.line(), "").what();
+    std::string message = e.what();
+    if (message.rfind(prefix, 0) == 0) message = message.substr(prefix.size());
+    throw ConfigError("<replay dict>", e.key(), e.line(), message);
+  }
+}
+
+py::dict replay(const py::object& source, const std::string& base_dir, const std::vector<std::string>& overrides,
+                bool dataframe) {
+  const bool from_dict = py::isinstance<py::dict>(source);
+  if (!from_dict && !py::isinstance<py::str>(source) && !py::hasattr(source, "__fspath__"))
+    throw py::type_error("replay: give a replay file's path or a dict with its content");
+  const ReplayFile rf = from_dict ? load_replay_dict(source.cast<py::dict>(), base_dir, overrides)
+                                  : load_replay(py::str(py::module_::import("os").attr("fspath")(source)).cast<std::string>(), overrides);
   ReplayResult r;
   Verification v;
   {
@@ -484,6 +539,7 @@ py::dict replay(const std::string& path, const std::vector<std::string>& overrid
     v = verify(r, rf.expect, rf.input.motors[0] == rf.input.motors[1]);
   }
   py::dict out = to_python(replay_json(rf, overrides, r, v)).cast<py::dict>();
+  if (from_dict) out["replay"] = py::none();  // no file: the temporary one is gone
 
   // The time series, one array per column of the replay CSV (replay_csv), at full precision.
   const auto n = static_cast<py::ssize_t>(r.samples.size());
@@ -679,12 +735,14 @@ PYBIND11_MODULE(screwprop, m) {
         "Drawbar-pull curve over slip (needs model.traction = janosi): the dict of `screwprop traction --json` "
         "per substrate, its 'curve' as NumPy arrays.");
   m.def(
-      "replay", [](const std::string& path, const py::object& overrides, bool dataframe) {
-        return replay(path, overrides_from(overrides), dataframe);
+      "replay", [](const py::object& source, const py::object& overrides, bool dataframe, const std::string& base_dir) {
+        return replay(source, base_dir, overrides_from(overrides), dataframe);
       },
-      py::arg("path"), py::arg("overrides") = py::none(), py::arg("dataframe") = true,
-      "Runs a replay file: the dict of `screwprop replay --json` plus 'series' (the time series: a pandas "
-      "DataFrame when pandas imports and dataframe=True, else a dict of NumPy arrays), 'events' and 'warning'.");
+      py::arg("source"), py::arg("overrides") = py::none(), py::arg("dataframe") = true, py::arg("base_dir") = "",
+      "Runs a replay: a replay file's path, or a dict with a replay file's content (its `problem` and "
+      "`design.from_optimize` paths relative to base_dir, default the working directory). Returns the dict of "
+      "`screwprop replay --json` plus 'series' (the time series: a pandas DataFrame when pandas imports and "
+      "dataframe=True, else a dict of NumPy arrays), 'events' and 'warning'.");
   m.def(
       "axis",
       [](const PyProblem& p, const std::string& text) {

@@ -2,10 +2,13 @@
 """Reproduces the paper's payload maps (Figs 7-10) under every model variant and writes REPORT.md.
 
 usage: /usr/bin/python3 scripts/paper_study.py [--screwprop BIN] [--study problems/paper/study.yaml]
-                                               [--out results/paper]
-Every number in the report is read from the CSV files that this run's `screwprop sweep` wrote.
+                                               [--out results/paper] [--jobs 2]
+Every number in the report is read from the CSV files that this run's `screwprop sweep` wrote (the grids; the
+sweeps run two at a time) or from the Python module (the density effect of §3.4); the heatmaps are drawn in this
+process (scripts/plot_sweep.py).
 """
 import argparse
+import concurrent.futures
 import csv
 import datetime
 import itertools
@@ -17,6 +20,11 @@ import yaml
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
+sys.path.insert(0, HERE)
+# The module of the release build, unless PYTHONPATH names another (docs/python.md).
+sys.path.append(os.path.join(ROOT, "build", "release", "python"))
+import plot_sweep  # noqa: E402
+import screwprop  # noqa: E402
 ORDER = ["dry_sand", "sandy_loam", "clayey_soil", "snow"]
 
 
@@ -108,6 +116,7 @@ def main():
     ap.add_argument("--screwprop", default=os.path.join(ROOT, "build", "release", "bin", "screwprop"))
     ap.add_argument("--study", default=os.path.join(ROOT, "problems", "paper", "study.yaml"))
     ap.add_argument("--out", default=os.path.join(ROOT, "results", "paper"))
+    ap.add_argument("--jobs", type=int, default=2, help="sweeps at a time (default 2: the machine is shared)")
     args = ap.parse_args()
     with open(args.study) as f:
         study = yaml.safe_load(f)
@@ -117,36 +126,37 @@ def main():
     out_root = os.path.relpath(os.path.abspath(args.out), ROOT)
     keys = list(study["options"].keys())
     variants = [dict(zip(keys, combo)) for combo in itertools.product(*study["options"].values())]
-    results = {}
-    for i, opts in enumerate(variants, 1):
-        name = variant_name(opts)
-        out = os.path.join(out_root, name)
+    # The CSV grids come from `screwprop sweep` itself (the files the reference compares, byte for byte), two
+    # processes at a time; the heatmaps are drawn here as each variant's grids arrive, in the variants' order.
+    def run_sweep(opts):
+        out = os.path.join(out_root, variant_name(opts))
         sets = sum((["--set", f"model.{k}={v}"] for k, v in opts.items()), [])
         cmd = [os.path.abspath(args.screwprop), "sweep", problem, "--x", study["x"], "--y", study["y"], "--out", out, "--json"] + sets
         p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
         if p.returncode != 0:
             sys.exit(f"paper_study: {' '.join(cmd)} failed ({p.returncode}):\n{p.stderr}")
-        title = f"Maximum payload, variant {name}"
-        subprocess.run(["/usr/bin/python3", os.path.join(HERE, "plot_sweep.py"), out, "--title", title],
-                       check=True, capture_output=True, cwd=ROOT)
-        grids = {s: read(os.path.join(ROOT, out, f"{s}.csv")) for s in ORDER}
-        results[name] = (opts, grids)
-        print(f"paper_study: [{i}/{len(variants)}] {name}", file=sys.stderr)
+        return out
+
+    results = {}
+    with concurrent.futures.ThreadPoolExecutor(max(1, args.jobs)) as pool:
+        for i, (opts, out) in enumerate(zip(variants, pool.map(run_sweep, variants)), 1):
+            name = variant_name(opts)
+            plot_sweep.plot(os.path.join(ROOT, out), title=f"Maximum payload, variant {name}")
+            grids = {s: read(os.path.join(ROOT, out, f"{s}.csv")) for s in ORDER}
+            results[name] = (opts, grids)
+            print(f"paper_study: [{i}/{len(variants)}] {name}", file=sys.stderr)
 
     default = variant_name(variants[0])
     any_grid = results[default][1]["dry_sand"]
     xs = sorted({k[0] for k in any_grid})
     ys = sorted({k[1] for k in any_grid})
     summary = {name: claims(grids, xs, ys) for name, (opts, grids) in results.items()}
-    # §3.4 isolated: dry sand at the baseline with its own density and with snow's (125 kg/m^3).
+    # §3.4 isolated: dry sand at the baseline with its own density and with snow's (125 kg/m^3), the maximum
+    # payload of `screwprop payload --json` through the module (the same number to the last bit).
     density_effect = {}
     for rho in (None, 125):
-        cmd = [os.path.abspath(args.screwprop), "payload", problem, "--substrate", "dry_sand", "--json"]
-        if rho is not None:
-            cmd += ["--set", f"substrate.density={rho}"]
-        p = subprocess.run(cmd, capture_output=True, text=True, check=True, cwd=ROOT)
-        import json
-        density_effect[rho] = json.loads(p.stdout)["results"][0]["max_payload_kg"]
+        p = screwprop.load(os.path.join(ROOT, problem), [] if rho is None else [f"substrate.density={rho}"])
+        density_effect[rho] = screwprop.payload(p, "dry_sand")["max_payload_kg"]
     summary[default]["density_effect"] = density_effect
     write_report(args, study, problem, variants, results, summary, default, xs, ys)
 

@@ -1,20 +1,21 @@
 #!/usr/bin/env python3
 """Marks each optimum of a `screwprop optimize --out` result on its payload map.
 
-usage: /usr/bin/python3 scripts/plot_optimum.py RESULT.json PROBLEM.yaml [--screwprop BIN] [--out FILE.png]
+usage: /usr/bin/python3 scripts/plot_optimum.py RESULT.json PROBLEM.yaml [RESULT.json PROBLEM.yaml ...]
+                                                [--out FILE.png]
 
-For every result (substrate or all-terrain set) it runs `screwprop sweep` over ballast diameter and blade
-height within the optimiser's bounds, with the other design variables at their optimum, and draws the
+For every result (substrate or all-terrain set) it computes the payload map over ballast diameter and blade
+height within the optimiser's bounds (the Python module's payload_grid: the numbers of `screwprop sweep`),
+with the other design variables at their optimum, and draws the
 substrate-limited maximum payload (U = 1/SF is not applied: the map is the plain failure limit) with the
-optimum, its payload, and the envelope line D + 2h = E where the problem has one.
+optimum, its payload, and the envelope line D + 2h = E where the problem has one. Several pairs make one
+figure each (RESULT.png beside each RESULT.json); --out only with one pair.
 """
 import argparse
-import csv
 import json
 import math
 import os
-import subprocess
-import tempfile
+import sys
 
 import matplotlib
 
@@ -24,6 +25,9 @@ import numpy as np  # noqa: E402
 import yaml  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# The module of the release build, unless PYTHONPATH names another (docs/python.md).
+sys.path.append(os.path.join(ROOT, "build", "release", "python"))
+import screwprop  # noqa: E402
 
 
 def quantity_mm(text):
@@ -35,35 +39,23 @@ def quantity_mm(text):
     return float(text) * 1e3
 
 
-def sweep(binary, problem, substrate, bounds, fixed, n=25):
-    with tempfile.TemporaryDirectory() as out:
-        (dl, dh), (hl, hh) = bounds
-        cmd = [binary, "sweep", problem, "--substrate", substrate, "--out", out,
-               "--x", f"drive.ballast_diameter={dl}mm:{dh}mm:{n}", "--y", f"drive.blade_height={hl}mm:{hh}mm:{n}"]
-        for k, v in fixed.items():
-            cmd += ["--set", f"{k}={v}"]
-        subprocess.run(cmd, check=True, capture_output=True)
-        with open(os.path.join(out, f"{substrate}.csv")) as f:
-            rows = list(csv.DictReader(f))
-    xs = sorted({float(r["drive.ballast_diameter_m"]) for r in rows})
-    ys = sorted({float(r["drive.blade_height_m"]) for r in rows})
-    grid = np.full((len(ys), len(xs)), np.nan)
-    for r in rows:
-        if r["status"] == "ok":
-            grid[ys.index(float(r["drive.blade_height_m"])), xs.index(float(r["drive.ballast_diameter_m"]))] = float(r["max_payload_kg"])
-    return np.array(xs) * 1e3, np.array(ys) * 1e3, grid
+def sweep(problem, substrate, bounds, fixed, n=25):
+    """The payload map of `screwprop sweep PROBLEM --substrate S --x D=LO:HI:n --y h=LO:HI:n --set K=V ...`
+    (mm bounds), in one payload_grid call: the axes in mm and the payload grid [kg], NaN where not ok."""
+    p = screwprop.load(problem, [f"{k}={v}" for k, v in fixed.items()])
+    (dl, dh), (hl, hh) = bounds
+    _, xs = screwprop.axis(p, f"drive.ballast_diameter={dl}mm:{dh}mm:{n}")
+    _, ys = screwprop.axis(p, f"drive.blade_height={hl}mm:{hh}mm:{n}")
+    g = screwprop.payload_grid(p, substrate, {"drive.ballast_diameter": xs, "drive.blade_height": ys})
+    return xs * 1e3, ys * 1e3, g["max_payload_kg"]
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("result")
-    ap.add_argument("problem")
-    ap.add_argument("--screwprop", default=os.path.join(ROOT, "build", "release", "bin", "screwprop"))
-    ap.add_argument("--out", default=None)
-    args = ap.parse_args()
-    with open(args.result) as f:
+def plot(result_path, problem, out=None):
+    """Draws the optima of `result_path` (an `optimize --out` JSON of `problem`) on their maps into `out`
+    (default RESULT.png); returns the path."""
+    with open(result_path) as f:
         result = json.load(f)
-    with open(args.problem) as f:
+    with open(problem) as f:
         spec = yaml.safe_load(f)["optimize"]
     var = spec["variables"]
     bounds = [[quantity_mm(v) for v in var["drive.ballast_diameter"]], [quantity_mm(v) for v in var["drive.blade_height"]]]
@@ -82,7 +74,7 @@ def main():
         if sub == "all_terrain":
             active = [a["name"].split(".", 1)[1] for a in r["active_constraints"] if a["name"].startswith("substrate.")]
             sub = active[0] if active else r["substrates"][0]
-        xs, ys, grid = sweep(args.screwprop, args.problem, sub, bounds, fixed)
+        xs, ys, grid = sweep(problem, sub, bounds, fixed)
         im = ax.pcolormesh(xs, ys, grid, shading="auto", cmap="viridis")
         cs = ax.contour(xs, ys, grid, levels=8, colors="white", linewidths=0.6, alpha=0.7)
         ax.clabel(cs, fontsize=7, fmt="%.0f")
@@ -105,9 +97,24 @@ def main():
         ax.axis("off")
     fig.suptitle(f"{result['name']}: optima by {res[0]['solver']}, SF = {result['safety_factor']}")
     fig.tight_layout()
-    out = args.out or os.path.splitext(args.result)[0] + ".png"
+    out = out or os.path.splitext(result_path)[0] + ".png"
     fig.savefig(out, dpi=110)
-    print(f"plot_optimum: wrote {out}")
+    plt.close(fig)
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("pairs", nargs="+", metavar="RESULT.json PROBLEM.yaml")
+    ap.add_argument("--out", default=None)
+    args = ap.parse_args(argv)
+    if len(args.pairs) % 2:
+        ap.error("give RESULT.json PROBLEM.yaml pairs")
+    pairs = list(zip(args.pairs[::2], args.pairs[1::2]))
+    if args.out and len(pairs) > 1:
+        ap.error("--out needs a single RESULT.json PROBLEM.yaml pair")
+    for result, problem in pairs:
+        print(f"plot_optimum: wrote {plot(result, problem, args.out)}")
 
 
 if __name__ == "__main__":

@@ -15,18 +15,14 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("csv")
-    ap.add_argument("--json", default=None)
-    ap.add_argument("--out", default=None)
-    args = ap.parse_args()
-    with open(args.csv) as f:
+def plot(csv_path, json_path=None, out=None):
+    """Draws a replay's CSV (with its JSON beside it, unless `json_path`) into `out` (default REPLAY.png)."""
+    with open(csv_path) as f:
         rows = list(csv.DictReader(f))
     col = {k: np.array([float(r[k]) for r in rows]) for k in rows[0] if not k.startswith("regime")}
     reg = {k: [r[k] for r in rows] for k in ("regime_L", "regime_R")}
     meta = {}
-    jpath = args.json or os.path.splitext(args.csv)[0] + ".json"
+    jpath = json_path or os.path.splitext(csv_path)[0] + ".json"
     if os.path.exists(jpath):
         with open(jpath) as f:
             meta = json.load(f)
@@ -70,15 +66,25 @@ def main():
     ax[3].set_ylabel("slip ratio")
     ax[3].set_xlabel("time [s]")
     ax[3].legend(fontsize=8)
-    title = meta.get("name", os.path.basename(args.csv))
+    title = meta.get("name", os.path.basename(csv_path))
     if meta:
         title += f" — {meta['substrate']}, {meta['payload_kg']:.3f} kg ({meta['payload_source']})"
         title += "  PASSED" if ver.get("passed") else "  NOT PASSED"
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    out = args.out or os.path.splitext(args.csv)[0] + ".png"
+    out = out or os.path.splitext(csv_path)[0] + ".png"
     fig.savefig(out, dpi=100)
-    print(f"plot_replay: wrote {out}")
+    plt.close(fig)
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("csv")
+    ap.add_argument("--json", default=None)
+    ap.add_argument("--out", default=None)
+    args = ap.parse_args(argv)
+    print(f"plot_replay: wrote {plot(args.csv, args.json, args.out)}")
 
 
 if __name__ == "__main__":

@@ -101,12 +101,11 @@ def shear_row(axes, s):
     ax_r.set_title(f"residuals (rms {s['janosi_rms_residual_pa'] / 1e3:.3g} kPa; dropped {len(s['dropped'])})", fontsize=8)
 
 
-def main():
-    if len(sys.argv) != 3:
-        sys.exit(__doc__)
-    with open(sys.argv[1]) as f:
+def plot(fit_json, outdir):
+    """Draws a `fit-substrate --json` answer into OUTDIR/substrate_fit.png; returns the path."""
+    with open(fit_json) as f:
         fit = json.load(f)
-    os.makedirs(sys.argv[2], exist_ok=True)
+    os.makedirs(outdir, exist_ok=True)
     rows = [k for k in ("sinkage", "shear") if k in fit]
     fig, axes = plt.subplots(len(rows), 3, figsize=(15, 4.6 * len(rows)), squeeze=False)
     for r, key in enumerate(rows):
@@ -120,9 +119,17 @@ def main():
             shear_row(axes[r], fit[key])
     fig.suptitle(f"screwprop fit-substrate: {fit['name']}")
     fig.tight_layout()
-    out = os.path.join(sys.argv[2], "substrate_fit.png")
+    out = os.path.join(outdir, "substrate_fit.png")
     fig.savefig(out, dpi=110)
-    print(out)
+    plt.close(fig)
+    return out
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) != 2:
+        sys.exit(__doc__)
+    print(plot(*argv))
 
 
 if __name__ == "__main__":

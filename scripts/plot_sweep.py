@@ -46,17 +46,13 @@ def read_grid(path):
     return xkey, ykey, xf, yf, xs, ys, grid, status
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("sweep_dir")
-    ap.add_argument("--out", default=None)
-    ap.add_argument("--title", default=None)
-    args = ap.parse_args()
-    files = sorted(glob.glob(os.path.join(args.sweep_dir, "*.csv")))
+def plot(sweep_dir, out=None, title=None):
+    """Draws the heatmaps of `sweep_dir` into `out` (default SWEEP_DIR/payload_maps.png); returns the path."""
+    files = sorted(glob.glob(os.path.join(sweep_dir, "*.csv")))
     order = ["dry_sand", "sandy_loam", "clayey_soil", "snow"]
     files.sort(key=lambda p: (order.index(os.path.basename(p)[:-4]) if os.path.basename(p)[:-4] in order else 99, p))
     if not files:
-        raise SystemExit(f"plot_sweep: no CSV files in {args.sweep_dir}")
+        raise SystemExit(f"plot_sweep: no CSV files in {sweep_dir}")
     n = len(files)
     cols = 2 if n > 1 else 1
     rows = math.ceil(n / cols)
@@ -82,12 +78,22 @@ def main():
         fig.colorbar(im, ax=ax, label="maximum payload m_cc* [kg]")
     for ax in list(axes.flat)[n:]:
         ax.axis("off")
-    if args.title:
-        fig.suptitle(args.title)
+    if title:
+        fig.suptitle(title)
     fig.tight_layout()
-    out = args.out or os.path.join(args.sweep_dir, "payload_maps.png")
+    out = out or os.path.join(sweep_dir, "payload_maps.png")
     fig.savefig(out, dpi=110)
-    print(f"plot_sweep: wrote {out}")
+    plt.close(fig)
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("sweep_dir")
+    ap.add_argument("--out", default=None)
+    ap.add_argument("--title", default=None)
+    args = ap.parse_args(argv)
+    print(f"plot_sweep: wrote {plot(args.sweep_dir, args.out, args.title)}")
 
 
 if __name__ == "__main__":

@@ -29,13 +29,9 @@ def read_curve(path):
     return {c: [float(r[c]) for r in rows] for c in COLUMNS}
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("dir")
-    ap.add_argument("--out", default=None)
-    ap.add_argument("--title", default=None)
-    args = ap.parse_args()
-    summary_path = os.path.join(args.dir, "traction.json")
+def plot(folder, out=None, title=None):
+    """Draws the curves of a `screwprop traction --out` folder into `out` (default FOLDER/traction.png)."""
+    summary_path = os.path.join(folder, "traction.json")
     try:
         with open(summary_path) as f:
             summary = json.load(f)
@@ -52,7 +48,7 @@ def main():
         if res["status"] != "ok":
             missing.append(f"{name}: {res['status']}")
             continue
-        curve = read_curve(os.path.join(args.dir, f"traction_{name}.csv"))
+        curve = read_curve(os.path.join(folder, f"traction_{name}.csv"))
         colour = f"C{k}"
         op, peak = res["operating_point"], res["peak_efficiency"]
         max_slip = res["max_slip"]
@@ -83,15 +79,25 @@ def main():
     ax_dp.legend(fontsize=8, loc="lower right")
     ax_tau.legend(fontsize=8, loc="lower right")
     ax_eta.legend(fontsize=8, loc="upper right")
-    title = args.title or f"{summary.get('name', '')}: drawbar-pull curve (filled: operating point; " \
+    title = title or f"{summary.get('name', '')}: drawbar-pull curve (filled: operating point; " \
                           f"open: peak efficiency; dotted: max slip)"
     if missing:
         title += "\nno curve: " + ", ".join(missing)
     fig.suptitle(title, fontsize=9)
     fig.tight_layout()
-    out = args.out or os.path.join(args.dir, "traction.png")
+    out = out or os.path.join(folder, "traction.png")
     fig.savefig(out, dpi=130)
-    print(out)
+    plt.close(fig)
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("dir")
+    ap.add_argument("--out", default=None)
+    ap.add_argument("--title", default=None)
+    args = ap.parse_args(argv)
+    print(plot(args.dir, args.out, args.title))
 
 
 if __name__ == "__main__":

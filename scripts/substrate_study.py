@@ -25,13 +25,14 @@ from decimal import ROUND_HALF_UP, Decimal
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
+import plot_substrate_fit  # noqa: E402
+import plot_sweep  # noqa: E402
 import synthetic_bevameter as gen  # noqa: E402
 
 OUT = "results/substrates/synthetic"
 REPORT = "results/substrates/REPORT.md"
 FIT_TEST = "tests/study/substrate_fit_test.cpp"
 FIT_CLI_TEST = "tests/cli/fit_substrate_test.cpp"
-PY = "/usr/bin/python3"
 # The uncertainty study on the paper's problem (as in tests/cli/fit_substrate_test.cpp).
 UQ_SAMPLES, UQ_SEED, UQ_RELIABILITY = 200, 3, 0.95
 SWEEP_X = "drive.ballast_diameter=30mm:70mm:5"
@@ -87,13 +88,16 @@ def main():
     os.chdir(ROOT)
 
     # 1. Data, fit (peak strength: the default), figure.
-    run([PY, "scripts/synthetic_bevameter.py", OUT, "--seed", str(a.seed)])
+    # The generator and the plots run in this process (no interpreter and matplotlib start-up per figure).
+    print(f"+ synthetic_bevameter {OUT} --seed {a.seed}", flush=True)
+    gen.main([OUT, "--seed", str(a.seed)])
     sk, sh, yml = f"{OUT}/sinkage.csv", f"{OUT}/shear.csv", f"{OUT}/synthetic_loam.yaml"
     fit_txt = run([binp, "fit-substrate", "--sinkage", sk, "--shear", sh, "--name", "synthetic_loam",
                    "--density", "1500", "--out", yml, "--json-out", f"{OUT}/fit.json"])
     with open(f"{OUT}/fit.txt", "w") as f:
         f.write(fit_txt)
-    run([PY, "scripts/plot_substrate_fit.py", f"{OUT}/fit.json", OUT])
+    print(f"+ plot_substrate_fit {OUT}/fit.json {OUT}", flush=True)
+    plot_substrate_fit.plot(f"{OUT}/fit.json", OUT)
     fit = json.load(open(f"{OUT}/fit.json"))
     # The residual-strength variant (no file written).
     run([binp, "fit-substrate", "--sinkage", sk, "--shear", sh, "--name", "synthetic_loam",
@@ -113,7 +117,8 @@ def main():
     shutil.rmtree(f"{OUT}/sweep", ignore_errors=True)
     run([binp, "sweep", "problems/maarco_terramechanics.yaml", "--set", subst,
          "--x", SWEEP_X, "--y", SWEEP_Y, "--out", f"{OUT}/sweep"])
-    run([PY, "scripts/plot_sweep.py", f"{OUT}/sweep", "--out", f"{OUT}/payload_map.png"])
+    print(f"+ plot_sweep {OUT}/sweep --out {OUT}/payload_map.png", flush=True)
+    plot_sweep.plot(f"{OUT}/sweep", f"{OUT}/payload_map.png")
 
     # 3. The uncertainty study on the file's own distributions, the paper's problem.
     uq = f"{OUT}/uncertainty"

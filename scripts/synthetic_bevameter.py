@@ -23,11 +23,11 @@ DISPLACEMENT_STEP_MM, DISPLACEMENT_STEPS = 4.0, 25   # j = 0, 4, ... 100 mm
 SD_SHEAR_PA = 300
 
 
-def main():
+def main(argv=None):
     ap = argparse.ArgumentParser()
     ap.add_argument("outdir")
     ap.add_argument("--seed", type=int, default=1)
-    a = ap.parse_args()
+    a = ap.parse_args(argv)
     rng = np.random.default_rng(a.seed)
     os.makedirs(a.outdir, exist_ok=True)
     t = TRUTH

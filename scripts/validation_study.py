@@ -6,8 +6,9 @@ usage: /usr/bin/python3 scripts/validation_study.py [--screwprop BIN] [--problem
                                                     [--out results/validation] [--grid 11] [--jobs 2]
 (a) Bekker sinkage of the paper's rover against its fixed s, over rover mass; (b) bearing capacity against the
 element check; (c) the paper's D x h payload maps under the tier, with what binds and which axis governs;
-(d) what the published measurements allow (speed, power). Every number in the report is read from the JSON
-and CSV outputs of the `screwprop` calls this run makes (or from the two input files it names).
+(d) what the published measurements allow (speed, power). Every number in the report is read from the answers
+of the model calls this run makes (check and payload through the Python module, the maps from `screwprop sweep`
+CSVs) or from the two input files it names.
 """
 import argparse
 import concurrent.futures
@@ -26,6 +27,9 @@ import yaml
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
+# The module of the release build, unless PYTHONPATH names another (docs/python.md).
+sys.path.append(os.path.join(ROOT, "build", "release", "python"))
+import screwprop  # noqa: E402
 ORDER = ["dry_sand", "sandy_loam", "clayey_soil", "snow"]
 COLOURS = {"dry_sand": "tab:orange", "sandy_loam": "tab:brown", "clayey_soil": "tab:red", "snow": "tab:blue"}
 G = 9.81  # only to label an axis in kN; no reported number uses it
@@ -191,28 +195,55 @@ def fmt(x, digits=2):
     return "n/a" if x is None else f"{x:.{digits}f}"
 
 
-# --------------------------------------------------------------------------------------------- the CLI calls
+# ---------------------------------------------------------------------------------------------- model calls
+def split_args(args):
+    """['--set', 'K=V', '--substrate', 'S', ...] -> (['K=V', ...], ['S', ...])"""
+    sets, subs = [], []
+    it = iter(args)
+    for a in it:
+        if a == "--set":
+            sets.append(next(it))
+        elif a == "--substrate":
+            subs.append(next(it))
+        else:
+            raise ValueError(f"validation_study: unexpected argument {a!r}")
+    return sets, subs
+
+
 class Cli:
+    """`check` and `payload` through the Python module (the per-substrate dicts of `screwprop CMD --json`, to the
+    last bit: tests/python/test_cli_agreement.py), in this process; `sweep` through `screwprop sweep`, whose CSV
+    folders are results of the study. Arguments as the CLI's (--set K=V, --substrate S, the sweep's flags)."""
+
     def __init__(self, binary, problem, jobs=2):
-        self.binary, self.problem, self.calls, self.seconds, self.jobs = binary, problem, 0, 0.0, jobs
+        self.binary, self.problem, self.calls, self.processes, self.jobs = binary, problem, 0, 0, jobs
         self.lock = threading.Lock()
 
     def run(self, command, *args):
-        cmd = [self.binary, command, self.problem, "--json", *args]
-        t0 = time.monotonic()
-        p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+        if command == "sweep":
+            cmd = [self.binary, command, self.problem, "--json", *args]
+            p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+            with self.lock:
+                self.processes += 1
+            if p.returncode != 0:
+                sys.exit(f"validation_study: {' '.join(cmd)} failed ({p.returncode}):\n{p.stderr}")
+            return json.loads(p.stdout)
+        sets, subs = split_args(args)
+        p = screwprop.load(os.path.join(ROOT, self.problem), sets)
+        fn = {"check": screwprop.check, "payload": screwprop.payload}[command]
         with self.lock:
-            self.seconds += time.monotonic() - t0
             self.calls += 1
-        if p.returncode != 0:
-            sys.exit(f"validation_study: {' '.join(cmd)} failed ({p.returncode}):\n{p.stderr}")
-        return json.loads(p.stdout)
+        # The envelope fields of `--json` that the study reads: the file's payload, the options, the revision.
+        return {"results": fn(p, subs or None), "payload_kg": p.get("rover.payload"), "options": p.options,
+                "git_revision": screwprop.git_revision}
 
     def by_substrate(self, command, *args):
         return {r["substrate"]: r for r in self.run(command, *args)["results"]}
 
     def many(self, command, arg_lists):
-        """by_substrate for each argument list, at most `jobs` processes at a time (the machine is shared)."""
+        """by_substrate for each argument list; `sweep` processes at most `jobs` at a time (the machine is shared)."""
+        if command != "sweep":
+            return [self.by_substrate(command, *a) for a in arg_lists]
         with concurrent.futures.ThreadPoolExecutor(self.jobs) as pool:
             return list(pool.map(lambda a: self.by_substrate(command, *a), arg_lists))
 
@@ -541,8 +572,9 @@ def write_report(path, ctx):
     L.append("# The terramechanics tier against the paper's rover and published helical-drive data\n")
     L.append(f"Made by `scripts/validation_study.py` on {datetime.date.today().isoformat()} at revision "
              f"`{ctx['rev'] or 'unknown'}` (screwprop `{ctx['git_revision']}`), from `{ctx['problem']}` and "
-             f"`{ctx['published']}`. Every number below was read from the JSON and CSV outputs of the "
-             f"{ctx['calls']} `screwprop` calls of this run, or from the two input files named (the drive "
+             f"`{ctx['published']}`. Every number below was read from the outputs of the {ctx['calls']} `check` and "
+             f"`payload` calls (the Python module: the CLI's `--json` to the last bit) and the "
+             f"{ctx['processes']} `screwprop sweep` runs (CSV) of this run, or from the two input files named (the drive "
              "length, which the CLI does not print, and in part (d) the published-data file); no result is typed in "
              f"by hand. The run took {ctx['seconds']:.1f} s.\n")
     L.append(f"The rover is the paper's MAARCO (D = {ctx['D'] * 1e3:g} mm, h = {ctx['h'] * 1e3:g} mm, "
@@ -855,7 +887,7 @@ def main():
     ap.add_argument("--published", default=os.path.join(ROOT, "problems", "validation", "published_helical_drives.yaml"))
     ap.add_argument("--out", default=os.path.join(ROOT, "results", "validation"))
     ap.add_argument("--grid", type=int, default=11, help="points per axis of the D x h maps (the paper's: 6)")
-    ap.add_argument("--jobs", type=int, default=2, help="screwprop processes at a time (default 2)")
+    ap.add_argument("--jobs", type=int, default=2, help="screwprop sweep processes at a time (default 2)")
     args = ap.parse_args()
     rel = lambda p: os.path.relpath(os.path.abspath(p), ROOT)
     problem, out_root = rel(args.problem), rel(args.out)
@@ -905,10 +937,10 @@ def main():
                                   "b": {k: ctx["b"][k] for k in ("ub1_fixed", "ub1_bekker")}}), f, indent=1)
     ctx["rev"] = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short=12", "HEAD"], capture_output=True,
                                 text=True).stdout.strip()
-    ctx["calls"] = cli.calls
+    ctx["calls"], ctx["processes"] = cli.calls, cli.processes
     ctx["seconds"] = time.monotonic() - t0
     write_report(os.path.join(args.out, "REPORT.md"), ctx)
-    print(f"validation_study: wrote {os.path.join(out_root, 'REPORT.md')} ({cli.calls} screwprop calls, "
+    print(f"validation_study: wrote {os.path.join(out_root, 'REPORT.md')} ({cli.calls} module calls, {cli.processes} sweeps, "
           f"{ctx['seconds']:.1f} s)", file=sys.stderr)
 
 

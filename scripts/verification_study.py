@@ -5,6 +5,7 @@ usage: /usr/bin/python3 scripts/verification_study.py [--screwprop BIN] [--out r
 Every number in the report is read from the verification JSON that this run's `screwprop replay` wrote.
 """
 import argparse
+import concurrent.futures
 import datetime
 import glob
 import json
@@ -13,6 +14,8 @@ import subprocess
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+import plot_replay  # noqa: E402
 
 
 def fmt(x, spec=".3g"):
@@ -23,22 +26,29 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--screwprop", default=os.path.join(ROOT, "build", "release", "bin", "screwprop"))
     ap.add_argument("--out", default=os.path.join(ROOT, "results", "verification"))
+    ap.add_argument("--jobs", type=int, default=2, help="replays at a time (default 2: the machine is shared)")
     args = ap.parse_args()
     # Paths relative to the repository (screwprop runs there): no result records where this machine keeps it.
     files = sorted(os.path.relpath(f, ROOT) for f in glob.glob(os.path.join(ROOT, "problems", "replays", "verify_*.yaml")))
     out_rel = os.path.relpath(os.path.abspath(args.out), ROOT)
     args.out = os.path.abspath(args.out)
-    results = []
-    for i, path in enumerate(files, 1):
+
+    def replay(path):
         p = subprocess.run([os.path.abspath(args.screwprop), "replay", path, "--out", out_rel], capture_output=True,
                            text=True, cwd=ROOT)
         if p.returncode not in (0, 3):
             sys.exit(f"verification_study: {path} failed ({p.returncode}):\n{p.stderr}")
+        return p
+
+    # The replays (CVODE, one process each) run `--jobs` at a time; the plots after them, in this process.
+    with concurrent.futures.ThreadPoolExecutor(max(1, args.jobs)) as pool:
+        list(pool.map(replay, files))
+    results = []
+    for i, path in enumerate(files, 1):
         name = os.path.splitext(os.path.basename(path))[0]
         with open(os.path.join(args.out, name + ".json")) as f:
             results.append(json.load(f))
-        subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "scripts", "plot_replay.py"),
-                        os.path.join(args.out, name + ".csv")], check=True, capture_output=True)
+        plot_replay.plot(os.path.join(args.out, name + ".csv"))
         print(f"verification_study: [{i}/{len(files)}] {name}: "
               f"{'passed' if results[-1]['verification']['passed'] else 'NOT passed'}", file=sys.stderr)
     rev = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short=12", "HEAD"], capture_output=True, text=True).stdout.strip()

@@ -1,5 +1,5 @@
-"""payload_grid on 4 threads gives the 1-thread answer bit for bit (and is not slower; timing is printed, not
-asserted: the test machine is shared)."""
+"""payload_grid on 4 threads gives the 1-thread answer bit for bit, and is not slower than on 1 thread."""
+import os
 import time
 
 import numpy as np
@@ -11,13 +11,26 @@ def test_four_threads_equal_one(paper):
     d = np.linspace(0.02, 0.15, 40)
     h = np.linspace(0.004, 0.03, 40)
     for sub in paper.substrates:
-        t0 = time.perf_counter()
         one = screwprop.payload_grid(paper, sub, {"drive.ballast_diameter": d, "drive.blade_height": h}, threads=1,
                                      fields=["evaluations"])
-        t1 = time.perf_counter()
         four = screwprop.payload_grid(paper, sub, {"drive.ballast_diameter": d, "drive.blade_height": h}, threads=4,
                                       fields=["evaluations"])
-        t2 = time.perf_counter()
         for k in one:
             np.testing.assert_array_equal(one[k], four[k], err_msg=f"{sub}: {k}")
-        print(f"{sub}: 1600 points, 1 thread {1e3 * (t1 - t0):.1f} ms, 4 threads {1e3 * (t2 - t1):.1f} ms")
+
+
+def test_four_threads_not_slower_than_one(paper):
+    # 40 000 points (about 0.1 s on one thread), several chunks of the batch API for the workers to share.
+    # Tolerant, for a shared 2-core machine: 4 threads within 1.3x of 1 thread, best of 5 interleaved pairs
+    # (interleaved so that a burst of load hits both). A lock or a serialised section that made the threads
+    # queue behind each other (or oversubscription that thrashes) would fail it.
+    axes = {"drive.ballast_diameter": np.linspace(0.02, 0.15, 200), "drive.blade_height": np.linspace(0.004, 0.03, 200)}
+    best = {1: float("inf"), 4: float("inf")}
+    for _ in range(5):
+        for threads in (1, 4):
+            t0 = time.perf_counter()
+            screwprop.payload_grid(paper, "dry_sand", axes, threads=threads)
+            best[threads] = min(best[threads], time.perf_counter() - t0)
+    print(f"40 000 points: 1 thread {1e3 * best[1]:.1f} ms, 4 threads {1e3 * best[4]:.1f} ms "
+          f"({os.cpu_count()} cores, load {os.getloadavg()[0]:.1f})")
+    assert best[4] <= 1.3 * best[1], best
