@@ -3,12 +3,11 @@
 
 usage: /usr/bin/python3 scripts/paper_study.py [--screwprop BIN] [--study problems/paper/study.yaml]
                                                [--out results/paper] [--jobs 2]
-Every number in the report is read from the CSV files that this run's `screwprop sweep` wrote (the grids; the
-sweeps run two at a time) or from the Python module (the density effect of §3.4); the heatmaps are drawn in this
-process (scripts/plot_sweep.py).
+Every number in the report is read from the CSV files that this run's `screwprop sweep` wrote (the grids) or
+from the Python module (the density effect of §3.4). The heatmaps (scripts/plot_sweep.py) are drawn in this
+process's forked workers, two variants at a time (scripts/workers.py).
 """
 import argparse
-import concurrent.futures
 import csv
 import datetime
 import itertools
@@ -25,6 +24,7 @@ sys.path.insert(0, HERE)
 sys.path.append(os.path.join(ROOT, "build", "release", "python"))
 import plot_sweep  # noqa: E402
 import screwprop  # noqa: E402
+import workers  # noqa: E402
 ORDER = ["dry_sand", "sandy_loam", "clayey_soil", "snow"]
 
 
@@ -111,12 +111,24 @@ def claims(grids, xs, ys):
     return out
 
 
+def sweep_and_plot(task):
+    """One variant: `screwprop sweep` (run in the repository, so that its files name relative paths), then
+    its heatmaps; returns the sweep's folder."""
+    cmd, folder, title = task
+    p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+    if p.returncode != 0:
+        sys.exit(f"paper_study: {' '.join(cmd)} failed ({p.returncode}):\n{p.stderr}")
+    plot_sweep.plot(folder, title=title)
+    return folder
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--screwprop", default=os.path.join(ROOT, "build", "release", "bin", "screwprop"))
     ap.add_argument("--study", default=os.path.join(ROOT, "problems", "paper", "study.yaml"))
     ap.add_argument("--out", default=os.path.join(ROOT, "results", "paper"))
-    ap.add_argument("--jobs", type=int, default=2, help="sweeps at a time (default 2: the machine is shared)")
+    ap.add_argument("--jobs", type=int, default=workers.default_jobs(),
+                    help="variants (sweep and figure) at a time (default 2: the machine is shared)")
     args = ap.parse_args()
     with open(args.study) as f:
         study = yaml.safe_load(f)
@@ -126,25 +138,21 @@ def main():
     out_root = os.path.relpath(os.path.abspath(args.out), ROOT)
     keys = list(study["options"].keys())
     variants = [dict(zip(keys, combo)) for combo in itertools.product(*study["options"].values())]
-    # The CSV grids come from `screwprop sweep` itself (the files the reference compares, byte for byte), two
-    # processes at a time; the heatmaps are drawn here as each variant's grids arrive, in the variants' order.
-    def run_sweep(opts):
-        out = os.path.join(out_root, variant_name(opts))
+    # The CSV grids come from `screwprop sweep` itself (the files the reference compares, byte for byte); each
+    # variant's sweep and heatmap run as one task, `--jobs` tasks at a time on forked workers (scripts/workers.py).
+    tasks = []
+    for opts in variants:
+        name = variant_name(opts)
         sets = sum((["--set", f"model.{k}={v}"] for k, v in opts.items()), [])
-        cmd = [os.path.abspath(args.screwprop), "sweep", problem, "--x", study["x"], "--y", study["y"], "--out", out, "--json"] + sets
-        p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
-        if p.returncode != 0:
-            sys.exit(f"paper_study: {' '.join(cmd)} failed ({p.returncode}):\n{p.stderr}")
-        return out
-
+        cmd = [os.path.abspath(args.screwprop), "sweep", problem, "--x", study["x"], "--y", study["y"],
+               "--out", os.path.join(out_root, name), "--json"] + sets
+        tasks.append((cmd, os.path.join(ROOT, out_root, name), f"Maximum payload, variant {name}"))
     results = {}
-    with concurrent.futures.ThreadPoolExecutor(max(1, args.jobs)) as pool:
-        for i, (opts, out) in enumerate(zip(variants, pool.map(run_sweep, variants)), 1):
-            name = variant_name(opts)
-            plot_sweep.plot(os.path.join(ROOT, out), title=f"Maximum payload, variant {name}")
-            grids = {s: read(os.path.join(ROOT, out, f"{s}.csv")) for s in ORDER}
-            results[name] = (opts, grids)
-            print(f"paper_study: [{i}/{len(variants)}] {name}", file=sys.stderr)
+    for i, (opts, out) in enumerate(zip(variants, workers.map_ordered(sweep_and_plot, tasks, args.jobs)), 1):
+        name = variant_name(opts)
+        grids = {s: read(os.path.join(out, f"{s}.csv")) for s in ORDER}
+        results[name] = (opts, grids)
+        print(f"paper_study: [{i}/{len(variants)}] {name}", file=sys.stderr)
 
     default = variant_name(variants[0])
     any_grid = results[default][1]["dry_sand"]

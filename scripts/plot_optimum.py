@@ -9,7 +9,7 @@ height within the optimiser's bounds (the Python module's payload_grid: the numb
 with the other design variables at their optimum, and draws the
 substrate-limited maximum payload (U = 1/SF is not applied: the map is the plain failure limit) with the
 optimum, its payload, and the envelope line D + 2h = E where the problem has one. Several pairs make one
-figure each (RESULT.png beside each RESULT.json); --out only with one pair.
+figure each (RESULT.png beside each RESULT.json), two at a time; --out only with one pair.
 """
 import argparse
 import json
@@ -28,6 +28,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # The module of the release build, unless PYTHONPATH names another (docs/python.md).
 sys.path.append(os.path.join(ROOT, "build", "release", "python"))
 import screwprop  # noqa: E402
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import workers  # noqa: E402 (scripts/workers.py)
 
 
 def quantity_mm(text):
@@ -113,8 +115,13 @@ def main(argv=None):
     pairs = list(zip(args.pairs[::2], args.pairs[1::2]))
     if args.out and len(pairs) > 1:
         ap.error("--out needs a single RESULT.json PROBLEM.yaml pair")
-    for result, problem in pairs:
-        print(f"plot_optimum: wrote {plot(result, problem, args.out)}")
+    # One figure per pair, two at a time on forked workers (scripts/workers.py).
+    for out in workers.map_ordered(plot_pair, [(result, problem, args.out) for result, problem in pairs]):
+        print(f"plot_optimum: wrote {out}")
+
+
+def plot_pair(task):
+    return plot(*task)
 
 
 if __name__ == "__main__":

@@ -27,9 +27,12 @@ import yaml
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-# The module of the release build, unless PYTHONPATH names another (docs/python.md).
+# The module of the release build, unless PYTHONPATH names another (docs/python.md); imported by Cli, so that
+# the pure helpers below load without a build (tests/validation/test_validation_study.py).
 sys.path.append(os.path.join(ROOT, "build", "release", "python"))
-import screwprop  # noqa: E402
+screwprop = None
+sys.path.insert(0, HERE)
+import workers  # noqa: E402
 ORDER = ["dry_sand", "sandy_loam", "clayey_soil", "snow"]
 COLOURS = {"dry_sand": "tab:orange", "sandy_loam": "tab:brown", "clayey_soil": "tab:red", "snow": "tab:blue"}
 G = 9.81  # only to label an axis in kN; no reported number uses it
@@ -216,6 +219,8 @@ class Cli:
     folders are results of the study. Arguments as the CLI's (--set K=V, --substrate S, the sweep's flags)."""
 
     def __init__(self, binary, problem, jobs=2):
+        global screwprop
+        import screwprop  # noqa: F401 (the module-level name)
         self.binary, self.problem, self.calls, self.processes, self.jobs = binary, problem, 0, 0, jobs
         self.lock = threading.Lock()
 
@@ -878,6 +883,14 @@ def write_report(path, ctx):
     os.replace(tmp, path)
 
 
+FIGURES = []  # (function, arguments) of the report's figures, filled by main()
+
+
+def draw_figure(i):
+    fn, fargs = FIGURES[i]
+    fn(*fargs)
+
+
 def main():
     t0 = time.monotonic()
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -887,7 +900,7 @@ def main():
     ap.add_argument("--published", default=os.path.join(ROOT, "problems", "validation", "published_helical_drives.yaml"))
     ap.add_argument("--out", default=os.path.join(ROOT, "results", "validation"))
     ap.add_argument("--grid", type=int, default=11, help="points per axis of the D x h maps (the paper's: 6)")
-    ap.add_argument("--jobs", type=int, default=2, help="screwprop sweep processes at a time (default 2)")
+    ap.add_argument("--jobs", type=int, default=2, help="sweeps and figures at a time (default 2)")
     args = ap.parse_args()
     rel = lambda p: os.path.relpath(os.path.abspath(p), ROOT)
     problem, out_root = rel(args.problem), rel(args.out)
@@ -922,14 +935,18 @@ def main():
     ctx["d"] = part_d(cli, args.published, payloads)
     ctx["payloads"], ctx["masses"] = payloads, masses
 
-    figure_a(ctx["a"], masses, s_paper, os.path.join(args.out, "sinkage_vs_mass.png"))
-    figure_b(ctx["b"], ctx["a"], payloads, os.path.join(args.out, "bearing_vs_element.png"))
-    figure_c(ctx["c"], "tier", os.path.join(args.out, "payload_maps_tier.png"),
-             "Paper rover, maximum payload under the whole terramechanics tier")
-    figure_c(ctx["c"], "bekker", os.path.join(args.out, "payload_maps_bekker.png"),
-             "Paper rover, maximum payload with Bekker sinkage only (model.sinkage=bekker)")
-    figure_c_sens(ctx["c"], os.path.join(args.out, "axis_sensitivity.png"))
-    figure_d(ctx["d"], payloads, os.path.join(args.out, "predicted_speed_power.png"))
+    # The six figures on forked workers (scripts/workers.py), which inherit FIGURES: nothing is sent but an index.
+    FIGURES[:] = [
+        (figure_a, (ctx["a"], masses, s_paper, os.path.join(args.out, "sinkage_vs_mass.png"))),
+        (figure_b, (ctx["b"], ctx["a"], payloads, os.path.join(args.out, "bearing_vs_element.png"))),
+        (figure_c, (ctx["c"], "tier", os.path.join(args.out, "payload_maps_tier.png"),
+                    "Paper rover, maximum payload under the whole terramechanics tier")),
+        (figure_c, (ctx["c"], "bekker", os.path.join(args.out, "payload_maps_bekker.png"),
+                    "Paper rover, maximum payload with Bekker sinkage only (model.sinkage=bekker)")),
+        (figure_c_sens, (ctx["c"], os.path.join(args.out, "axis_sensitivity.png"))),
+        (figure_d, (ctx["d"], payloads, os.path.join(args.out, "predicted_speed_power.png"))),
+    ]
+    list(workers.map_ordered(draw_figure, range(len(FIGURES)), args.jobs))
 
     with open(os.path.join(args.out, "data.json"), "w") as f:
         json.dump(finite_or_none({"masses_kg": masses, "payloads_kg": payloads,

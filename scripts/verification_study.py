@@ -5,7 +5,6 @@ usage: /usr/bin/python3 scripts/verification_study.py [--screwprop BIN] [--out r
 Every number in the report is read from the verification JSON that this run's `screwprop replay` wrote.
 """
 import argparse
-import concurrent.futures
 import datetime
 import glob
 import json
@@ -16,40 +15,43 @@ import sys
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "scripts"))
 import plot_replay  # noqa: E402
+import workers  # noqa: E402
 
 
 def fmt(x, spec=".3g"):
     return "–" if x is None else format(x, spec)
 
 
+def replay_and_plot(task):
+    """One replay (CVODE; run in the repository, so that its files name relative paths), then its figure;
+    returns the output stem (OUT/NAME, with .json, .csv and .png)."""
+    cmd, stem = task
+    p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+    if p.returncode not in (0, 3):
+        sys.exit(f"verification_study: {cmd[2]} failed ({p.returncode}):\n{p.stderr}")
+    plot_replay.plot(stem + ".csv")
+    return stem
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--screwprop", default=os.path.join(ROOT, "build", "release", "bin", "screwprop"))
     ap.add_argument("--out", default=os.path.join(ROOT, "results", "verification"))
-    ap.add_argument("--jobs", type=int, default=2, help="replays at a time (default 2: the machine is shared)")
+    ap.add_argument("--jobs", type=int, default=workers.default_jobs(),
+                    help="replays (with their figures) at a time (default 2: the machine is shared)")
     args = ap.parse_args()
     # Paths relative to the repository (screwprop runs there): no result records where this machine keeps it.
     files = sorted(os.path.relpath(f, ROOT) for f in glob.glob(os.path.join(ROOT, "problems", "replays", "verify_*.yaml")))
     out_rel = os.path.relpath(os.path.abspath(args.out), ROOT)
     args.out = os.path.abspath(args.out)
 
-    def replay(path):
-        p = subprocess.run([os.path.abspath(args.screwprop), "replay", path, "--out", out_rel], capture_output=True,
-                           text=True, cwd=ROOT)
-        if p.returncode not in (0, 3):
-            sys.exit(f"verification_study: {path} failed ({p.returncode}):\n{p.stderr}")
-        return p
-
-    # The replays (CVODE, one process each) run `--jobs` at a time; the plots after them, in this process.
-    with concurrent.futures.ThreadPoolExecutor(max(1, args.jobs)) as pool:
-        list(pool.map(replay, files))
+    tasks = [([os.path.abspath(args.screwprop), "replay", path, "--out", out_rel],
+              os.path.join(args.out, os.path.splitext(os.path.basename(path))[0])) for path in files]
     results = []
-    for i, path in enumerate(files, 1):
-        name = os.path.splitext(os.path.basename(path))[0]
-        with open(os.path.join(args.out, name + ".json")) as f:
+    for i, stem in enumerate(workers.map_ordered(replay_and_plot, tasks, args.jobs), 1):
+        with open(stem + ".json") as f:
             results.append(json.load(f))
-        plot_replay.plot(os.path.join(args.out, name + ".csv"))
-        print(f"verification_study: [{i}/{len(files)}] {name}: "
+        print(f"verification_study: [{i}/{len(files)}] {os.path.basename(stem)}: "
               f"{'passed' if results[-1]['verification']['passed'] else 'NOT passed'}", file=sys.stderr)
     rev = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short=12", "HEAD"], capture_output=True, text=True).stdout.strip()
     L = ["# Verification replays of the maarco_design optima and of the terramechanics tier\n",
