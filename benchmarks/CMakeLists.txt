@@ -12,3 +12,6 @@ target_link_libraries(batch_benchmark PRIVATE screwprop_lib benchmark::benchmark
 target_compile_definitions(batch_benchmark PRIVATE SCREWPROP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_executable(kernel_benchmark kernel_benchmark.cpp)
 target_link_libraries(kernel_benchmark PRIVATE screwprop_lib benchmark::benchmark hwy::hwy)
+# Not Google Benchmark: the library's own time for benchmarks/python_payload_points.py (docs/python.md).
+add_executable(payload_points_timing payload_points_timing.cpp)
+target_link_libraries(payload_points_timing PRIVATE screwprop_lib)

@@ -13,33 +13,45 @@ import subprocess
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+import plot_replay  # noqa: E402
+import workers  # noqa: E402
 
 
 def fmt(x, spec=".3g"):
     return "–" if x is None else format(x, spec)
 
 
+def replay_and_plot(task):
+    """One replay (CVODE; run in the repository, so that its files name relative paths), then its figure;
+    returns the output stem (OUT/NAME, with .json, .csv and .png)."""
+    cmd, stem = task
+    p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+    if p.returncode not in (0, 3):
+        sys.exit(f"verification_study: {cmd[2]} failed ({p.returncode}):\n{p.stderr}")
+    plot_replay.plot(stem + ".csv")
+    return stem
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--screwprop", default=os.path.join(ROOT, "build", "release", "bin", "screwprop"))
     ap.add_argument("--out", default=os.path.join(ROOT, "results", "verification"))
+    ap.add_argument("--jobs", type=int, default=workers.default_jobs(),
+                    help="replays (with their figures) at a time (default 2: the machine is shared)")
     args = ap.parse_args()
     # Paths relative to the repository (screwprop runs there): no result records where this machine keeps it.
     files = sorted(os.path.relpath(f, ROOT) for f in glob.glob(os.path.join(ROOT, "problems", "replays", "verify_*.yaml")))
     out_rel = os.path.relpath(os.path.abspath(args.out), ROOT)
     args.out = os.path.abspath(args.out)
+
+    tasks = [([os.path.abspath(args.screwprop), "replay", path, "--out", out_rel],
+              os.path.join(args.out, os.path.splitext(os.path.basename(path))[0])) for path in files]
     results = []
-    for i, path in enumerate(files, 1):
-        p = subprocess.run([os.path.abspath(args.screwprop), "replay", path, "--out", out_rel], capture_output=True,
-                           text=True, cwd=ROOT)
-        if p.returncode not in (0, 3):
-            sys.exit(f"verification_study: {path} failed ({p.returncode}):\n{p.stderr}")
-        name = os.path.splitext(os.path.basename(path))[0]
-        with open(os.path.join(args.out, name + ".json")) as f:
+    for i, stem in enumerate(workers.map_ordered(replay_and_plot, tasks, args.jobs), 1):
+        with open(stem + ".json") as f:
             results.append(json.load(f))
-        subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "scripts", "plot_replay.py"),
-                        os.path.join(args.out, name + ".csv")], check=True, capture_output=True)
-        print(f"verification_study: [{i}/{len(files)}] {name}: "
+        print(f"verification_study: [{i}/{len(files)}] {os.path.basename(stem)}: "
               f"{'passed' if results[-1]['verification']['passed'] else 'NOT passed'}", file=sys.stderr)
     rev = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short=12", "HEAD"], capture_output=True, text=True).stdout.strip()
     L = ["# Verification replays of the maarco_design optima and of the terramechanics tier\n",
