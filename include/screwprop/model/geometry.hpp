@@ -46,7 +46,7 @@ struct GeometryT {
   T alpha_ballast;     ///< wetted half-angle of the ballast, acos(d/R_b) [rad]
   T alpha_tip;         ///< wetted half-angle at the blade tip, acos(d/r) [rad]
   T area_blade;        ///< A_blade = seg(r) - seg(R_b): blade face of one element (eq 54) [m^2]
-  T area_ballast;      ///< A_top = 2 alpha(R_b) R_b P: ballast contact face of one element [m^2]
+  T area_ballast;      ///< A_ballast = 2 alpha(R_b) R_b P: ballast contact face of one element [m^2]
   T area_wall;         ///< A_wall = 2 alpha(r) r P: face on the stationary substrate [m^2]
   T volume;            ///< V = A_blade P [m^3]
   T elements;          ///< n_e: elements sharing one drive's load, L/P or 1 [-]

@@ -18,8 +18,8 @@ template <class T>
 struct ElementStressesT {
   T sigma_blade;     ///< sigma_R = N / A_blade [Pa]
   T tau_blade;       ///< tau_R2 = F2 / A_blade [Pa]
-  T sigma_ballast;   ///< sigma_g = W / A_top [Pa]
-  T tau_ballast;     ///< tau_R1 = F1 / A_top [Pa]
+  T sigma_ballast;   ///< sigma_g = W / A_ballast [Pa]
+  T tau_ballast;     ///< tau_R1 = F1 / A_ballast [Pa]
   T wall_force;      ///< N_w = W / n_e + m_sub g (eq 53, per element) [N]
   T sigma_wall;      ///< sigma_w = N_w / A_wall [Pa]
   T tau_wall;        ///< tau_w = mu2 N_w / A_wall [Pa]
