@@ -70,7 +70,8 @@ int run_optimize(const CommonArgs& args, const OptimizeArgs& opt) {
       double umax = 0;
       for (double u : r.utilization) umax = std::max(umax, u);
       const Drive& d = r.design.drive;
-      t.add({label, std::string(status_name(r.solve.status)), num(r.max_payload, 7), num(d.ballast_diameter * 1e3, 5),
+      const bool converged = r.solve.status == SolveStatus::converged;
+      t.add({label, std::string(status_name(r.solve.status)), converged ? num(r.max_payload, 7) : std::string("-"), num(d.ballast_diameter * 1e3, 5),
              num(d.blade_height * 1e3, 5), num(d.pitch_angle * kDegreesPerRadian, 4), num(d.pitch_length * 1e3, 5), num(r.drive_mass, 4),
              num(r.motor_torque, 4), num(umax, 6), std::to_string(r.solve.iterations), std::to_string(r.solve.evaluations),
              num(r.solve.seconds * 1e3, 3)});

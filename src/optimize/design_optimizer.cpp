@@ -250,6 +250,60 @@ std::vector<VerifiedRow> verify_design(const DesignProblem& problem, const Desig
   return rows;
 }
 
+namespace {
+
+// The spec's limits a deletion filter may drop, each with how to drop it: the optional limits, and the
+// payload's lower bound (down to 0 kg). The model's own rows (the soil on each substrate, eq 50-51) stay:
+// without them there is no design problem.
+struct DroppableLimit {
+  const char* name;
+  bool (*present)(const OptimizeSpec&);
+  void (*drop)(OptimizeSpec&);
+};
+const DroppableLimit kDroppable[] = {
+    {"optimize.motor_torque_max", [](const OptimizeSpec& s) { return s.motor_torque_max.has_value(); },
+     [](OptimizeSpec& s) { s.motor_torque_max.reset(); }},
+    {"optimize.motor_power_max", [](const OptimizeSpec& s) { return s.motor_power_max.has_value(); },
+     [](OptimizeSpec& s) { s.motor_power_max.reset(); }},
+    {"optimize.flotation_reserve", [](const OptimizeSpec& s) { return s.flotation_reserve.has_value(); },
+     [](OptimizeSpec& s) { s.flotation_reserve.reset(); }},
+    {"optimize.envelope_max", [](const OptimizeSpec& s) { return s.envelope_max.has_value(); },
+     [](OptimizeSpec& s) { s.envelope_max.reset(); }},
+    {"optimize.payload (lower bound)", [](const OptimizeSpec& s) { return s.payload_lower > 0; },
+     [](OptimizeSpec& s) { s.payload_lower = 0; }},
+};
+
+// A smallest set of the spec's limits that cannot hold together (a deletion filter: drop each limit in turn and
+// keep it dropped when the rest is still infeasible; what remains is irreducible among the droppable limits).
+// Empty when the model's own rows are infeasible without any of them (e.g. the soil fails with no payload).
+std::vector<std::string> conflicting_limits(const Vehicle& base, const std::vector<Substrate>& substrates,
+                                            const OptimizeSpec& spec, SolverKind solver, const SolveOptions& options) {
+  auto infeasible = [&](const OptimizeSpec& s) {
+    try {
+      const DesignProblem p(base, substrates, s);
+      return solve(p, solver, options).status == SolveStatus::infeasible;
+    } catch (const DesignError&) {
+      return false;
+    }
+  };
+  OptimizeSpec kept = spec;
+  std::vector<std::string> names;
+  // With every droppable limit gone, is the model itself infeasible? Then no set of limits is to blame.
+  OptimizeSpec bare = spec;
+  for (const auto& l : kDroppable) l.drop(bare);
+  if (infeasible(bare)) return names;
+  for (const auto& l : kDroppable) {
+    if (!l.present(kept)) continue;
+    OptimizeSpec without = kept;
+    l.drop(without);
+    if (infeasible(without)) kept = without;  // not needed for the conflict
+    else names.emplace_back(l.name);
+  }
+  return names;
+}
+
+}  // namespace
+
 DesignResult optimize_design(const Vehicle& base, const std::vector<Substrate>& substrates, OptimizeSpec spec,
                              SolverKind solver, const SolveOptions& options) {
   spec.formulation = formulation_for(solver, spec.formulation);
@@ -277,6 +331,22 @@ DesignResult optimize_design(const Vehicle& base, const std::vector<Substrate>& 
     if (problem.tier()) r.tier_check.push_back(c);
     r.utilization.push_back(c.utilization);
     r.payload_check.push_back(max_payload(g, r.design, s));
+  }
+  if (r.solve.status == SolveStatus::infeasible) {
+    // Say why: the rows that do not hold at the solver's last point, and the limits that cannot hold together.
+    r.verification = verify_design(problem, r);
+    r.conflicting_limits = conflicting_limits(base, substrates, spec, solver, options);
+    std::vector<std::string> violated;
+    for (const auto& row : r.verification)
+      if (!row.holds && row.name.rfind("kkt_", 0) != 0 && row.name.rfind("payload_recheck", 0) != 0)
+        violated.push_back(fmt::format("{} = {:.6g} {} (limit {:.6g})", row.name, row.value, row.unit,
+                                       std::isfinite(row.upper) && row.value > row.upper ? row.upper : row.lower));
+    r.solve.message += r.conflicting_limits.empty()
+                           ? "; no limit of the optimize: section is to blame: the model's own constraints (the soil "
+                             "at the safety factor, eq 50-51) cannot hold anywhere in the variables' bounds"
+                           : fmt::format("; these limits cannot hold together: {}", fmt::join(r.conflicting_limits, ", "));
+    if (!violated.empty()) r.solve.message += fmt::format("; at the solver's last point: {}", fmt::join(violated, "; "));
+    return r;
   }
   if (r.solve.status != SolveStatus::converged) return r;
   r.verification = verify_design(problem, r);

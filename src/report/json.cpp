@@ -90,7 +90,8 @@ nlohmann::json to_json(const DesignResult& r, const std::string& label) {
       {"seconds", r.solve.seconds},
       {"start_index", r.solve.start_index},
       {"max_violation", r.solve.max_violation},
-      {"max_payload_kg", r.max_payload},
+      // An optimum's payload only: a run that did not converge has none to report.
+      {"max_payload_kg", r.solve.status == SolveStatus::converged ? nlohmann::json(r.max_payload) : nlohmann::json(nullptr)},
       {"design", design_to_json(d, r.drive_mass)},
       {"normal_force_n", r.normal_force},
       {"motor_torque_nm", r.motor_torque},
@@ -109,6 +110,7 @@ nlohmann::json to_json(const DesignResult& r, const std::string& label) {
   for (const auto& v : r.verification)
     j["verification"].push_back({{"name", v.name}, {"value", finite_or_null(v.value)}, {"lower", finite_or_null(v.lower)},
                                  {"upper", finite_or_null(v.upper)}, {"unit", v.unit}, {"holds", v.holds}});
+  if (r.solve.status == SolveStatus::infeasible) j["conflicting_limits"] = r.conflicting_limits;
   j["active_constraints"] = nlohmann::json::array();
   for (const auto& a : r.active) j["active_constraints"].push_back({{"name", a.name}, {"multiplier", a.multiplier}});
   j["sensitivities"] = nlohmann::json::array();

@@ -742,3 +742,47 @@ TEST(DesignOptimizerTier, NoThrustNeededMeansNoSlipAndVerifies) {
     EXPECT_NEAR(r.tier_check[0].tier->slip, 0.0, 1e-12);
   }
 }
+
+// An infeasible problem names a smallest set of its limits that cannot hold together, and each one of them is
+// needed: dropping any one makes the problem feasible.
+TEST(DesignOptimizer, InfeasibleProblemsNameTheLimitsThatConflict) {
+  const Loaded weak_motor = load("maarco_design.yaml", {"optimize.motor_torque_max=0.05 N m"});
+  const Substrate snow = select_substrates(weak_motor.problem, {"snow"}).front();
+  const DesignResult a = optimize_design(weak_motor.problem.vehicle, {snow}, weak_motor.spec, SolverKind::slsqp);
+  ASSERT_EQ(a.solve.status, SolveStatus::infeasible);
+  EXPECT_EQ(a.conflicting_limits, std::vector<std::string>{"optimize.motor_torque_max"});
+  EXPECT_NE(a.solve.message.find("motor_torque_max = "), std::string::npos) << a.solve.message;  // the violation
+
+  const Loaded heavy = load("maarco_design.yaml", {"optimize.payload=[30 kg, 200 kg]"});
+  const DesignResult b = optimize_design(heavy.problem.vehicle, {snow}, heavy.spec, SolverKind::slsqp);
+  ASSERT_EQ(b.solve.status, SolveStatus::infeasible);
+  ASSERT_FALSE(b.conflicting_limits.empty());
+  // Irreducible: the conflicting limits alone (every other droppable limit gone) are infeasible, and without any
+  // one of them the problem is feasible.
+  auto drop = [](OptimizeSpec s, const std::string& name) {
+    if (name == "optimize.envelope_max") s.envelope_max.reset();
+    if (name == "optimize.flotation_reserve") s.flotation_reserve.reset();
+    if (name == "optimize.motor_torque_max") s.motor_torque_max.reset();
+    if (name == "optimize.motor_power_max") s.motor_power_max.reset();
+    if (name == "optimize.payload (lower bound)") s.payload_lower = 0;
+    return s;
+  };
+  OptimizeSpec core = heavy.spec;
+  for (const char* name : {"optimize.envelope_max", "optimize.flotation_reserve", "optimize.motor_torque_max",
+                           "optimize.motor_power_max", "optimize.payload (lower bound)"})
+    if (std::find(b.conflicting_limits.begin(), b.conflicting_limits.end(), name) == b.conflicting_limits.end())
+      core = drop(core, name);
+  EXPECT_EQ(optimize_design(heavy.problem.vehicle, {snow}, core, SolverKind::slsqp).solve.status, SolveStatus::infeasible);
+  for (const auto& name : b.conflicting_limits)
+    EXPECT_EQ(optimize_design(heavy.problem.vehicle, {snow}, drop(core, name), SolverKind::slsqp).solve.status,
+              SolveStatus::converged)
+        << "without " << name;
+
+  // A soil too weak for the empty rover: no limit of the section is to blame.
+  const Loaded weak_soil = load("maarco_design.yaml", {"snow.cohesion=0.001x", "substrate.friction_angle=0.1x"});
+  const DesignResult c = optimize_design(weak_soil.problem.vehicle, select_substrates(weak_soil.problem, {"snow"}),
+                                         weak_soil.spec, SolverKind::slsqp);
+  ASSERT_EQ(c.solve.status, SolveStatus::infeasible);
+  EXPECT_TRUE(c.conflicting_limits.empty());
+  EXPECT_NE(c.solve.message.find("no limit of the optimize: section is to blame"), std::string::npos) << c.solve.message;
+}

@@ -55,7 +55,11 @@ struct DesignResult {
   std::vector<CheckResult> tier_check;        ///< the tier's check at the optimum, per substrate (tier runs only)
   std::vector<ActiveConstraint> active;       ///< constraints and bounds active at the optimum
   std::vector<Sensitivity> sensitivities;     ///< ranked by |elasticity|
-  std::vector<VerifiedRow> verification;      ///< every constraint and bound, recomputed (converged runs)
+  std::vector<VerifiedRow> verification;      ///< every constraint and bound, recomputed (converged and infeasible runs)
+  /// An infeasible run: the limits of the spec that cannot be met together, a smallest such set found by a
+  /// deletion filter (docs/optimize.md#infeasible-problems), e.g. {"optimize.motor_torque_max"}; with the
+  /// rows of `verification` that do not hold at the solver's last point, in physical units.
+  std::vector<std::string> conflicting_limits;
 };
 
 /// The formulation a solver needs: solvers without equality constraints get `reduced`.
