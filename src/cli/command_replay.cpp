@@ -51,7 +51,15 @@ int run_replay(const ReplayArgs& args) {
       std::cout << fmt::format("  t = {:.6f} s: {} drive {} -> {}: {}\n", r.events[k].t, r.events[k].drive ? "right" : "left",
                                regime_name(r.events[k].from), regime_name(r.events[k].to), r.events[k].reason);
     if (r.events.size() > 6) std::cout << fmt::format("  ... {} more events\n", r.events.size() - 6);
-    std::cout << (v.passed ? "PASSED\n" : "NOT PASSED:\n");
+    const MotionReport m = motion_report(r, rf.input.motors);
+    std::string motion = fmt::format("{:.4g} m/s at the end, {:.4g} m covered", m.final_speed, m.distance);
+    if (m.commanded_speed)
+      motion = m.reached ? fmt::format("reached {:.4g} m/s at t = {:.4g} s; ", *m.commanded_speed, *m.time_to_speed) + motion
+                         : fmt::format("did NOT reach the commanded {:.4g} m/s; ", *m.commanded_speed) + motion;
+    if (m.torque_limit)
+      motion += fmt::format("; motor at its {:.4g} N m limit {:.0f} % of the time", *m.torque_limit, 100 * m.torque_limited_fraction);
+    std::cout << "motion: " << motion << "\n";
+    std::cout << (v.passed ? "model verified: PASSED\n" : "model verified: NOT PASSED:\n");
     for (const auto& why : v.reasons) std::cout << "  - " << why << "\n";
   }
   return v.passed ? kExitOk : kExitNotConverged;

@@ -211,6 +211,8 @@ nlohmann::json replay_json(const ReplayFile& rf, const std::vector<std::string>&
                      {"expect", rf.expect == Expectation::stick ? "stick" : rf.expect == Expectation::slip ? "slip" : "any"},
                      {"duration_s", rf.input.settings.duration}};
   out["verification"] = to_json(v, r);
+  // Whether the design did what it was told, beside whether the model verified (docs/replay.md).
+  out["motion"] = to_json(motion_report(r, rf.input.motors));
   return out;
 }
 

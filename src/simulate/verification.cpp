@@ -136,6 +136,44 @@ nlohmann::json to_json(const Verification& v, const ReplayResult& r) {
   return out;
 }
 
+MotionReport motion_report(const ReplayResult& r, const std::array<MotorCommand, 2>& motors) {
+  MotionReport m;
+  const bool speed_mode = motors[0].mode == MotorCommand::Mode::speed && motors[0] == motors[1];
+  if (speed_mode) {
+    m.commanded_speed = motors[0].target_speed;
+    if (motors[0].torque_limit > 0) m.torque_limit = motors[0].torque_limit;
+  }
+  auto forward = [](const ReplaySample& s) {
+    const double beta = s.state[planar::beta];
+    return s.state[planar::x_rate] * std::cos(beta) + s.state[planar::y_rate] * std::sin(beta);
+  };
+  int limited = 0;
+  for (std::size_t k = 0; k < r.samples.size(); ++k) {
+    const ReplaySample& s = r.samples[k];
+    if (k) m.distance += std::hypot(s.state[planar::x] - r.samples[k - 1].state[planar::x],
+                                    s.state[planar::y] - r.samples[k - 1].state[planar::y]);
+    if (m.commanded_speed && !m.time_to_speed && forward(s) >= 0.99 * *m.commanded_speed) m.time_to_speed = s.t;
+    if (m.torque_limit && std::max(std::abs(s.torque[0]), std::abs(s.torque[1])) >= *m.torque_limit * (1 - 1e-9)) ++limited;
+  }
+  const ReplaySample& last = r.samples.back();
+  m.final_speed = forward(last);
+  m.final_x = last.state[planar::x];
+  m.final_y = last.state[planar::y];
+  m.final_slip = std::max(std::abs(last.slip[0]), std::abs(last.slip[1]));
+  m.torque_limited_fraction = r.samples.empty() ? 0.0 : static_cast<double>(limited) / r.samples.size();
+  if (m.commanded_speed) m.reached = m.time_to_speed && std::abs(m.final_speed - *m.commanded_speed) <= 0.01 * *m.commanded_speed;
+  return m;
+}
+
+nlohmann::json to_json(const MotionReport& m) {
+  auto opt = [](const std::optional<double>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); };
+  return {{"commanded_speed_m_s", opt(m.commanded_speed)}, {"final_speed_m_s", m.final_speed},
+          {"time_to_speed_s", opt(m.time_to_speed)},        {"reached", m.reached},
+          {"torque_limit_nm", opt(m.torque_limit)},         {"torque_limited_fraction", m.torque_limited_fraction},
+          {"distance_m", m.distance},                       {"final_slip_ratio", m.final_slip},
+          {"final_x_m", m.final_x},                         {"final_y_m", m.final_y}};
+}
+
 std::string replay_csv(const ReplayResult& r) {
   std::string out =
       "t_s,x_m,y_m,beta_rad,theta_l_rad,theta_r_rad,xd_m_s,yd_m_s,betad_rad_s,thetad_l_rad_s,thetad_r_rad_s,"

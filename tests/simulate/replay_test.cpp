@@ -703,3 +703,29 @@ TEST(SmoothSlip, LinearisedStraightRunIsStableWithHeadingControl) {
     EXPECT_LT(lin.eigenvalues[5].real(), -1.0) << sub;
   }
 }
+
+// The motion report says whether the design did what it was told, apart from the model's verification: the
+// snow launch reaches its 0.3 m/s; with a 1 N m motor it never moves, though the model still verifies (energy
+// balance, no expectation broken), and the report says so.
+TEST(Replay, MotionReportSeparatesTheDesignFromTheModel) {
+  const std::string file = std::string(SCREWPROP_SOURCE_DIR) + "/problems/replays/verify_snow_launch.yaml";
+  const ReplayFile ok_file = load_replay(file, {});
+  const ReplayResult ok = run_replay(ok_file.input);
+  const MotionReport m = motion_report(ok, ok_file.input.motors);
+  ASSERT_TRUE(m.commanded_speed);
+  EXPECT_TRUE(m.reached);
+  ASSERT_TRUE(m.time_to_speed);
+  EXPECT_GT(*m.time_to_speed, 0);
+  EXPECT_LT(*m.time_to_speed, ok_file.input.settings.duration);
+  EXPECT_NEAR(m.final_speed, *m.commanded_speed, 0.01 * *m.commanded_speed);
+  // The path of a straight run is the distance along x.
+  EXPECT_NEAR(m.distance, ok.samples.back().state[planar::x] - ok.samples.front().state[planar::x], 1e-9 + 1e-9 * m.distance);
+
+  const ReplayFile weak_file = load_replay(file, {"motors.both.torque_limit=1 N m"});
+  const ReplayResult weak = run_replay(weak_file.input);
+  const MotionReport w = motion_report(weak, weak_file.input.motors);
+  EXPECT_FALSE(w.reached);
+  EXPECT_FALSE(w.time_to_speed);
+  EXPECT_GT(w.torque_limited_fraction, 0.9);
+  EXPECT_LT(w.final_speed, 0.1 * *w.commanded_speed);
+}

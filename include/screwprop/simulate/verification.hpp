@@ -1,6 +1,7 @@
 #pragma once
 // What a replay shows against the steady-state model (docs/model.md §3, docs/replay.md): the verification report.
 #include <nlohmann/json.hpp>
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -26,6 +27,22 @@ struct Verification {
   bool passed = true;
   std::vector<std::string> reasons;  ///< why not, when not
 };
+
+/// Whether the design did what it was commanded, apart from whether the model verified (a torque-limited launch
+/// can verify and still never reach its speed): docs/replay.md "Did the design work".
+struct MotionReport {
+  std::optional<double> commanded_speed;  ///< speed mode, both drives: the target rover speed [m/s]
+  double final_speed = 0;                 ///< forward speed of the centre at the end [m/s]
+  double distance = 0;                    ///< path length covered [m]
+  std::optional<double> time_to_speed;    ///< first time the speed reached 99 % of the command [s]
+  bool reached = true;                    ///< the command's speed reached and held at the end (within 1 %)
+  std::optional<double> torque_limit;     ///< speed mode: the motors' limit [N m]
+  double torque_limited_fraction = 0;     ///< share of the samples with a motor at its limit
+  double final_slip = 0;                  ///< as Verification::final_slip
+  double final_x = 0, final_y = 0;        ///< position at the end [m] (a turn's trajectory is in the CSV)
+};
+MotionReport motion_report(const ReplayResult& r, const std::array<MotorCommand, 2>& motors);
+nlohmann::json to_json(const MotionReport& m);
 
 /// Tolerance on the steady-state and energy checks.
 inline constexpr double kVerificationTolerance = 1e-6;
