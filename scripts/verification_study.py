@@ -84,12 +84,41 @@ def main():
             line += " Not passed: " + "; ".join(v["reasons"]) + "."
         L.append(line)
     L.append("")
-    L.append("Reading: the optima hold in steady motion with the margin of SF = 1.2 (U = 0.833), and their steady "
-             "blade force, torque and speed equal the closed forms of docs/model.md §3. Above the maximum payload the blade "
-             "force reaches the capacity N_fail(W) as soon as the rover moves and the drives slip, with a steady slip ratio of a few per cent. A launch at the full "
-             "5 N m torque fails the substrate at once (peak U = 1: the drives spin until the speed controller "
-             "lets the torque fall back), so these designs need a torque ramp at start. In the turns the drives slip: "
-             "turning a screw vehicle needs lateral sliding that the kinetic friction resists.\n")
+    # What the designs did, apart from whether the model verified (the `motion` block of each JSON).
+    L.append("## Did the designs do what they were told\n")
+    L.append("The verification above says whether the model holds together; this says whether the rover moved as "
+             "commanded (docs/replay.md \"Did the design work\"): speed reached and when, how long a motor sat at its "
+             "torque limit, where the rover ended.\n")
+    L.append("| replay | commanded [m/s] | reached | time to speed [s] | final speed [m/s] | at torque limit | distance [m] | end (x, y) [m] |")
+    L.append("|---|---|---|---|---|---|---|---|")
+    for r in results:
+        m = r.get("motion", {})
+        L.append(f"| {r['name']} | {fmt(m.get('commanded_speed_m_s'))} | "
+                 f"{'–' if m.get('commanded_speed_m_s') is None else 'yes' if m.get('reached') else 'NO'} | "
+                 f"{fmt(m.get('time_to_speed_s'))} | {fmt(m.get('final_speed_m_s'))} | "
+                 f"{100 * m.get('torque_limited_fraction', 0):.0f} % | {fmt(m.get('distance_m'))} | "
+                 f"({fmt(m.get('final_x_m'))}, {fmt(m.get('final_y_m'))}) |")
+    L.append("")
+
+    def kind(r):
+        return r["name"].rsplit("_", 1)[-1]
+    for k, verb in [("optimum", "hold their optimum payload in steady motion"), ("launch", "launch from rest to their speed"),
+                    ("terramechanics", "reach the tier's steady state")]:
+        group = [r for r in results if kind(r) == k]
+        if group:
+            good = [r["name"] for r in group if r["verification"]["passed"] and r.get("motion", {}).get("reached", True)]
+            L.append(f"* {len(good)} of {len(group)} designs {verb}"
+                     + (f"; not: {', '.join(sorted(set(r['name'] for r in group) - set(good)))}." if len(good) < len(group) else "."))
+    over = [r for r in results if kind(r) == "overload"]
+    if over:
+        slipped = [r for r in over if r["verification"]["events"]]
+        L.append(f"* {len(slipped)} of {len(over)} overloaded designs slip, as they must.")
+    turns = [r for r in results if kind(r) == "turn"]
+    if turns:
+        L.append(f"* {len(turns)} turns: they end at y = " + ", ".join(f"{r['motion']['final_y_m']:.3g} m" for r in turns if "motion" in r)
+                 + f" with final slip ratios " + ", ".join(f"{r['verification']['final_slip_ratio']:.3g}" for r in turns)
+                 + " (turning a screw vehicle needs lateral sliding that kinetic friction resists).")
+    L.append("")
     L.append("Plots: `<replay>.png` (speeds, blade force against N_fail, U, slip ratio); data: `<replay>.csv`, `<replay>.json`.\n")
     tmp = os.path.join(args.out, "REPORT.md.tmp")
     with open(tmp, "w") as f:
