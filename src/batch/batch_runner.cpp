@@ -95,11 +95,11 @@ bool numeric_key(const std::string& k) { return find_problem_key(k) && k != "dri
 class ProblemCache {
  public:
   static std::string key(const BatchCase& c) {
-    std::string k = c.file;
-    if (c.input_files)
-      for (const auto& [f, h] : *c.input_files) k += "|" + h;
-    for (const auto& [name, v] : c.sets)
-      if (!numeric_key(name)) k += "|" + name + "=" + v;
+    std::string k = c.file();
+    if (c.input_files())
+      for (const auto& [f, h] : *c.input_files()) (k += "|") += h;
+    for (std::size_t j = 0; j < c.set_count(); ++j)
+      if (!numeric_key(c.key(j))) (((k += "|") += c.key(j)) += "=") += c.value(j);
     return k;
   }
   std::shared_ptr<const Problem> base(const BatchCase& c) {
@@ -109,18 +109,18 @@ class ProblemCache {
       if (const auto it = cache_.find(k); it != cache_.end()) return it->second;
     }
     std::vector<std::string> other;
-    for (const auto& [name, v] : c.sets)
-      if (!numeric_key(name)) other.push_back(name + "=" + v);
-    auto p = std::make_shared<const Problem>(load_problem(c.file, other));  // a ConfigError is the case's error
+    for (std::size_t j = 0; j < c.set_count(); ++j)
+      if (!numeric_key(c.key(j))) (other.emplace_back(c.key(j)) += "=") += c.value(j);
+    auto p = std::make_shared<const Problem>(load_problem(c.file(), other));  // a ConfigError is the case's error
     std::lock_guard<std::mutex> g(m_);
     return cache_.try_emplace(k, std::move(p)).first->second;
   }
   Problem with(const BatchCase& c) {
     Problem p = *base(c);
     bool numeric = false;
-    for (const auto& [k, v] : c.sets)
-      if (numeric_key(k)) set_value(p.vehicle, k, parse_value(k, v, c.file)), numeric = true;
-    if (numeric) check_vehicle(p.vehicle, c.file + " (" + c.label() + ")");
+    for (std::size_t j = 0; j < c.set_count(); ++j)
+      if (numeric_key(c.key(j))) set_value(p.vehicle, c.key(j), parse_value(c.key(j), std::string(c.value(j)), c.file())), numeric = true;
+    if (numeric) check_vehicle(p.vehicle, c.file() + " (" + c.label() + ")");
     return p;
   }
 
@@ -132,15 +132,15 @@ class ProblemCache {
 json run_case(const BatchCase& c, const fs::path& out, ProblemCache& cache, const std::atomic<bool>& cancel) {
   json outputs = json::object();
   std::string status = "ok";
-  auto one_substrate = [&](const Problem& p) { return select_substrates(p, {c.substrates.at(0)}).front(); };
+  auto one_substrate = [&](const Problem& p) { return select_substrates(p, {c.substrates().at(0)}).front(); };
   // The case's CSV, named by its slot; not written by a case abandoned meanwhile.
   auto write_csv = [&](const char* folder, const std::string& text) {
-    const std::string csv = (fs::path(folder) / (c.slot + ".csv")).string();
+    const std::string csv = (fs::path(folder) / (c.slot() + ".csv")).string();
     check_cancel(cancel);
     write_output(out / csv, text, false);
     return csv;
   };
-  switch (c.kind) {
+  switch (c.kind()) {
     case StudyKind::check: {
       const Problem p = cache.with(c);
       const CheckResult r = check_design(p.vehicle, one_substrate(p));
@@ -157,7 +157,7 @@ json run_case(const BatchCase& c, const fs::path& out, ProblemCache& cache, cons
     }
     case StudyKind::sweep: {
       const Problem p = cache.with(c);
-      const SweepAxis x = parse_axis(c.sweep_x, p.vehicle, "x"), y = parse_axis(c.sweep_y, p.vehicle, "y");
+      const SweepAxis x = parse_axis(c.sweep_x(), p.vehicle, "x"), y = parse_axis(c.sweep_y(), p.vehicle, "y");
       const auto points = run_sweep(p.vehicle, one_substrate(p), x, y, &cancel);
       const std::string csv = write_csv("sweeps", sweep_csv(x, y, points, tier_on(p.vehicle)));
       double best = 0;
@@ -170,23 +170,23 @@ json run_case(const BatchCase& c, const fs::path& out, ProblemCache& cache, cons
     case StudyKind::optimize: {
       const Problem p = cache.with(c);
       const OptimizeSection sec = read_optimize_section(p);
-      const std::vector<Substrate> subs = select_substrates(p, c.substrates);
+      const std::vector<Substrate> subs = select_substrates(p, c.substrates());
       SolveOptions so;
       so.starts = sec.starts.value_or(1);
       so.seed = sec.seed.value_or(1u);
       so.exact_hessian = sec.exact_hessian.value_or(true);
-      const DesignResult r = optimize_design(p.vehicle, subs, sec.spec, c.solver.value_or(sec.solver.value_or(kDefaultSolver)), so);
-      json j = to_json(r, c.all_terrain ? "all_terrain" : c.substrates.at(0));
+      const DesignResult r = optimize_design(p.vehicle, subs, sec.spec, c.solver().value_or(sec.solver.value_or(kDefaultSolver)), so);
+      json j = to_json(r, c.all_terrain() ? "all_terrain" : c.substrates().at(0));
       j.erase("seconds");  // timings live in timings.csv, so that results.csv is the same whatever -j is
       status = j.at("status").get<std::string>();
       outputs = j;
       break;
     }
     case StudyKind::replay: {
-      const ReplayFile rf = load_replay(c.file, c.overrides());
+      const ReplayFile rf = load_replay(c.file(), c.overrides());
       const ReplaySettings& st = rf.input.settings;
       if (!(st.duration / st.output_interval <= static_cast<double>(kMaxReplaySamples)))
-        throw ConfigError(c.file, "output_interval", 0,
+        throw ConfigError(c.file(), "output_interval", 0,
                           fmt::format("duration / output_interval = {:.0f} samples, more than the limit of {}",
                                       st.duration / st.output_interval, kMaxReplaySamples));
       const ReplayResult r = run_replay(rf.input);
@@ -202,7 +202,7 @@ json run_case(const BatchCase& c, const fs::path& out, ProblemCache& cache, cons
     case StudyKind::uncertainty: {
       const Problem p = cache.with(c);
       // The substrate file's own distributions stand in for the keys the manifest leaves out.
-      UncertaintySpec spec = c.uncertainty;
+      UncertaintySpec spec = c.uncertainty();
       const Substrate sub = one_substrate(p);
       if (const auto it = p.substrate_distributions.find(sub.name); it != p.substrate_distributions.end())
         for (const auto& [key, d] : it->second) spec.distributions.try_emplace(key, d);
@@ -210,7 +210,7 @@ json run_case(const BatchCase& c, const fs::path& out, ProblemCache& cache, cons
       const std::string csv = write_csv("uncertainty", reliability_csv(r));
       outputs = {{"nominal_payload_kg", std::isfinite(r.nominal_payload) ? json(r.nominal_payload) : json(nullptr)},
                  {"reliable_payload_kg", std::isfinite(r.reliable_payload) ? json(r.reliable_payload) : json(nullptr)},
-                 {"reliability", c.uncertainty.reliability},
+                 {"reliability", c.uncertainty().reliability},
                  {"probability_of_failure_at_nominal", r.probability_at_nominal},
                  {"samples", r.sample_payloads.size()},
                  {"rejected_draws", r.rejected},
@@ -277,7 +277,7 @@ JournalScan scan_journals(const fs::path& out) {
         scan.problems.push_back(fmt::format("{}:{} ({})", f.filename().string(), k + 1, check.problem));
         continue;
       }
-      if (!seen.insert(check.record->description.id).second) continue;
+      if (!seen.insert(check.record->description.id()).second) continue;
       scan.records.emplace_back(std::move(*check.record), std::move(jl.lines[k]));
     }
     if (jl.torn) scan.problems.push_back(fmt::format("{}:{} (torn last record: the write a kill cut short)", f.filename().string(), jl.lines.size() + 1));
@@ -384,18 +384,12 @@ struct CaseRun {
 
 json provenance(const Manifest& m, const BatchOptions& o, int selected) {
   json studies = json::array();
+  // Cases and parameter keys per study, from the groups (each expands to every row of its study's table).
   std::map<std::string, std::pair<int, std::set<std::string>>> per_study;
-  std::pair<int, std::set<std::string>>* study = nullptr;
-  const BatchCase* previous = nullptr;
-  for (const auto& c : m.cases) {
-    if (!previous || previous->study != c.study) study = &per_study[c.study];  // cases come study by study
-    ++study->first;
-    if (!previous || previous->sets.size() != c.sets.size() || previous->study != c.study)
-      for (const auto& [k, v] : c.sets) study->second.insert(k);
-    else
-      for (std::size_t k = 0; k < c.sets.size(); ++k)
-        if (c.sets[k].first != previous->sets[k].first) study->second.insert(c.sets[k].first);
-    previous = &c;
+  for (const auto& g : m.groups) {
+    auto& study = per_study[g->study];
+    study.first += static_cast<int>(g->parameters->rows);
+    if (g->parameters->rows) study.second.insert(g->parameters->keys.begin(), g->parameters->keys.end());
   }
   for (const auto& name : m.studies) {
     const auto it = per_study.find(name);
@@ -420,10 +414,9 @@ json provenance(const Manifest& m, const BatchOptions& o, int selected) {
             {"cases_in_manifest", m.cases.size()},
             {"cases_selected", selected}};
   std::set<std::string> files(m.inputs.begin(), m.inputs.end());
-  const std::vector<std::pair<std::string, std::string>>* last = nullptr;
-  for (const auto& c : m.cases)
-    if (c.input_files && c.input_files.get() != last)
-      for (const auto& [f, h] : *(last = c.input_files.get())) files.insert(f);
+  for (const auto& g : m.groups)
+    if (g->input_files && g->parameters->rows)
+      for (const auto& [f, h] : *g->input_files) files.insert(f);
   for (const auto& f : files) prov["inputs"].push_back({{"file", f}, {"fnv1a", fmt::format("{:016x}", fnv1a(read_text(f)))}});
   return prov;
 }
@@ -431,7 +424,7 @@ json provenance(const Manifest& m, const BatchOptions& o, int selected) {
 // What changed in a case's inputs since `old` was written: the files whose content differs, or its settings.
 std::string change_reason(const CaseRecord& old, const BatchCase& c) {
   std::vector<std::string> files;
-  for (const auto& [f, h] : *c.input_files) {
+  for (const auto& [f, h] : *c.input_files()) {
     const auto it = old.input_files.find(f);
     if (it == old.input_files.end() || it->second != h) files.push_back(fs::path(f).filename().string());
   }
@@ -446,14 +439,14 @@ std::string change_reason(const CaseRecord& old, const BatchCase& c) {
 // journal files deleted after), so that what a folder holds is exactly what its tables say.
 std::vector<Outcome> resume_journal(const fs::path& out, const std::vector<const BatchCase*>& selected, BatchSummary& s) {
   std::unordered_map<std::string, const BatchCase*> by_id, by_slot;
-  for (const BatchCase* c : selected) by_id[c->id] = c, by_slot[c->slot] = c;
+  for (const BatchCase* c : selected) by_id[c->id()] = c, by_slot[c->slot()] = c;
   JournalScan scan = scan_journals(out);
   std::vector<Outcome> done;
   std::set<std::string> done_ids;
   std::map<std::string, int> reasons;
   std::string compacted;
   for (auto& [rec, line] : scan.records) {
-    const std::string& id = rec.description.id;
+    const std::string& id = rec.description.id();
     const auto it = by_id.find(id);
     if (it != by_id.end() && rec.outcome.index == it->second->index) {
       done_ids.insert(id);
@@ -483,7 +476,7 @@ std::vector<Outcome> resume_journal(const fs::path& out, const std::vector<const
     if (!fs::exists(out / folder)) continue;
     for (const auto& e : fs::directory_iterator(out / folder)) {
       const auto it = by_slot.find(e.path().stem().string());
-      if (is_temporary(e.path()) || it == by_slot.end() || !done_ids.count(it->second->id)) fs::remove(e.path());
+      if (is_temporary(e.path()) || it == by_slot.end() || !done_ids.count(it->second->id())) fs::remove(e.path());
     }
   }
   s.redone_corrupt = static_cast<int>(scan.problems.size());
@@ -549,24 +542,41 @@ void put_number(std::string& out, double x) {
 // keys in SI with the unit in the name, angles in degrees; option keys as text), one per output (flattened,
 // docs/batch.md#output), error. Columns are ordered by first appearance in index order, so the table is the
 // same whatever -j, the shards or a resume did. timings.csv: index, id, seconds.
-void write_tables_from(const fs::path& dir, std::vector<std::pair<const BatchCase*, const Outcome*>>& rows) {
+// A hash for looking up a string_view in a map of strings without making a string of it.
+struct TextHash {
+  using is_transparent = void;
+  std::size_t operator()(std::string_view s) const { return std::hash<std::string_view>{}(s); }
+};
+template <class V>
+using TextMap = std::unordered_map<std::string, V, TextHash, std::equal_to<>>;
+
+template <class Case>
+std::string id_text(const Case& c) {
+  std::string out;
+  put_id(out, c);
+  return out;
+}
+
+// Rows of the tables: a case of the manifest (BatchCase) or of a journal record (CaseDescription).
+template <class Case>
+void write_tables_from(const fs::path& dir, std::vector<std::pair<const Case*, const Outcome*>>& rows) {
   std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.first->index < b.first->index; });
   for (std::size_t k = 1; k < rows.size(); ++k)
     if (rows[k].first->index == rows[k - 1].first->index)
       throw ConfigError(dir.string(), "", 0,
-                        fmt::format("two records of case {}: {} and {}", rows[k].first->index, rows[k - 1].first->id, rows[k].first->id));
+                        fmt::format("two records of case {}: {} and {}", rows[k].first->index, id_text(*rows[k - 1].first), id_text(*rows[k].first)));
   struct Input {
     std::string key;
     const KeySpec* spec;
-    std::unordered_map<std::string, std::string> cells;  // value text -> cell (a grid repeats its values)
+    TextMap<std::string> cells;  // value text -> cell (a grid repeats its values)
   };
   std::vector<Input> inputs;
-  std::unordered_map<std::string, std::size_t> input_at;
+  TextMap<std::size_t> input_at;
   std::vector<std::size_t> output_at;  // by output column id: position + 1, 0 when unused
   std::vector<std::uint32_t> outputs;
   for (const auto& [c, o] : rows) {
-    for (const auto& [k, v] : c->sets)
-      if (input_at.try_emplace(k, inputs.size()).second) inputs.push_back({k, find_problem_key(k), {}});
+    for (std::size_t j = 0; j < c->set_count(); ++j)
+      if (input_at.try_emplace(c->key(j), inputs.size()).second) inputs.push_back({c->key(j), find_problem_key(c->key(j)), {}});
     for (const Cell& cell : o->cells) {
       if (cell.column >= output_at.size()) output_at.resize(cell.column + 1, 0);
       if (!output_at[cell.column]) outputs.push_back(cell.column), output_at[cell.column] = outputs.size();
@@ -598,22 +608,32 @@ void write_tables_from(const fs::path& dir, std::vector<std::pair<const BatchCas
     results_file.emplace((dir / "results.csv").string());
     timings_file.emplace((dir / "timings.csv").string());
   std::vector<const Cell*> line(outputs.size());
-  std::vector<const std::string*> values(inputs.size());
-  // The descriptive cells of a row repeat along a study: formatted once per run of equal ones.
-  const BatchCase* last = nullptr;
+  std::vector<std::optional<std::string_view>> values(inputs.size());
+  // The descriptive cells of a row repeat along a study: formatted once per run of equal ones; so do the
+  // columns of its keys.
+  const Case* last = nullptr;
   std::string describe;
+  std::vector<std::size_t> columns_of_keys;
   for (const auto& [c, o] : rows) {
-    if (!last || c->study != last->study || c->file != last->file || c->substrates != last->substrates || c->solver != last->solver ||
-        c->kind != last->kind) {
-      describe = fmt::format("{},{},{},{},{},", csv_field(c->study), study_kind_name(c->kind), csv_field(c->file), csv_field(c->substrate_label()),
-                             c->solver_name());
+    if (!last || c->study() != last->study() || c->file() != last->file() || c->substrates() != last->substrates() ||
+        c->solver() != last->solver() || c->kind() != last->kind()) {
+      describe = fmt::format("{},{},{},{},{},", csv_field(c->study()), study_kind_name(c->kind()), csv_field(c->file()),
+                             csv_field(c->substrate_label()), c->solver_name());
       last = c;
     }
-    fmt::format_to(std::back_inserter(results), "{},{},", c->index, c->id);
+    fmt::format_to(std::back_inserter(results), "{},", c->index);
+    put_id(results, *c);
+    results += ',';
     results += describe;
     results += csv_field(o->status);
-    std::fill(values.begin(), values.end(), nullptr);
-    for (const auto& [k, v] : c->sets) values[input_at.at(k)] = &v;
+    std::fill(values.begin(), values.end(), std::nullopt);
+    bool same_keys = columns_of_keys.size() == c->set_count();
+    for (std::size_t j = 0; same_keys && j < c->set_count(); ++j) same_keys = inputs[columns_of_keys[j]].key == c->key(j);
+    if (!same_keys) {
+      columns_of_keys.clear();
+      for (std::size_t j = 0; j < c->set_count(); ++j) columns_of_keys.push_back(input_at.find(c->key(j))->second);
+    }
+    for (std::size_t j = 0; j < c->set_count(); ++j) values[columns_of_keys[j]] = c->value(j);
     for (std::size_t k = 0; k < inputs.size(); ++k) {
       results += ',';
       if (!values[k]) continue;
@@ -621,17 +641,18 @@ void write_tables_from(const fs::path& dir, std::vector<std::pair<const BatchCas
       auto it = in.cells.find(*values[k]);
       if (it == in.cells.end()) {
         std::string cell;
+        const std::string text(*values[k]);
         if (in.spec) {
           try {
-            const double si = parse_value(in.key, *values[k], c->file);
+            const double si = parse_value(in.key, text, c->file());
             put_number(cell, in.spec->dimension == dim::angle ? si * kDegreesPerRadian : si);
           } catch (const std::exception&) {
-            cell = csv_field(*values[k]);  // not a number after all: the text, as given
+            cell = csv_field(text);  // not a number after all: the text, as given
           }
         } else {
-          cell = csv_field(*values[k]);
+          cell = csv_field(text);
         }
-        it = in.cells.emplace(*values[k], std::move(cell)).first;
+        it = in.cells.emplace(text, std::move(cell)).first;
       }
       results += it->second;
     }
@@ -646,7 +667,9 @@ void write_tables_from(const fs::path& dir, std::vector<std::pair<const BatchCas
     results += ',';
     results += csv_field(o->error);
     results += '\n';
-    fmt::format_to(std::back_inserter(timings), "{},{},{:.6f}\n", c->index, c->id, o->seconds);
+    fmt::format_to(std::back_inserter(timings), "{},", c->index);
+    put_id(timings, *c);
+    fmt::format_to(std::back_inserter(timings), ",{:.6f}\n", o->seconds);
     spill(false);
   }
   spill(true);
@@ -659,16 +682,17 @@ void write_tables_from(const fs::path& dir, std::vector<std::pair<const BatchCas
 }
 
 // The summary table of the CLI: per study its counts and, for studies of up to 24 cases, every case.
-std::vector<SummaryLine> summary_lines(const std::vector<std::pair<const BatchCase*, const Outcome*>>& rows) {
+template <class Case>
+std::vector<SummaryLine> summary_lines(const std::vector<std::pair<const Case*, const Outcome*>>& rows) {
   struct Study {
     int cases = 0, good = 0;
-    std::vector<std::pair<const BatchCase*, const Outcome*>> rows;
+    std::vector<std::pair<const Case*, const Outcome*>> rows;
   };
   std::map<std::string, Study> studies;
   std::vector<std::string> order;
   for (const auto& r : rows) {
-    auto& st = studies[r.first->study];
-    if (st.cases == 0) order.push_back(r.first->study);
+    auto& st = studies[r.first->study()];
+    if (st.cases == 0) order.push_back(r.first->study());
     ++st.cases;
     st.good += r.second->good();
     if (st.rows.size() <= 24) st.rows.push_back(r);
@@ -676,7 +700,7 @@ std::vector<SummaryLine> summary_lines(const std::vector<std::pair<const BatchCa
   std::vector<SummaryLine> out;
   for (const auto& name : order) {
     const Study& st = studies[name];
-    const std::string kind(study_kind_name(st.rows[0].first->kind));
+    const std::string kind(study_kind_name(st.rows[0].first->kind()));
     const std::string primary = primary_output(kind);
     if (st.cases <= 24) {
       for (const auto& [c, o] : st.rows) {
@@ -686,7 +710,7 @@ std::vector<SummaryLine> summary_lines(const std::vector<std::pair<const BatchCa
             if (cell.is_text) value = cell.text;
             else put_number(value, cell.number);
           }
-        out.push_back({c->study, kind, fs::path(c->file).stem().string(), c->substrate_label(), c->solver_name(), c->label(), o->status,
+        out.push_back({c->study(), kind, fs::path(c->file()).stem().string(), c->substrate_label(), c->solver_name(), c->label(), o->status,
                        primary, value});
       }
     } else {
@@ -707,30 +731,37 @@ struct Unit {
 // Payload cases that payload_batch can take together: the same problem (file, content, non-numeric
 // overrides), substrate and numeric keys, in order.
 bool batchable(const BatchCase& c) {
-  if (c.kind != StudyKind::payload) return false;
-  for (const auto& [name, v] : c.sets)
-    if (numeric_key(name) && !batch_key(name)) return false;
+  if (c.kind() != StudyKind::payload) return false;
+  for (std::size_t j = 0; j < c.set_count(); ++j)
+    if (numeric_key(c.key(j)) && !batch_key(c.key(j))) return false;
   return true;
 }
-bool same_group(const BatchCase& a, const BatchCase& b) {
-  if (a.study != b.study || a.file != b.file || a.input_files != b.input_files || a.substrates != b.substrates || a.sets.size() != b.sets.size())
+// `numeric` holds numeric_key() of each key of a's set (the keys are the same along a chunk).
+bool same_group(const BatchCase& a, const BatchCase& b, const std::vector<char>& numeric) {
+  if (a.group != b.group && (a.study() != b.study() || a.file() != b.file() || a.input_files() != b.input_files() ||
+                             a.substrates() != b.substrates() || a.set_count() != b.set_count()))
     return false;
-  for (std::size_t k = 0; k < a.sets.size(); ++k) {
-    if (a.sets[k].first != b.sets[k].first) return false;
-    if (!numeric_key(a.sets[k].first) && a.sets[k].second != b.sets[k].second) return false;
+  const ParameterTable& ta = *a.group->parameters;
+  const ParameterTable& tb = *b.group->parameters;
+  for (std::size_t k = 0; k < a.set_count(); ++k) {
+    if (&ta != &tb && a.key(k) != b.key(k)) return false;
+    if (!numeric[k] && ta.text(a.row, k) != tb.text(b.row, k)) return false;
   }
   return true;
 }
 
 std::vector<Unit> plan_units(const std::vector<const BatchCase*>& todo) {
   std::vector<Unit> units;
+  std::vector<char> numeric;  // of the keys of the first case of the last unit
   for (std::size_t k = 0; k < todo.size(); ++k) {
     if (!units.empty() && units.back().chunk && units.back().end - units.back().begin < kPayloadChunk &&
-        todo[k]->kind == StudyKind::payload && same_group(*todo[units.back().begin], *todo[k])) {
+        todo[k]->kind() == StudyKind::payload && same_group(*todo[units.back().begin], *todo[k], numeric)) {
       ++units.back().end;
       continue;
     }
     units.push_back({k, k + 1, batchable(*todo[k])});
+    numeric.clear();
+    for (std::size_t j = 0; j < todo[k]->set_count(); ++j) numeric.push_back(numeric_key(todo[k]->key(j)));
   }
   return units;
 }
@@ -763,7 +794,7 @@ class Runner {
       : todo_(todo), units_(units), out_(out), o_(o), cache_(cache), sh_(shared), progress_(progress) {}
 
   /// Takes units until none is left (or a stop), appending each finished case to journal/<name>.jsonl and
-  /// to `outcomes`.
+  /// to `outcomes` (one slot per case to run, by its place in the list; null in worker processes).
   void work(const std::string& name, std::vector<Outcome>* outcomes) {
     JournalWriter journal;
     auto record = [&](const std::string& lines) {
@@ -783,7 +814,7 @@ class Runner {
         const Unit& u = units_[k];
         if (u.chunk) {
           run_chunk(u, record, outcomes);
-        } else if (!run_single(*todo_[u.begin], cache, record, outcomes)) {
+        } else if (!run_single(u.begin, cache, record, outcomes)) {
           break;
         }
       }
@@ -796,17 +827,17 @@ class Runner {
   }
 
  private:
-  void count(const Outcome& o, std::vector<Outcome>* outcomes, Outcome&& moved) {
+  void count(const Outcome& o, std::vector<Outcome>* outcomes, std::size_t pos, Outcome&& moved) {
     const bool bad = o.status == "error";
     (bad ? sh_.failed : sh_.ok)++;
     ++sh_.run;
     if (progress_) progress_->tick(1, bad);
-    if (outcomes) outcomes->push_back(std::move(moved));
+    if (outcomes) (*outcomes)[pos] = std::move(moved);
   }
 
   template <class Record>
   void finish(const BatchCase& c, const std::string& status, const json& outputs, const std::string& error, double seconds,
-              Record& record, std::vector<Outcome>* outcomes, std::string* batch_lines = nullptr) {
+              Record& record, std::vector<Outcome>* outcomes, std::size_t pos, std::string* batch_lines = nullptr) {
     Outcome o;
     o.index = c.index;
     o.status = status;
@@ -817,7 +848,7 @@ class Runner {
     if (batch_lines) *batch_lines += line;
     else record(line);
     const Outcome& ref = o;
-    count(ref, outcomes, std::move(o));
+    count(ref, outcomes, pos, std::move(o));
   }
 
   // A chunk of payload cases through payload_batch; a case it cannot take (a value the parser refuses, a
@@ -834,31 +865,32 @@ class Runner {
     std::optional<Substrate> sub;
     try {
       base = cache_.base(c0);
-      sub = select_substrates(*base, {c0.substrates.at(0)}).front();
+      sub = select_substrates(*base, {c0.substrates().at(0)}).front();
     } catch (const std::exception&) {
       std::fill(alone.begin(), alone.end(), true);  // each case then fails with the parser's message
     }
     if (base) {
       std::vector<BatchKey> keys;
-      for (const auto& [name, v] : c0.sets)
-        if (numeric_key(name)) keys.push_back(*batch_key(name));
+      std::vector<std::size_t> at;  // the numeric keys' places in the set
+      for (std::size_t j = 0; j < c0.set_count(); ++j)
+        if (numeric_key(c0.key(j))) keys.push_back(*batch_key(c0.key(j))), at.push_back(j);
       std::vector<std::vector<double>> values(keys.size(), std::vector<double>(n));
       std::vector<std::unordered_map<std::string_view, double>> parsed(keys.size());  // a grid repeats its values
       for (std::size_t i = 0; i < n; ++i) {
-        std::size_t k = 0;
-        for (const auto& [name, v] : todo_[u.begin + i]->sets) {
-          if (!numeric_key(name)) continue;
+        const BatchCase& c = *todo_[u.begin + i];
+        for (std::size_t k = 0; k < keys.size(); ++k) {
+          const std::string_view v = c.value(at[k]);  // in the manifest's arena: outlives the map
           if (const auto it = parsed[k].find(v); it != parsed[k].end()) {
             values[k][i] = it->second;
           } else {
+            const std::string& name = c.key(at[k]);
             try {
-              values[k][i] = parsed[k][v] = parse_value(name, v, c0.file);
+              values[k][i] = parsed[k][v] = parse_value(name, std::string(v), c0.file());
             } catch (const std::exception&) {
               alone[i] = true;
               values[k][i] = get_value(base->vehicle, name);
             }
           }
-          ++k;
         }
       }
       std::vector<const double*> ptrs;
@@ -883,8 +915,8 @@ class Runner {
           error = e.what();
         }
         const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-        if (error.empty()) finish(c, r.at("status").get<std::string>(), r.at("outputs"), "", s, record, outcomes, &lines);
-        else finish(c, "error", json::object(), error, s, record, outcomes, &lines);
+        if (error.empty()) finish(c, r.at("status").get<std::string>(), r.at("outputs"), "", s, record, outcomes, u.begin + i, &lines);
+        else finish(c, "error", json::object(), error, s, record, outcomes, u.begin + i, &lines);
         continue;
       }
       const PayloadResult& r = points[i].payload;
@@ -895,7 +927,7 @@ class Runner {
       if (r.status == PayloadStatus::ok && std::isfinite(r.max_payload)) o.cells.push_back({max_payload_column(), false, r.max_payload, {}});
       lines += case_record_line(c, o.status, payload_outputs(r), "", each);
       const Outcome& ref = o;
-      count(ref, outcomes, std::move(o));
+      count(ref, outcomes, u.begin + i, std::move(o));
     }
     record(lines);  // one write(2) for the chunk: a kill loses at most the chunk in flight
   }
@@ -908,7 +940,8 @@ class Runner {
   // One case on a thread of its own, so that its worker can stop waiting for it (the time limit, a second
   // signal). False when the worker should stop.
   template <class Record>
-  bool run_single(const BatchCase& c, std::shared_ptr<ProblemCache> cache, Record& record, std::vector<Outcome>* outcomes) {
+  bool run_single(std::size_t pos, std::shared_ptr<ProblemCache> cache, Record& record, std::vector<Outcome>* outcomes) {
+    const BatchCase& c = *todo_[pos];
     const auto limit = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(o_.case_timeout));
     const auto start = std::chrono::steady_clock::now();
     auto cr = std::make_shared<CaseRun>();
@@ -936,7 +969,7 @@ class Runner {
         cr->cv.notify_all();
       });
     } catch (const std::system_error& e) {
-      sh_.fail(fmt::format("cannot start a thread for case {}: {}", c.id, e.what()));
+      sh_.fail(fmt::format("cannot start a thread for case {}: {}", c.id(), e.what()));
       return false;
     }
     bool finished = false, timeout = false;
@@ -968,11 +1001,11 @@ class Runner {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (timeout) {
       ++sh_.timed_out;
-      finish(c, "error", json::object(), fmt::format("exceeded --case-timeout of {} s; abandoned", o_.case_timeout), seconds, record, outcomes);
+      finish(c, "error", json::object(), fmt::format("exceeded --case-timeout of {} s; abandoned", o_.case_timeout), seconds, record, outcomes, pos);
     } else if (!cr->error.empty()) {
-      finish(c, "error", json::object(), cr->error, seconds, record, outcomes);
+      finish(c, "error", json::object(), cr->error, seconds, record, outcomes, pos);
     } else {
-      finish(c, cr->result.at("status").get<std::string>(), cr->result.at("outputs"), "", seconds, record, outcomes);
+      finish(c, cr->result.at("status").get<std::string>(), cr->result.at("outputs"), "", seconds, record, outcomes, pos);
     }
     return true;
   }
@@ -989,7 +1022,7 @@ class Runner {
 // Ipopt cases need worker processes to run in parallel: Debian's Ipopt uses sequential MUMPS, whose global
 // Fortran state allows one solve at a time per process. A case that names no solver runs its file's
 // optimize.solver, unknown here: it goes to a process too, which suits any solver.
-bool needs_process(const BatchCase& c) { return c.kind == StudyKind::optimize && c.solver.value_or(SolverKind::ipopt) == SolverKind::ipopt; }
+bool needs_process(const BatchCase& c) { return c.kind() == StudyKind::optimize && c.solver().value_or(SolverKind::ipopt) == SolverKind::ipopt; }
 
 // Worker processes: SIGINT/SIGTERM stop taking cases (the parent forwards the first signal as SIGTERM),
 // SIGUSR1 (the parent's answer to a second signal) abandons the case in flight. A SIGTERM that reaches
@@ -1113,16 +1146,19 @@ BatchSummary run_batch(const Manifest& m, const BatchOptions& o) {
 
   Shared shared;
   ProblemCache cache;
+  std::vector<Outcome> ran;
   {
     Progress progress(static_cast<int>(threaded.size() + forked.size()), o.quiet);
     const std::vector<Unit> units = plan_units(threaded);
     Runner runner(threaded, units, out, o, cache, shared, &progress);
     const int threads = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(o.jobs), std::max<std::size_t>(units.size(), 1)));
-    std::vector<std::vector<Outcome>> per_worker(static_cast<std::size_t>(threads));
+    // One slot per case, by its place in `threaded`, filled by whichever worker runs it (index -1: not run).
+    ran.resize(threaded.size());
+    for (Outcome& oc : ran) oc.index = -1;
     std::vector<std::thread> pool;
     for (int t = 0; t < threads; ++t) {
       try {
-        pool.emplace_back([&, t] { runner.work(fmt::format("t{}", t + 1), &per_worker[static_cast<std::size_t>(t)]); });
+        pool.emplace_back([&, t] { runner.work(fmt::format("t{}", t + 1), &ran); });
       } catch (const std::system_error& e) {
         if (pool.empty()) shared.fail(fmt::format("cannot start a worker thread: {}", e.what()));
         else s.notes.push_back(fmt::format("started {} of {} worker threads: {}", pool.size(), threads, e.what()));
@@ -1130,8 +1166,6 @@ BatchSummary run_batch(const Manifest& m, const BatchOptions& o) {
       }
     }
     for (auto& t : pool) t.join();
-    for (auto& w : per_worker)
-      for (auto& oc : w) outcomes.push_back(std::move(oc));
     if (!forked.empty() && !shared.halt.load() && !batch_stop_flag().load() && shared.abandoned.load() == 0) {
       const std::vector<Unit> proc_units = plan_units(forked);
       run_in_processes(o.jobs, forked, proc_units, out, o, cache, shared, progress, s);
@@ -1155,11 +1189,16 @@ BatchSummary run_batch(const Manifest& m, const BatchOptions& o) {
   s.error = shared.fatal_set.load() ? std::string(shared.fatal) : "";
   s.interrupted = batch_stop_flag().load() && static_cast<std::size_t>(s.run) < threaded.size() + forked.size();
   try {
-    std::unordered_map<int, const BatchCase*> by_index;
-    for (const BatchCase* c : selected) by_index[c->index] = c;
+    // A case's index is its place in m.cases.
     std::vector<std::pair<const BatchCase*, const Outcome*>> rows;
-    rows.reserve(outcomes.size());
-    for (const Outcome& oc : outcomes) rows.emplace_back(by_index.at(oc.index), &oc);
+    rows.reserve(outcomes.size() + ran.size());
+    for (const Outcome& oc : ran)
+      if (oc.index >= 0) rows.emplace_back(&m.cases[static_cast<std::size_t>(oc.index)], &oc);
+    for (const Outcome& oc : outcomes) {
+      if (oc.index < 0 || static_cast<std::size_t>(oc.index) >= m.cases.size() || oc.index % o.shard_count != o.shard_index - 1)
+        throw std::out_of_range(fmt::format("a record of case {}, which this shard does not select", oc.index));
+      rows.emplace_back(&m.cases[static_cast<std::size_t>(oc.index)], &oc);
+    }
     write_tables_from(out, rows);
     s.rows = static_cast<int>(rows.size());
     s.table = summary_lines(rows);
@@ -1182,7 +1221,7 @@ BatchSummary run_batch(const Manifest& m, const BatchOptions& o) {
 int write_tables(const std::string& dir) {
   const JournalScan scan = scan_journals(dir);
   if (!scan.problems.empty()) throw ConfigError(dir, "", 0, fmt::format("invalid journal records: {}", fmt::join(scan.problems, ", ")));
-  std::vector<std::pair<const BatchCase*, const Outcome*>> rows;
+  std::vector<std::pair<const CaseDescription*, const Outcome*>> rows;
   for (const auto& [rec, line] : scan.records) rows.emplace_back(&rec.description, &rec.outcome);
   write_tables_from(dir, rows);
   return static_cast<int>(rows.size());
@@ -1241,7 +1280,7 @@ MergeResult merge_batches(const std::vector<std::string>& dirs, const std::strin
   }
   const FolderLock lock{fs::path(out)};
   std::string merged;
-  std::vector<std::pair<const BatchCase*, const Outcome*>> rows;
+  std::vector<std::pair<const CaseDescription*, const Outcome*>> rows;
   for (std::size_t k = 0; k < dirs.size(); ++k) {
     for (const auto& [rec, line] : scans[k].records) {
       merged += line;

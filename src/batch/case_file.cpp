@@ -1,6 +1,7 @@
 #include "case_file.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <cmath>
 #include <deque>
@@ -123,53 +124,68 @@ const char* primary_output(std::string_view kind) {
   return "max_payload_kg";
 }
 
+std::string CaseDescription::label() const {
+  std::string out;
+  for (std::size_t k = 0; k < sets.size(); ++k) (((out += k ? ";" : "") += sets[k].first) += '=') += sets[k].second;
+  return out;
+}
+std::string CaseDescription::substrate_label() const { return fmt::format("{}", fmt::join(substrate_names, "+")); }
+std::string CaseDescription::solver_name() const { return solver_value ? std::string(solver_info(*solver_value).name) : ""; }
+
+void put_id(std::string& out, const BatchCase& c) {
+  fmt::format_to(std::back_inserter(out), "{:06d}-{:016x}-{:016x}", c.index, c.slot_hash, c.content_hash);
+}
+
 std::string case_record_line(const BatchCase& c, std::string_view status, std::string_view outputs, std::string_view error,
                              double seconds) {
   std::string out;
   out.reserve(384 + outputs.size() + error.size());
-  fmt::format_to(std::back_inserter(out), "{{\"index\":{},\"id\":", c.index);
-  put_string(out, c.id);
-  out += ",\"study\":";
-  put_string(out, c.study);
+  fmt::format_to(std::back_inserter(out), "{{\"index\":{},\"id\":\"", c.index);
+  put_id(out, c);  // hex digits and dashes: nothing to escape
+  out += "\",\"study\":";
+  put_string(out, c.study());
   out += ",\"kind\":";
-  put_string(out, study_kind_name(c.kind));
+  put_string(out, study_kind_name(c.kind()));
   out += ",\"file\":";
-  put_string(out, c.file);
+  put_string(out, c.file());
+  const auto& substrates = c.substrates();
   out += ",\"substrate\":\"";
-  for (std::size_t k = 0; k < c.substrates.size(); ++k) {
+  for (std::size_t k = 0; k < substrates.size(); ++k) {
     if (k) out += '+';
-    put_raw(out, c.substrates[k]);
+    put_raw(out, substrates[k]);
   }
   out += "\",\"substrates\":[";
-  for (std::size_t k = 0; k < c.substrates.size(); ++k) {
+  for (std::size_t k = 0; k < substrates.size(); ++k) {
     if (k) out += ',';
-    put_string(out, c.substrates[k]);
+    put_string(out, substrates[k]);
   }
   out += "],\"solver\":";
-  put_string(out, c.solver ? solver_info(*c.solver).name : std::string_view());
+  put_string(out, c.solver() ? solver_info(*c.solver()).name : std::string_view());
+  // The parameter set twice: as "k=v;k=v" and as a list of "k=v"; each pair escaped once.
   out += ",\"parameters\":\"";
-  for (std::size_t k = 0; k < c.sets.size(); ++k) {
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;  // [begin, end) of each escaped "k=v" in out
+  for (std::size_t k = 0; k < c.set_count(); ++k) {
     if (k) out += ';';
-    put_raw(out, c.sets[k].first);
+    const std::size_t b = out.size();
+    put_raw(out, c.key(k));
     out += '=';
-    put_raw(out, c.sets[k].second);
+    put_raw(out, c.value(k));
+    pairs.emplace_back(b, out.size());
   }
   out += "\",\"overrides\":[";
-  for (std::size_t k = 0; k < c.sets.size(); ++k) {
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
     if (k) out += ',';
     out += '"';
-    put_raw(out, c.sets[k].first);
-    out += '=';
-    put_raw(out, c.sets[k].second);
+    out.append(out, pairs[k].first, pairs[k].second - pairs[k].first);
     out += '"';
   }
   out += "],\"inputs\":{";
-  if (c.input_files)
-    for (std::size_t k = 0; k < c.input_files->size(); ++k) {
+  if (const auto& files = c.input_files())
+    for (std::size_t k = 0; k < files->size(); ++k) {
       if (k) out += ',';
-      put_string(out, (*c.input_files)[k].first);
+      put_string(out, (*files)[k].first);
       out += ':';
-      put_string(out, (*c.input_files)[k].second);
+      put_string(out, (*files)[k].second);
     }
   out += "},\"status\":";
   put_string(out, status);
@@ -193,33 +209,33 @@ CaseRecordCheck read_case_record(const std::string& line) {
   try {
     if (!j.is_object()) throw Invalid{"not a JSON object"};
     CaseRecord rec;
-    BatchCase& c = rec.description;
+    CaseDescription& c = rec.description;
     Outcome& o = rec.outcome;
     const json& index = j.find("index") != j.end() ? j.at("index") : json();
     if (!index.is_number_integer() || index.get<long long>() < 0 || index.get<long long>() > 2'000'000'000)
       throw Invalid{"'index' is not a whole number >= 0"};
     c.index = o.index = index.get<int>();
-    c.id = text(j, "id");
-    const auto dash = c.id.rfind('-');
-    if (dash == std::string::npos || dash == 0) throw Invalid{fmt::format("its id '{}' is not <slot>-<content>", c.id)};
-    c.slot = c.id.substr(0, dash);
-    if (c.slot.rfind(fmt::format("{:06d}-", c.index), 0) != 0) throw Invalid{fmt::format("its id '{}' is not of index {}", c.id, c.index)};
-    c.study = text(j, "study");
+    c.id_text = text(j, "id");
+    const auto dash = c.id_text.rfind('-');
+    if (dash == std::string::npos || dash == 0) throw Invalid{fmt::format("its id '{}' is not <slot>-<content>", c.id_text)};
+    c.slot_text = c.id_text.substr(0, dash);
+    if (c.slot_text.rfind(fmt::format("{:06d}-", c.index), 0) != 0) throw Invalid{fmt::format("its id '{}' is not of index {}", c.id_text, c.index)};
+    c.study_name = text(j, "study");
     const std::string kind = text(j, "kind");
     bool known = false;
     for (StudyKind k : {StudyKind::check, StudyKind::payload, StudyKind::sweep, StudyKind::optimize, StudyKind::replay, StudyKind::uncertainty})
-      if (study_kind_name(k) == kind) c.kind = k, known = true;
+      if (study_kind_name(k) == kind) c.kind_value = k, known = true;
     if (!known) throw Invalid{fmt::format("'kind' {} is not a study kind", kind)};
-    c.file = text(j, "file");
+    c.file_name = text(j, "file");
     for (const auto& s : member(j, "substrates", json::value_t::array)) {
       if (!s.is_string()) throw Invalid{"'substrates' holds a non-string"};
-      c.substrates.push_back(s.get<std::string>());
+      c.substrate_names.push_back(s.get<std::string>());
     }
     if (c.substrate_label() != text(j, "substrate")) throw Invalid{"'substrate' does not join 'substrates'"};
     const std::string solver = text(j, "solver");
     if (!solver.empty()) {
-      c.solver = parse_solver(solver);
-      if (!c.solver) throw Invalid{fmt::format("'solver' {} is not a solver", solver)};
+      c.solver_value = parse_solver(solver);
+      if (!c.solver_value) throw Invalid{fmt::format("'solver' {} is not a solver", solver)};
     }
     for (const auto& s : member(j, "overrides", json::value_t::array)) {
       if (!s.is_string()) throw Invalid{"'overrides' holds a non-string"};

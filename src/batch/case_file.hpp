@@ -39,9 +39,38 @@ struct Outcome {
 /// joined with ';', booleans as 0 / 1, nulls as no cell.
 void flatten_outputs(const nlohmann::json& outputs, std::vector<Cell>& cells, const std::string& prefix = "");
 
+/// What a journal record says a case was: the fields of a BatchCase, owned (a record need not be a case of
+/// the current manifest), with the same accessors, so that the tables are built from either.
+struct CaseDescription {
+  int index = 0;
+  std::string id_text, slot_text, study_name;
+  StudyKind kind_value = StudyKind::payload;
+  std::string file_name;
+  std::vector<std::string> substrate_names;
+  std::optional<SolverKind> solver_value;
+  std::vector<std::pair<std::string, std::string>> sets;
+
+  const std::string& id() const { return id_text; }
+  const std::string& study() const { return study_name; }
+  StudyKind kind() const { return kind_value; }
+  const std::string& file() const { return file_name; }
+  const std::vector<std::string>& substrates() const { return substrate_names; }
+  const std::optional<SolverKind>& solver() const { return solver_value; }
+  std::size_t set_count() const { return sets.size(); }
+  const std::string& key(std::size_t k) const { return sets[k].first; }
+  std::string_view value(std::size_t k) const { return sets[k].second; }
+  std::string label() const;
+  std::string substrate_label() const;
+  std::string solver_name() const;
+};
+
+/// Appends a case's id: built from its hashes, or the text of a record.
+void put_id(std::string& out, const BatchCase& c);
+inline void put_id(std::string& out, const CaseDescription& c) { out += c.id_text; }
+
 /// A journal record read back.
 struct CaseRecord {
-  BatchCase description;  ///< index, id, study, kind, file, substrates, solver, sets (the rest empty)
+  CaseDescription description;
   Outcome outcome;
   std::map<std::string, std::string> input_files;  ///< file -> fnv1a of its content when the case ran
 };

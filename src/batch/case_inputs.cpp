@@ -12,6 +12,7 @@
 #include "screwprop/config/errors.hpp"
 #include "screwprop/config/problem_file.hpp"
 #include "screwprop/config/replay_file.hpp"
+#include "screwprop/optimize/solver.hpp"
 #include "screwprop/version.hpp"
 
 namespace screwprop {
@@ -43,13 +44,13 @@ struct FileInputs {
   std::map<std::string, std::string> substrate_files;  ///< substrate name -> its file
 };
 
-FileInputs file_inputs(const BatchCase& c) {
+FileInputs file_inputs(const CaseGroup& g) {
   FileInputs in;
-  if (c.kind == StudyKind::replay) {
-    in.all = load_replay(c.file).sources;
+  if (g.kind == StudyKind::replay) {
+    in.all = load_replay(g.file).sources;
     return in;
   }
-  const Problem p = load_problem(c.file);
+  const Problem p = load_problem(g.file);
   in.all = p.sources;
   for (std::size_t k = 0; k < p.substrates.size() && k + 1 < p.sources.size(); ++k) in.substrate_files[p.substrates[k].name] = p.sources[k + 1];
   return in;
@@ -64,28 +65,35 @@ void address_cases(Manifest& m) {
     std::string hashes;  // "|<hash>|<hash>", as the id hashes them
   };
   std::map<std::string, SharedInputs> lists;  // by file and substrates
+  // Per group, the hash of the id's text up to the parameter set, and the text after it.
+  struct Parts {
+    std::uint64_t before = 0;
+    std::string after;
+  };
+  std::map<const CaseGroup*, Parts> parts;
   const std::string prefix = fmt::format("screwprop {} {}|", kVersion, kGitRevision);
-  for (auto& c : m.cases) {
-    auto it = inputs.find(c.file);
+  for (const auto& gp : m.groups) {
+    CaseGroup& g = *gp;
+    auto it = inputs.find(g.file);
     if (it == inputs.end()) {
       try {
-        it = inputs.emplace(c.file, file_inputs(c)).first;
+        it = inputs.emplace(g.file, file_inputs(g)).first;
       } catch (const ConfigError& e) {
-        throw ConfigError(m.path, "studies." + c.study, 0, e.what());
+        throw ConfigError(m.path, "studies." + g.study, 0, e.what());
       }
     }
     // The files of a case and their hashes, once per (file, substrates): shared by its cases.
-    std::string files_key = c.file;
-    for (const auto& sub : c.substrates) (files_key += '\n') += sub;
-    if (c.kind == StudyKind::replay) files_key += "\nreplay";
+    std::string files_key = g.file;
+    for (const auto& sub : g.substrates) (files_key += '\n') += sub;
+    if (g.kind == StudyKind::replay) files_key += "\nreplay";
     auto shared = lists.find(files_key);
     if (shared == lists.end()) {
       std::vector<std::string> files = it->second.all;
-      if (c.kind != StudyKind::replay) {
-        files = {c.file};
-        for (const auto& sub : c.substrates) {
+      if (g.kind != StudyKind::replay) {
+        files = {g.file};
+        for (const auto& sub : g.substrates) {
           const auto f = it->second.substrate_files.find(sub);
-          if (f == it->second.substrate_files.end()) throw ConfigError(m.path, "studies." + c.study + ".substrates", 0, fmt::format("{} lists no substrate '{}'", c.file, sub));
+          if (f == it->second.substrate_files.end()) throw ConfigError(m.path, "studies." + g.study + ".substrates", 0, fmt::format("{} lists no substrate '{}'", g.file, sub));
           files.push_back(f->second);
         }
       }
@@ -100,27 +108,38 @@ void address_cases(Manifest& m) {
       shared = lists.emplace(files_key, SharedInputs{std::make_shared<const std::vector<std::pair<std::string, std::string>>>(std::move(list)),
                                                      std::move(hashes_text)}).first;
     }
-    c.input_files = shared->second.list;
+    g.input_files = shared->second.list;
+    // "<prefix><kind>|<hash>...|substrates|solver|all_terrain|k=v;k=v|x|y[|uncertainty]"
     std::string text = prefix;
-    text += study_kind_name(c.kind);
+    text += study_kind_name(g.kind);
     text += shared->second.hashes;
-    // "|substrates|solver|all_terrain|k=v;k=v|x|y", appended piece by piece (a manifest may have 10^6 cases)
     text += '|';
-    for (std::size_t k = 0; k < c.substrates.size(); ++k) (text += k ? "+" : "") += c.substrates[k];
-    (text += '|') += c.solver_name();
-    text += c.all_terrain ? "|true|" : "|false|";
-    for (std::size_t k = 0; k < c.sets.size(); ++k) (((text += k ? ";" : "") += c.sets[k].first) += '=') += c.sets[k].second;
-    ((text += '|') += c.sweep_x) += '|';
-    text += c.sweep_y;
-    if (c.kind == StudyKind::uncertainty) text += "|" + uncertainty_text(c.uncertainty);
-    c.id = fmt::format("{}-{:016x}", c.slot, fnv1a(text));
+    for (std::size_t k = 0; k < g.substrates.size(); ++k) (text += k ? "+" : "") += g.substrates[k];
+    (text += '|') += g.solver ? std::string(solver_info(*g.solver).name) : "";
+    text += g.all_terrain ? "|true|" : "|false|";
+    Parts p;
+    p.before = fnv1a_extend(kFnv1aOffset, text);
+    p.after = "|" + g.sweep_x + "|" + g.sweep_y;
+    if (g.kind == StudyKind::uncertainty) p.after += "|" + uncertainty_text(g.uncertainty);
+    parts.emplace(&g, std::move(p));
+  }
+  const CaseGroup* last = nullptr;
+  const Parts* part = nullptr;
+  for (auto& c : m.cases) {
+    if (c.group != last) part = &parts.at(last = c.group);
+    std::uint64_t h = part->before;
+    for (std::size_t k = 0; k < c.set_count(); ++k) {
+      if (k) h = fnv1a_extend(h, ";");
+      h = fnv1a_extend(fnv1a_extend(fnv1a_extend(h, c.key(k)), "="), c.value(k));
+    }
+    c.content_hash = fnv1a_extend(h, part->after);
   }
 }
 
 std::string manifest_digest(const Manifest& m) {
-  std::string text = m.name;
-  for (const auto& c : m.cases) text += "|" + c.id;
-  return fmt::format("{:016x}", fnv1a(text));
+  std::uint64_t h = fnv1a_extend(kFnv1aOffset, m.name);
+  for (const auto& c : m.cases) h = fnv1a_extend(fnv1a_extend(h, "|"), c.id());
+  return fmt::format("{:016x}", h);
 }
 
 Manifest prepare_manifest(const std::string& path, const ManifestLimits& limits) {

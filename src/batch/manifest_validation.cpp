@@ -90,59 +90,81 @@ void validate_manifest(const Manifest& m, const ManifestLimits& limits) {
   if (m.cases.size() > limits.max_cases)
     throw ConfigError(m.path, "studies", 0, fmt::format("expands to {} cases, more than the limit of {} (--max-cases)", m.cases.size(), limits.max_cases));
   std::map<std::string, std::size_t> per_study;
-  for (const auto& c : m.cases) ++per_study[c.study];
+  for (const auto& c : m.cases) ++per_study[c.study()];
   for (const auto& s : m.studies)
     if (!per_study.count(s))
       throw ConfigError(m.path, "studies." + s, 0, "expands to no case (an empty list of parameter values, substrates or files)");
 
   std::map<std::string, Problem> problems;  // each problem file loaded once
   auto problem = [&](const BatchCase& c) -> const Problem& {
-    auto it = problems.find(c.file);
+    auto it = problems.find(c.file());
     if (it == problems.end()) {
       try {
-        it = problems.emplace(c.file, load_problem(c.file)).first;
+        it = problems.emplace(c.file(), load_problem(c.file())).first;
       } catch (const ConfigError& e) {
-        throw ConfigError(m.path, "studies." + c.study, 0, e.what());
+        throw ConfigError(m.path, "studies." + c.study(), 0, e.what());
       }
     }
     return it->second;
   };
-  // Each distinct thing once: (study, key, value), (study, file), (study, file, substrate).
+  // Each distinct thing once: (study, key, value), (study, file), (study, file, substrate). A value of a
+  // study is a value number of its parameter table, checked once whatever the number of its cases.
   std::unordered_set<std::string> seen;
   auto first = [&](const std::string& what) { return seen.insert(what).second; };
+  std::map<const ParameterTable*, std::vector<char>> checked;
+  const CaseGroup* last_group = nullptr;
+  std::vector<char>* values_checked = nullptr;
   for (const auto& c : m.cases) {
-    const std::string where = "studies." + c.study;
-    if (c.kind == StudyKind::replay) {
-      for (const auto& [k, v] : c.sets) {
-        if (!first(fmt::format("{}|{}|{}={}", c.study, c.file, k, v))) continue;
+    const std::string& study = c.study();
+    const std::string& file = c.file();
+    if (c.kind() == StudyKind::replay) {
+      const std::string where = "studies." + study;
+      for (std::size_t j = 0; j < c.set_count(); ++j) {
+        const std::string k = c.key(j), v(c.value(j));
+        if (!first(fmt::format("{}|{}|{}={}", study, file, k, v))) continue;
         try {
-          check_replay_size(m.path, load_replay(c.file, {k + "=" + v}));
+          check_replay_size(m.path, load_replay(file, {k + "=" + v}));
         } catch (const ConfigError& e) {
           throw ConfigError(m.path, where + ".parameters." + k, 0, e.what());
         }
       }
-      if (first(c.study + "|" + c.file)) {
+      if (first(study + "|" + file)) {
         try {
-          check_replay_size(m.path, load_replay(c.file));
+          check_replay_size(m.path, load_replay(file));
         } catch (const ConfigError& e) {
           throw ConfigError(m.path, where + ".replays", 0, e.what());
         }
       }
       continue;
     }
-    for (const auto& [k, v] : c.sets)
-      if (first(fmt::format("{}|{}={}", c.study, k, v))) check_problem_parameter(m.path, where + ".parameters", k, v);
+    const bool same_group = c.group == last_group;
+    if (!same_group) {
+      last_group = c.group;
+      const ParameterTable* t = c.group->parameters.get();
+      values_checked = &checked[t];
+      values_checked->resize(t->ends.size(), 0);
+    }
+    const ParameterTable& t = *c.group->parameters;
+    for (std::size_t j = 0; j < c.set_count(); ++j) {
+      const std::uint32_t v = t.cells[c.row * t.keys.size() + j];
+      if ((*values_checked)[v]) continue;
+      (*values_checked)[v] = 1;
+      if (first(fmt::format("{}|{}={}", study, c.key(j), c.value(j))))
+        check_problem_parameter(m.path, "studies." + study + ".parameters", c.key(j), std::string(c.value(j)));
+    }
+    if (same_group) continue;  // the rest is the same for every case of a group
+    const std::string where = "studies." + study;
     const Problem& p = problem(c);
-    for (const auto& s : c.substrates) {
-      if (!first(fmt::format("{}|{}|substrate {}", c.study, c.file, s))) continue;
+    for (const auto& s : c.substrates()) {
+      if (!first(fmt::format("{}|{}|substrate {}", study, file, s))) continue;
       try {
         (void)select_substrates(p, {s});
       } catch (const ConfigError& e) {
         throw ConfigError(m.path, where + ".substrates", 0, e.what());
       }
     }
-    if (!first(c.study + "|" + c.file)) continue;
-    if (c.kind == StudyKind::optimize) {
+    if (!first(study + "|" + file)) continue;
+    if (c.kind() == StudyKind::optimize) {
       std::optional<int> starts;
       try {
         starts = read_optimize_section(p).starts;
@@ -150,11 +172,11 @@ void validate_manifest(const Manifest& m, const ManifestLimits& limits) {
         throw ConfigError(m.path, where + ".problems", 0, e.what());
       }
       if (starts && *starts > kMaxStarts)
-        throw ConfigError(m.path, where + ".problems", 0, fmt::format("{}: optimize.starts = {} is more than the limit of {}", c.file, *starts, kMaxStarts));
+        throw ConfigError(m.path, where + ".problems", 0, fmt::format("{}: optimize.starts = {} is more than the limit of {}", file, *starts, kMaxStarts));
     }
-    if (c.kind == StudyKind::sweep) {
+    if (c.kind() == StudyKind::sweep) {
       try {
-        const SweepAxis x = parse_axis(c.sweep_x, p.vehicle, where + ".x"), y = parse_axis(c.sweep_y, p.vehicle, where + ".y");
+        const SweepAxis x = parse_axis(c.sweep_x(), p.vehicle, where + ".x"), y = parse_axis(c.sweep_y(), p.vehicle, where + ".y");
         const std::size_t points = x.values.size() * y.values.size();
         if (points > kMaxSweepPoints)
           throw ConfigError(m.path, where, 0, fmt::format("a sweep of {} points, more than the limit of {}", points, kMaxSweepPoints));
@@ -163,8 +185,8 @@ void validate_manifest(const Manifest& m, const ManifestLimits& limits) {
         throw ConfigError(m.path, where, 0, e.what());
       }
     }
-    if (c.kind == StudyKind::uncertainty) {
-      const auto& u = c.uncertainty;
+    if (c.kind() == StudyKind::uncertainty) {
+      const auto& u = c.uncertainty();
       if (u.samples > kMaxUncertaintySamples)
         throw ConfigError(m.path, where + ".uncertainty.samples", 0, fmt::format("{} is more than the limit of {}", u.samples, kMaxUncertaintySamples));
       for (const auto& [key, d] : u.distributions) check_distribution(m.path, where + ".uncertainty.distributions." + key, d);

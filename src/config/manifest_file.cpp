@@ -20,34 +20,36 @@ namespace fs = std::filesystem;
 
 std::string_view study_kind_name(StudyKind k) { return enum_name(k); }
 
-std::uint64_t fnv1a(const std::string& text) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
+std::uint64_t fnv1a(const std::string& text) { return fnv1a_extend(kFnv1aOffset, text); }
+
+std::uint32_t ParameterTable::add_value(std::string_view text) {
+  arena += text;
+  ends.push_back(static_cast<std::uint32_t>(arena.size()));
+  return static_cast<std::uint32_t>(ends.size() - 1);
 }
 
-std::string BatchCase::substrate_label() const { return fmt::format("{}", fmt::join(substrates, "+")); }
+std::string BatchCase::slot() const { return fmt::format("{:06d}-{:016x}", index, slot_hash); }
 
-std::string BatchCase::solver_name() const { return solver ? std::string(solver_info(*solver).name) : ""; }
+std::string BatchCase::id() const { return fmt::format("{:06d}-{:016x}-{:016x}", index, slot_hash, content_hash); }
+
+std::string BatchCase::substrate_label() const { return fmt::format("{}", fmt::join(substrates(), "+")); }
+
+std::string BatchCase::solver_name() const { return solver() ? std::string(solver_info(*solver()).name) : ""; }
 
 std::vector<std::string> BatchCase::overrides() const {
   std::vector<std::string> out;
-  for (const auto& [k, v] : sets) out.push_back(k + "=" + v);
+  for (std::size_t k = 0; k < set_count(); ++k) (out.emplace_back(key(k)) += '=') += value(k);
   return out;
 }
 
 std::string BatchCase::label() const {
   std::string out;
-  for (const auto& [k, v] : sets) out += (out.empty() ? "" : ";") + k + "=" + v;
+  for (std::size_t k = 0; k < set_count(); ++k) ((out += k ? ";" : "") += key(k)) += '=', out += value(k);
   return out;
 }
 
 namespace {
 using namespace config_detail;
-using ParameterSet = std::vector<std::pair<std::string, std::string>>;
 
 const std::vector<std::string> kStudyKeys{"name", "kind", "problems", "replays", "substrates", "solvers", "all_terrain",
                                           "parameters", "samples", "x", "y", "uncertainty"};
@@ -66,7 +68,7 @@ struct Study {
   StudyKind kind = StudyKind::payload;
   std::vector<std::string> files, substrates, solvers;
   bool all_terrain = false;
-  std::vector<ParameterSet> sets{{}};
+  std::shared_ptr<ParameterTable> sets = std::make_shared<ParameterTable>();  // one empty set to start
   UncertaintySpec uncertainty;
   std::string sweep_x, sweep_y;
   std::size_t max_cases = 0;  // ManifestLimits::max_cases, for the expansion checks
@@ -161,15 +163,22 @@ void read_parameters(const YAML::Node& st, Study& s, const Origin& o) {
   for (const auto& kv : params) {
     const std::string key = read_text(kv.first, o, s.where + ".parameters");
     const auto values = axis_values(key, kv.second, s.where + ".parameters." + key, o);
-    check_count(s, s.sets.size() * values.size(), "parameters", params, o);
-    std::vector<ParameterSet> next;
-    for (const auto& set : s.sets)
-      for (const auto& v : values) {
-        auto t = set;
-        t.emplace_back(key, v);
-        next.push_back(std::move(t));
+    check_count(s, s.sets->rows * values.size(), "parameters", params, o);
+    // The product: each set so far with each value, the value varying fastest.
+    ParameterTable& t = *s.sets;
+    std::vector<std::uint32_t> ids;
+    for (const auto& v : values) ids.push_back(t.add_value(v));
+    const std::size_t width = t.keys.size();
+    std::vector<std::uint32_t> next;
+    next.reserve(t.rows * values.size() * (width + 1));
+    for (std::size_t r = 0; r < t.rows; ++r)
+      for (const std::uint32_t id : ids) {
+        next.insert(next.end(), t.cells.begin() + static_cast<std::ptrdiff_t>(r * width), t.cells.begin() + static_cast<std::ptrdiff_t>((r + 1) * width));
+        next.push_back(id);
       }
-    s.sets = std::move(next);
+    t.keys.push_back(key);
+    t.cells = std::move(next);
+    t.rows *= values.size();
   }
 }
 
@@ -201,19 +210,23 @@ void read_samples(const YAML::Node& st, Study& s, const Origin& o) {
   const auto count = static_cast<int>(read_unsigned(smp["count"], o, s.where + ".samples.count", 1, kMaxCount));
   std::mt19937_64 rng(smp["seed"] ? read_unsigned(smp["seed"], o, s.where + ".samples.seed", 0, UINT64_MAX) : 1);
   const auto keys = read_sample_keys(smp["keys"], s.where + ".samples.keys", o);
-  check_count(s, s.sets.size() * static_cast<std::size_t>(count), "samples", smp, o);
-  std::vector<ParameterSet> next;
-  for (const auto& set : s.sets)
+  check_count(s, s.sets->rows * static_cast<std::size_t>(count), "samples", smp, o);
+  ParameterTable& t = *s.sets;
+  const std::size_t width = t.keys.size();
+  std::vector<std::uint32_t> next;
+  next.reserve(t.rows * static_cast<std::size_t>(count) * (width + keys.size()));
+  for (std::size_t r = 0; r < t.rows; ++r)
     for (int i = 0; i < count; ++i) {
-      auto t = set;
+      next.insert(next.end(), t.cells.begin() + static_cast<std::ptrdiff_t>(r * width), t.cells.begin() + static_cast<std::ptrdiff_t>((r + 1) * width));
       for (const auto& [spec, bounds] : keys) {
         // u in [0, 1) from 53 random bits: the same on every platform, unlike std::uniform_real_distribution.
         const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
-        t.emplace_back(std::string(spec->key), set_text(*spec, bounds.first + (bounds.second - bounds.first) * u));
+        next.push_back(t.add_value(set_text(*spec, bounds.first + (bounds.second - bounds.first) * u)));
       }
-      next.push_back(std::move(t));
     }
-  s.sets = std::move(next);
+  for (const auto& [spec, bounds] : keys) t.keys.emplace_back(spec->key);
+  t.cells = std::move(next);
+  t.rows *= static_cast<std::size_t>(count);
 }
 
 void read_uncertainty(const YAML::Node& st, Study& s, const Origin& o) {
@@ -275,45 +288,55 @@ std::vector<std::vector<std::string>> case_substrates(const Study& s, const std:
 }
 
 // Expand: file, substrate, solver, parameter set, in this order; each case gets its index and slot (the
-// batch layer adds the content part of its id).
-// The study's parameter sets move into the cases of its last file, substrate and solver: a study of 10^5
-// sets is then held once, not twice, at the peak.
+// batch layer adds the content part of its id). A case is its group and a row of the study's parameter
+// table: the table is held once, whatever the number of files, substrates and solvers.
 void expand(Study&& s, const YAML::Node& st, const Origin& o, Manifest& m) {
   m.studies.push_back(s.name);
+  const std::shared_ptr<const ParameterTable> table = s.sets;
   for (std::size_t fi = 0; fi < s.files.size(); ++fi) {
     const std::string& file = s.files[fi];
     const std::string head = s.name + "|" + s.kind_text + "|" + fs::path(file).filename().string() + "|";
     const auto sub_lists = case_substrates(s, file, st, o);
-    check_count(s, m.cases.size() + sub_lists.size() * s.solvers.size() * s.sets.size(), "problems", st["problems"], o);
-    const std::size_t need = m.cases.size() + sub_lists.size() * s.solvers.size() * s.sets.size();
+    check_count(s, m.cases.size() + sub_lists.size() * s.solvers.size() * table->rows, "problems", st["problems"], o);
+    const std::size_t need = m.cases.size() + sub_lists.size() * s.solvers.size() * table->rows;
     if (need > m.cases.capacity()) m.cases.reserve(std::max(need, 2 * m.cases.capacity()));
     for (std::size_t si = 0; si < sub_lists.size(); ++si)
-      for (std::size_t vi = 0; vi < s.solvers.size(); ++vi)
-        for (auto& set : s.sets) {
-          const auto& subs = sub_lists[si];
-          const auto& solver = s.solvers[vi];
-          const bool last = fi + 1 == s.files.size() && si + 1 == sub_lists.size() && vi + 1 == s.solvers.size();
+      for (std::size_t vi = 0; vi < s.solvers.size(); ++vi) {
+        const auto& subs = sub_lists[si];
+        const auto& solver = s.solvers[vi];
+        auto g = std::make_shared<CaseGroup>();
+        g->study = s.name;
+        g->kind = s.kind;
+        g->file = file;
+        g->substrates = subs;
+        if (!solver.empty()) g->solver = parse_solver(solver);
+        g->all_terrain = s.all_terrain;
+        g->sweep_x = s.sweep_x;
+        g->sweep_y = s.sweep_y;
+        g->uncertainty = s.uncertainty;
+        g->parameters = table;
+        m.groups.push_back(g);
+        // The slot hashes "name|kind|file name|substrates|solver|all_terrain|k=v;k=v|x|y", piece by piece.
+        std::string canon = head;
+        for (std::size_t k = 0; k < subs.size(); ++k) (canon += k ? "+" : "") += subs[k];
+        ((canon += '|') += solver) += s.all_terrain ? "|true|" : "|false|";
+        const std::uint64_t before = fnv1a_extend(kFnv1aOffset, canon);
+        const std::string after = "|" + s.sweep_x + "|" + s.sweep_y;
+        const std::size_t width = table->keys.size();
+        for (std::size_t r = 0; r < table->rows; ++r) {
           BatchCase c;
           c.index = static_cast<int>(m.cases.size());
-          c.study = s.name;
-          c.kind = s.kind;
-          c.file = file;
-          c.substrates = subs;
-          if (!solver.empty()) c.solver = parse_solver(solver);
-          c.all_terrain = s.all_terrain;
-          c.sets = last ? std::move(set) : set;
-          c.sweep_x = s.sweep_x;
-          c.sweep_y = s.sweep_y;
-          c.uncertainty = s.uncertainty;
-          // "name|kind|file name|substrates|solver|all_terrain|k=v;k=v|x|y", appended piece by piece
-          std::string canon = head;
-          for (std::size_t k = 0; k < subs.size(); ++k) (canon += k ? "+" : "") += subs[k];
-          ((canon += '|') += solver) += s.all_terrain ? "|true|" : "|false|";
-          for (std::size_t k = 0; k < c.sets.size(); ++k) (((canon += k ? ";" : "") += c.sets[k].first) += '=') += c.sets[k].second;
-          ((((canon += '|') += s.sweep_x) += '|') += s.sweep_y);
-          c.slot = fmt::format("{:06d}-{:016x}", c.index, fnv1a(canon));
-          m.cases.push_back(std::move(c));
+          c.row = static_cast<std::uint32_t>(r);
+          c.group = g.get();
+          std::uint64_t h = before;
+          for (std::size_t k = 0; k < width; ++k) {
+            if (k) h = fnv1a_extend(h, ";");
+            h = fnv1a_extend(fnv1a_extend(fnv1a_extend(h, table->keys[k]), "="), table->text(r, k));
+          }
+          c.slot_hash = fnv1a_extend(h, after);
+          m.cases.push_back(c);
         }
+      }
   }
 }
 
