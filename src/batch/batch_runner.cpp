@@ -900,6 +900,8 @@ class Runner {
     }
     const double each = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / static_cast<double>(n);
     std::string lines;
+    lines.reserve(n * 640);
+    RecordParts parts;
     std::atomic<bool> no_cancel{false};
     for (std::size_t i = 0; i < n; ++i) {
       const BatchCase& c = *todo_[u.begin + i];
@@ -925,7 +927,7 @@ class Runner {
       o.status = std::string(status_name(r.status));
       o.seconds = each;
       if (r.status == PayloadStatus::ok && std::isfinite(r.max_payload)) o.cells.push_back({max_payload_column(), false, r.max_payload, {}});
-      lines += case_record_line(c, o.status, payload_outputs(r), "", each);
+      append_case_record(lines, c, parts, o.status, payload_outputs(r), "", each);
       const Outcome& ref = o;
       count(ref, outcomes, u.begin + i, std::move(o));
     }

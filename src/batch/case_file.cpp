@@ -132,62 +132,74 @@ std::string CaseDescription::label() const {
 std::string CaseDescription::substrate_label() const { return fmt::format("{}", fmt::join(substrate_names, "+")); }
 std::string CaseDescription::solver_name() const { return solver_value ? std::string(solver_info(*solver_value).name) : ""; }
 
-void put_id(std::string& out, const BatchCase& c) {
-  fmt::format_to(std::back_inserter(out), "{:06d}-{:016x}-{:016x}", c.index, c.slot_hash, c.content_hash);
-}
+void put_id(std::string& out, const BatchCase& c) { c.append_id(out); }
 
-std::string case_record_line(const BatchCase& c, std::string_view status, std::string_view outputs, std::string_view error,
-                             double seconds) {
-  std::string out;
-  out.reserve(384 + outputs.size() + error.size());
+void append_case_record(std::string& out, const BatchCase& c, RecordParts& parts, std::string_view status, std::string_view outputs,
+                        std::string_view error, double seconds) {
+  if (parts.group != c.group) {
+    // What every record of the group repeats: study, kind, file, substrates, solver; then its input files.
+    parts.group = c.group;
+    std::string& mid = parts.middle;
+    mid = "\",\"study\":";
+    put_string(mid, c.study());
+    mid += ",\"kind\":";
+    put_string(mid, study_kind_name(c.kind()));
+    mid += ",\"file\":";
+    put_string(mid, c.file());
+    const auto& substrates = c.substrates();
+    mid += ",\"substrate\":\"";
+    for (std::size_t k = 0; k < substrates.size(); ++k) {
+      if (k) mid += '+';
+      put_raw(mid, substrates[k]);
+    }
+    mid += "\",\"substrates\":[";
+    for (std::size_t k = 0; k < substrates.size(); ++k) {
+      if (k) mid += ',';
+      put_string(mid, substrates[k]);
+    }
+    mid += "],\"solver\":";
+    put_string(mid, c.solver() ? solver_info(*c.solver()).name : std::string_view());
+    mid += ",\"parameters\":\"";
+    std::string& in = parts.inputs;
+    in = "],\"inputs\":{";
+    if (const auto& files = c.input_files())
+      for (std::size_t k = 0; k < files->size(); ++k) {
+        if (k) in += ',';
+        put_string(in, (*files)[k].first);
+        in += ':';
+        put_string(in, (*files)[k].second);
+      }
+    in += "},\"status\":";
+  }
+  out.reserve(out.size() + 384 + outputs.size() + error.size());
   fmt::format_to(std::back_inserter(out), "{{\"index\":{},\"id\":\"", c.index);
   put_id(out, c);  // hex digits and dashes: nothing to escape
-  out += "\",\"study\":";
-  put_string(out, c.study());
-  out += ",\"kind\":";
-  put_string(out, study_kind_name(c.kind()));
-  out += ",\"file\":";
-  put_string(out, c.file());
-  const auto& substrates = c.substrates();
-  out += ",\"substrate\":\"";
-  for (std::size_t k = 0; k < substrates.size(); ++k) {
-    if (k) out += '+';
-    put_raw(out, substrates[k]);
-  }
-  out += "\",\"substrates\":[";
-  for (std::size_t k = 0; k < substrates.size(); ++k) {
-    if (k) out += ',';
-    put_string(out, substrates[k]);
-  }
-  out += "],\"solver\":";
-  put_string(out, c.solver() ? solver_info(*c.solver()).name : std::string_view());
+  out += parts.middle;
   // The parameter set twice: as "k=v;k=v" and as a list of "k=v"; each pair escaped once.
-  out += ",\"parameters\":\"";
-  std::vector<std::pair<std::size_t, std::size_t>> pairs;  // [begin, end) of each escaped "k=v" in out
-  for (std::size_t k = 0; k < c.set_count(); ++k) {
+  std::size_t begins[16], ends[16];
+  const std::size_t n = c.set_count();
+  for (std::size_t k = 0; k < n; ++k) {
     if (k) out += ';';
     const std::size_t b = out.size();
     put_raw(out, c.key(k));
     out += '=';
     put_raw(out, c.value(k));
-    pairs.emplace_back(b, out.size());
+    if (k < 16) begins[k] = b, ends[k] = out.size();
   }
   out += "\",\"overrides\":[";
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
+  for (std::size_t k = 0; k < n; ++k) {
     if (k) out += ',';
     out += '"';
-    out.append(out, pairs[k].first, pairs[k].second - pairs[k].first);
+    if (k < 16) {
+      out.append(out, begins[k], ends[k] - begins[k]);
+    } else {
+      put_raw(out, c.key(k));
+      out += '=';
+      put_raw(out, c.value(k));
+    }
     out += '"';
   }
-  out += "],\"inputs\":{";
-  if (const auto& files = c.input_files())
-    for (std::size_t k = 0; k < files->size(); ++k) {
-      if (k) out += ',';
-      put_string(out, (*files)[k].first);
-      out += ':';
-      put_string(out, (*files)[k].second);
-    }
-  out += "},\"status\":";
+  out += parts.inputs;
   put_string(out, status);
   out += ",\"outputs\":";
   out += outputs;
@@ -195,6 +207,13 @@ std::string case_record_line(const BatchCase& c, std::string_view status, std::s
   if (error.empty()) out += "null";
   else put_string(out, error);
   fmt::format_to(std::back_inserter(out), ",\"seconds\":{}}}\n", std::isfinite(seconds) && seconds >= 0 ? seconds : 0.0);
+}
+
+std::string case_record_line(const BatchCase& c, std::string_view status, std::string_view outputs, std::string_view error,
+                             double seconds) {
+  std::string out;
+  RecordParts parts;
+  append_case_record(out, c, parts, status, outputs, error, seconds);
   return out;
 }
 

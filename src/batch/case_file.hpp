@@ -87,6 +87,16 @@ CaseRecordCheck read_case_record(const std::string& line);
 std::string case_record_line(const BatchCase& c, std::string_view status, std::string_view outputs, std::string_view error,
                              double seconds);
 
+/// The parts of a record that every case of a group repeats, formatted once per group.
+struct RecordParts {
+  const CaseGroup* group = nullptr;
+  std::string middle, inputs;
+};
+
+/// case_record_line, appended to `out`, with the group's parts taken from (or put into) `parts`.
+void append_case_record(std::string& out, const BatchCase& c, RecordParts& parts, std::string_view status, std::string_view outputs,
+                        std::string_view error, double seconds);
+
 /// The output results.csv's summary shows for each kind of study.
 const char* primary_output(std::string_view kind);
 

@@ -138,7 +138,12 @@ void address_cases(Manifest& m) {
 
 std::string manifest_digest(const Manifest& m) {
   std::uint64_t h = fnv1a_extend(kFnv1aOffset, m.name);
-  for (const auto& c : m.cases) h = fnv1a_extend(fnv1a_extend(h, "|"), c.id());
+  std::string id;
+  for (const auto& c : m.cases) {
+    id.clear();
+    c.append_id(id);
+    h = fnv1a_extend(fnv1a_extend(h, "|"), id);
+  }
   return fmt::format("{:016x}", h);
 }
 

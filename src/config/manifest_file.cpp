@@ -30,7 +30,27 @@ std::uint32_t ParameterTable::add_value(std::string_view text) {
 
 std::string BatchCase::slot() const { return fmt::format("{:06d}-{:016x}", index, slot_hash); }
 
-std::string BatchCase::id() const { return fmt::format("{:06d}-{:016x}-{:016x}", index, slot_hash, content_hash); }
+std::string BatchCase::id() const {
+  std::string out;
+  append_id(out);
+  return out;
+}
+
+void BatchCase::append_id(std::string& out) const {
+  // "{:06d}-{:016x}-{:016x}" by hand: three times a case (journal, results.csv, timings.csv), and the digest.
+  char buf[64];
+  char* p = buf;
+  char digits[12];
+  int n = 0;
+  for (unsigned v = static_cast<unsigned>(index); v || n < 6; v /= 10) digits[n++] = static_cast<char>('0' + v % 10);
+  while (n) *p++ = digits[--n];
+  constexpr char hex[] = "0123456789abcdef";
+  for (const std::uint64_t h : {slot_hash, content_hash}) {
+    *p++ = '-';
+    for (int shift = 60; shift >= 0; shift -= 4) *p++ = hex[(h >> shift) & 0xf];
+  }
+  out.append(buf, static_cast<std::size_t>(p - buf));
+}
 
 std::string BatchCase::substrate_label() const { return fmt::format("{}", fmt::join(substrates(), "+")); }
 

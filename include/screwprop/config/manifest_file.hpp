@@ -89,6 +89,7 @@ struct BatchCase {
 
   std::string slot() const;
   std::string id() const;
+  void append_id(std::string& out) const;  ///< id() appended, without a temporary
   const std::string& study() const { return group->study; }
   StudyKind kind() const { return group->kind; }
   const std::string& file() const { return group->file; }
