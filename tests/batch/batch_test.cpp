@@ -18,7 +18,11 @@
 #include <thread>
 #include <vector>
 
+#include <random>
+
+#include "screwprop/batch/manifest.hpp"
 #include "screwprop/config/design_json.hpp"
+#include "screwprop/config/problem_file.hpp"
 
 namespace fs = std::filesystem;
 
@@ -85,6 +89,12 @@ std::map<std::string, std::string> case_files(const fs::path& dir) {
     }
   }
   return out;
+}
+
+std::string fmt_index(int i) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%06d", i);
+  return buf;
 }
 
 std::string fmt_double(double x) {
@@ -675,4 +685,61 @@ print(r["substrate"], repr(r["drive.ballast_diameter_m"]), repr(r["drive.blade_h
   // (docs/performance.md).
   EXPECT_NEAR(std::strtod(text.c_str() + at + 18, nullptr), payload, 1e-12 * payload) << text;
   fs::remove_all(dir);
+}
+
+// The cases a manifest expands to, and their ids, recomputed here from the recipe docs/batch.md gives
+// (expansion order; slot = fnv1a of "study|kind|file name|substrates|solver|all_terrain|k=v;k=v|x|y"; content =
+// fnv1a of "screwprop VERSION REVISION|kind|hash|hash...|substrates|solver|all_terrain|k=v;...|x|y"), so that
+// a change of how cases are held cannot move a case id (and with it every resume and merge).
+TEST(Manifest, CaseIdsAreTheHashesOfTheirDocumentedText) {
+  using namespace screwprop;
+  const Manifest m = prepare_manifest(kData + "mixed.batch.yaml");
+  // "screwprop VERSION (REVISION)", as the program says of itself.
+  const fs::path log = scratch("version.log");
+  ASSERT_EQ(run({"--version"}, log), 0);
+  std::string version = read(log);
+  version = version.substr(0, version.find('\n'));
+  const auto open = version.find(" ("), blank = version.find(' ');
+  ASSERT_NE(open, std::string::npos);
+  const std::string kVersion = version.substr(blank + 1, open - blank - 1), kGitRevision = version.substr(open + 2, version.size() - open - 3);
+  auto hex = [](std::uint64_t h) {
+    char b[17];
+    std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
+    return std::string(b);
+  };
+  const std::string problem = (fs::path(kData) / "../../../problems/paper_maarco.yaml").lexically_normal().string();
+  const Problem p = load_problem(problem);
+  std::map<std::string, std::string> file_of;  // substrate -> its file
+  for (std::size_t k = 0; k < p.substrates.size(); ++k) file_of[p.substrates[k].name] = p.sources[k + 1];
+  auto expect_case = [&](const BatchCase& c, const std::string& study, const std::string& kind, const std::string& sub,
+                         const std::string& sets) {
+    SCOPED_TRACE(c.index);
+    EXPECT_EQ(c.study(), study);
+    EXPECT_EQ(c.label(), sets);
+    const std::string slot = fmt_index(c.index) + "-" + hex(fnv1a(study + "|" + kind + "|paper_maarco.yaml|" + sub + "||false|" + sets + "||"));
+    const std::string content = "screwprop " + kVersion + " " + kGitRevision + "|" + kind + "|" +
+                                hex(fnv1a(read(problem))) + "|" + hex(fnv1a(read(file_of.at(sub)))) + "|" + sub + "||false|" + sets + "||";
+    EXPECT_EQ(c.slot(), slot);
+    EXPECT_EQ(c.id(), slot + "-" + hex(fnv1a(content)));
+  };
+  // grid: every substrate of the problem, then ballast x blade with the blade fastest.
+  std::size_t i = 0;
+  const double lo = 24 * 1e-3, hi = 144 * 1e-3;  // {range: [24 mm, 144 mm, 4]}: lo + (hi - lo) i / 3
+  const double ballast[4] = {lo, lo + (hi - lo) * 1 / 3, lo + (hi - lo) * 2 / 3, lo + (hi - lo) * 3 / 3};
+  const char* blade[3] = {"4.5 mm", "9 mm", "27 mm"};
+  for (const auto& s : p.substrates)
+    for (double b : ballast)
+      for (const char* h : blade) {
+        ASSERT_LT(i, m.cases.size());
+        expect_case(m.cases[i], "grid", "payload", s.name, "drive.ballast_diameter=" + fmt_double(b) + ";drive.blade_height=" + h);
+        ++i;
+      }
+  // random: 10 seeded samples, each key drawn in turn from the 53 high bits of mt19937_64(3).
+  std::mt19937_64 rng(3);
+  for (int k = 0; k < 10; ++k, ++i) {
+    const double payload = 20 * (static_cast<double>(rng() >> 11) * 0x1.0p-53);
+    const double height = 0.004 + 0.016 * (static_cast<double>(rng() >> 11) * 0x1.0p-53);
+    expect_case(m.cases[i], "random", "check", "snow", "rover.payload=" + fmt_double(payload) + ";drive.blade_height=" + fmt_double(height));
+  }
+  EXPECT_EQ(m.cases[i].study(), "options");
 }
