@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <random>
 #include <set>
+#include <stdexcept>
 
 #include "screwprop/config/errors.hpp"
 #include "screwprop/config/problem_file.hpp"
@@ -23,6 +24,8 @@ std::string_view study_kind_name(StudyKind k) { return enum_name(k); }
 std::uint64_t fnv1a(const std::string& text) { return fnv1a_extend(kFnv1aOffset, text); }
 
 std::uint32_t ParameterTable::add_value(std::string_view text) {
+  // Offsets are 32-bit: 4 GiB of value text, far beyond what --max-cases lets a manifest expand to in memory.
+  if (arena.size() + text.size() > UINT32_MAX) throw std::length_error("a study's parameter values exceed 4 GiB of text");
   arena += text;
   ends.push_back(static_cast<std::uint32_t>(arena.size()));
   return static_cast<std::uint32_t>(ends.size() - 1);
