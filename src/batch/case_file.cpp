@@ -1,6 +1,7 @@
 #include "case_file.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <cmath>
 #include <deque>
@@ -123,55 +124,82 @@ const char* primary_output(std::string_view kind) {
   return "max_payload_kg";
 }
 
-std::string case_record_line(const BatchCase& c, std::string_view status, std::string_view outputs, std::string_view error,
-                             double seconds) {
+std::string CaseDescription::label() const {
   std::string out;
-  out.reserve(384 + outputs.size() + error.size());
-  fmt::format_to(std::back_inserter(out), "{{\"index\":{},\"id\":", c.index);
-  put_string(out, c.id);
-  out += ",\"study\":";
-  put_string(out, c.study);
-  out += ",\"kind\":";
-  put_string(out, study_kind_name(c.kind));
-  out += ",\"file\":";
-  put_string(out, c.file);
-  out += ",\"substrate\":\"";
-  for (std::size_t k = 0; k < c.substrates.size(); ++k) {
-    if (k) out += '+';
-    put_raw(out, c.substrates[k]);
+  for (std::size_t k = 0; k < sets.size(); ++k) (((out += k ? ";" : "") += sets[k].first) += '=') += sets[k].second;
+  return out;
+}
+std::string CaseDescription::substrate_label() const { return fmt::format("{}", fmt::join(substrate_names, "+")); }
+std::string CaseDescription::solver_name() const { return solver_value ? std::string(solver_info(*solver_value).name) : ""; }
+
+void put_id(std::string& out, const BatchCase& c) { c.append_id(out); }
+
+void append_case_record(std::string& out, const BatchCase& c, RecordParts& parts, std::string_view status, std::string_view outputs,
+                        std::string_view error, double seconds) {
+  if (parts.group != c.group) {
+    // What every record of the group repeats: study, kind, file, substrates, solver; then its input files.
+    parts.group = c.group;
+    std::string& mid = parts.middle;
+    mid = "\",\"study\":";
+    put_string(mid, c.study());
+    mid += ",\"kind\":";
+    put_string(mid, study_kind_name(c.kind()));
+    mid += ",\"file\":";
+    put_string(mid, c.file());
+    const auto& substrates = c.substrates();
+    mid += ",\"substrate\":\"";
+    for (std::size_t k = 0; k < substrates.size(); ++k) {
+      if (k) mid += '+';
+      put_raw(mid, substrates[k]);
+    }
+    mid += "\",\"substrates\":[";
+    for (std::size_t k = 0; k < substrates.size(); ++k) {
+      if (k) mid += ',';
+      put_string(mid, substrates[k]);
+    }
+    mid += "],\"solver\":";
+    put_string(mid, c.solver() ? solver_info(*c.solver()).name : std::string_view());
+    mid += ",\"parameters\":\"";
+    std::string& in = parts.inputs;
+    in = "],\"inputs\":{";
+    if (const auto& files = c.input_files())
+      for (std::size_t k = 0; k < files->size(); ++k) {
+        if (k) in += ',';
+        put_string(in, (*files)[k].first);
+        in += ':';
+        put_string(in, (*files)[k].second);
+      }
+    in += "},\"status\":";
   }
-  out += "\",\"substrates\":[";
-  for (std::size_t k = 0; k < c.substrates.size(); ++k) {
-    if (k) out += ',';
-    put_string(out, c.substrates[k]);
-  }
-  out += "],\"solver\":";
-  put_string(out, c.solver ? solver_info(*c.solver).name : std::string_view());
-  out += ",\"parameters\":\"";
-  for (std::size_t k = 0; k < c.sets.size(); ++k) {
+  out.reserve(out.size() + 384 + outputs.size() + error.size());
+  fmt::format_to(std::back_inserter(out), "{{\"index\":{},\"id\":\"", c.index);
+  put_id(out, c);  // hex digits and dashes: nothing to escape
+  out += parts.middle;
+  // The parameter set twice: as "k=v;k=v" and as a list of "k=v"; each pair escaped once.
+  std::size_t begins[16], ends[16];
+  const std::size_t n = c.set_count();
+  for (std::size_t k = 0; k < n; ++k) {
     if (k) out += ';';
-    put_raw(out, c.sets[k].first);
+    const std::size_t b = out.size();
+    put_raw(out, c.key(k));
     out += '=';
-    put_raw(out, c.sets[k].second);
+    put_raw(out, c.value(k));
+    if (k < 16) begins[k] = b, ends[k] = out.size();
   }
   out += "\",\"overrides\":[";
-  for (std::size_t k = 0; k < c.sets.size(); ++k) {
+  for (std::size_t k = 0; k < n; ++k) {
     if (k) out += ',';
     out += '"';
-    put_raw(out, c.sets[k].first);
-    out += '=';
-    put_raw(out, c.sets[k].second);
+    if (k < 16) {
+      out.append(out, begins[k], ends[k] - begins[k]);
+    } else {
+      put_raw(out, c.key(k));
+      out += '=';
+      put_raw(out, c.value(k));
+    }
     out += '"';
   }
-  out += "],\"inputs\":{";
-  if (c.input_files)
-    for (std::size_t k = 0; k < c.input_files->size(); ++k) {
-      if (k) out += ',';
-      put_string(out, (*c.input_files)[k].first);
-      out += ':';
-      put_string(out, (*c.input_files)[k].second);
-    }
-  out += "},\"status\":";
+  out += parts.inputs;
   put_string(out, status);
   out += ",\"outputs\":";
   out += outputs;
@@ -179,6 +207,13 @@ std::string case_record_line(const BatchCase& c, std::string_view status, std::s
   if (error.empty()) out += "null";
   else put_string(out, error);
   fmt::format_to(std::back_inserter(out), ",\"seconds\":{}}}\n", std::isfinite(seconds) && seconds >= 0 ? seconds : 0.0);
+}
+
+std::string case_record_line(const BatchCase& c, std::string_view status, std::string_view outputs, std::string_view error,
+                             double seconds) {
+  std::string out;
+  RecordParts parts;
+  append_case_record(out, c, parts, status, outputs, error, seconds);
   return out;
 }
 
@@ -193,33 +228,33 @@ CaseRecordCheck read_case_record(const std::string& line) {
   try {
     if (!j.is_object()) throw Invalid{"not a JSON object"};
     CaseRecord rec;
-    BatchCase& c = rec.description;
+    CaseDescription& c = rec.description;
     Outcome& o = rec.outcome;
     const json& index = j.find("index") != j.end() ? j.at("index") : json();
     if (!index.is_number_integer() || index.get<long long>() < 0 || index.get<long long>() > 2'000'000'000)
       throw Invalid{"'index' is not a whole number >= 0"};
     c.index = o.index = index.get<int>();
-    c.id = text(j, "id");
-    const auto dash = c.id.rfind('-');
-    if (dash == std::string::npos || dash == 0) throw Invalid{fmt::format("its id '{}' is not <slot>-<content>", c.id)};
-    c.slot = c.id.substr(0, dash);
-    if (c.slot.rfind(fmt::format("{:06d}-", c.index), 0) != 0) throw Invalid{fmt::format("its id '{}' is not of index {}", c.id, c.index)};
-    c.study = text(j, "study");
+    c.id_text = text(j, "id");
+    const auto dash = c.id_text.rfind('-');
+    if (dash == std::string::npos || dash == 0) throw Invalid{fmt::format("its id '{}' is not <slot>-<content>", c.id_text)};
+    c.slot_text = c.id_text.substr(0, dash);
+    if (c.slot_text.rfind(fmt::format("{:06d}-", c.index), 0) != 0) throw Invalid{fmt::format("its id '{}' is not of index {}", c.id_text, c.index)};
+    c.study_name = text(j, "study");
     const std::string kind = text(j, "kind");
     bool known = false;
     for (StudyKind k : {StudyKind::check, StudyKind::payload, StudyKind::sweep, StudyKind::optimize, StudyKind::replay, StudyKind::uncertainty})
-      if (study_kind_name(k) == kind) c.kind = k, known = true;
+      if (study_kind_name(k) == kind) c.kind_value = k, known = true;
     if (!known) throw Invalid{fmt::format("'kind' {} is not a study kind", kind)};
-    c.file = text(j, "file");
+    c.file_name = text(j, "file");
     for (const auto& s : member(j, "substrates", json::value_t::array)) {
       if (!s.is_string()) throw Invalid{"'substrates' holds a non-string"};
-      c.substrates.push_back(s.get<std::string>());
+      c.substrate_names.push_back(s.get<std::string>());
     }
     if (c.substrate_label() != text(j, "substrate")) throw Invalid{"'substrate' does not join 'substrates'"};
     const std::string solver = text(j, "solver");
     if (!solver.empty()) {
-      c.solver = parse_solver(solver);
-      if (!c.solver) throw Invalid{fmt::format("'solver' {} is not a solver", solver)};
+      c.solver_value = parse_solver(solver);
+      if (!c.solver_value) throw Invalid{fmt::format("'solver' {} is not a solver", solver)};
     }
     for (const auto& s : member(j, "overrides", json::value_t::array)) {
       if (!s.is_string()) throw Invalid{"'overrides' holds a non-string"};
