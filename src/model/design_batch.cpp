@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <utility>
 #include <vector>
 
 #include "model/kernel/batch_kernel.hpp"
@@ -158,6 +159,8 @@ KernelPlan kernel_plan(const DesignBatch& batch) {
     if (input == -1) return plan;  // a key the kernel does not know (the drawbar pull turns the tier on)
     if (input >= 0) plan.source[input] = static_cast<int>(k);
   }
+  for (int k = 0; k < kInputs; ++k)
+    if (plan.source[k] < 0) plan.options.uniform |= 1u << k;
   plan.usable = true;
   return plan;
 }
@@ -178,19 +181,21 @@ struct BlockInputs {
     }
     valid.resize(kBlock);
   }
+  bool broadcast = false;  // the base values are in place (they stay for every block of the call)
   // Designs [first, first + n) of the batch; returns n rounded up to kBlockMultiple (padded with the last).
   std::size_t fill(const DesignBatch& batch, const KernelPlan& plan, std::size_t first, std::size_t n) {
     const std::size_t padded = (n + kernel::kBlockMultiple - 1) / kernel::kBlockMultiple * kernel::kBlockMultiple;
     for (int k = 0; k < kernel::kInputs; ++k) {
       double* x = values[k].data();
       if (plan.source[k] < 0) {
-        std::fill(x, x + padded, plan.base[k]);
+        if (!broadcast) std::fill(x, x + kBlock, plan.base[k]);
       } else {
         const double* src = batch.values[static_cast<std::size_t>(plan.source[k])] + first;
         std::copy(src, src + n, x);
         std::fill(x + n, x + padded, src[n - 1]);
       }
     }
+    broadcast = true;
     std::fill(valid.begin(), valid.begin() + static_cast<std::ptrdiff_t>(n), 1);
     for (std::size_t k = 0; k < batch.keys.size(); ++k) {
       const KeySpec& spec = batch.keys[k].spec();
@@ -287,6 +292,133 @@ void check_batch(const DesignBatch& batch, std::size_t first, std::size_t count,
         p.drive_mass = res.drive_mass[j];
         p.normal_force = res.normal_force[j];
         p.motor_torque = res.motor_torque[j];
+      }
+    }
+  }
+  if (stats) {
+    stats->kernel += local.kernel;
+    stats->scalar += local.scalar;
+  }
+}
+
+namespace {
+
+void put_payload(const PayloadColumns& out, std::size_t j, PayloadPoint& p) {
+  out.state[j] = p.invalid ? kInvalidState : static_cast<unsigned char>(p.payload.status);
+  if (out.max_payload) out.max_payload[j] = p.payload.max_payload;
+  if (out.utilization) out.utilization[j] = p.payload.utilization_at_max;
+  if (out.evaluations) out.evaluations[j] = p.payload.evaluations;
+  if (p.invalid && out.messages) out.messages->emplace_back(j, std::move(p.message));
+}
+
+void put_check(const CheckColumns& out, std::size_t j, CheckPoint& p) {
+  out.state[j] = p.invalid ? kInvalidState : static_cast<unsigned char>(p.fails ? 1 : 0);
+  const std::pair<double*, double> fields[] = {
+      {out.utilization, p.utilization},   {out.tau_max, p.tau_max},           {out.strength, p.strength},
+      {out.sigma_at_max_shear, p.sigma_at_max_shear}, {out.drive_mass, p.drive_mass},
+      {out.normal_force, p.normal_force}, {out.motor_torque, p.motor_torque}};
+  for (const auto& [column, x] : fields)
+    if (column) column[j] = x;
+  if (p.invalid && out.messages) out.messages->emplace_back(j, std::move(p.message));
+}
+
+}  // namespace
+
+void payload_batch(const DesignBatch& batch, std::size_t first, std::size_t count, const PayloadColumns& out,
+                   BatchStats* stats) {
+  Vehicle v;
+  Substrate s;
+  PayloadPoint p;
+  BatchStats local;
+  const KernelPlan plan = kernel_plan(batch);
+  if (!plan.usable) {
+    for (std::size_t j = 0; j < count; ++j) {
+      payload_scalar(batch, first + j, v, s, p);
+      put_payload(out, j, p);
+    }
+    local.scalar = count;
+  } else {
+    BlockInputs in;
+    std::vector<double> lanes(4 * kBlock);
+    double* l = lanes.data();
+    for (std::size_t b0 = 0; b0 < count; b0 += kBlock) {
+      const std::size_t n = std::min(kBlock, count - b0);
+      const std::size_t padded = in.fill(batch, plan, first + b0, n);
+      // A whole block goes straight into the caller's arrays; a padded one through the scratch lanes.
+      const bool direct = padded == n;
+      const kernel::PayloadLanes res{l, direct && out.max_payload ? out.max_payload + b0 : l + kBlock,
+                                     direct && out.utilization ? out.utilization + b0 : l + 2 * kBlock, l + 3 * kBlock};
+      kernel::payload_lanes(plan.options, in.pointers, padded, res);
+      for (std::size_t j = 0; j < n; ++j) {
+        const int code = static_cast<int>(res.code[j]);
+        if (!in.valid[j] || code == kernel::kUndecided) {
+          payload_scalar(batch, first + b0 + j, v, s, p);
+          put_payload(out, b0 + j, p);
+          ++local.scalar;
+          continue;
+        }
+        ++local.kernel;
+        // (the kernel's max_payload is 0 where infeasible, +inf where unbounded)
+        out.state[b0 + j] = static_cast<unsigned char>(code == kernel::kOk           ? PayloadStatus::ok
+                                                       : code == kernel::kInfeasible ? PayloadStatus::infeasible
+                                                                                     : PayloadStatus::unbounded);
+        if (out.evaluations) out.evaluations[b0 + j] = static_cast<int>(res.evaluations[j]);
+        if (!direct) {
+          if (out.max_payload) out.max_payload[b0 + j] = res.max_payload[j];
+          if (out.utilization) out.utilization[b0 + j] = res.utilization[j];
+        }
+      }
+    }
+  }
+  if (stats) {
+    stats->kernel += local.kernel;
+    stats->scalar += local.scalar;
+  }
+}
+
+void check_batch(const DesignBatch& batch, std::size_t first, std::size_t count, const CheckColumns& out,
+                 BatchStats* stats) {
+  Vehicle v;
+  Substrate s;
+  CheckPoint p;
+  BatchStats local;
+  const KernelPlan plan = kernel_plan(batch);
+  if (!plan.usable) {
+    for (std::size_t j = 0; j < count; ++j) {
+      check_scalar(batch, first + j, v, s, p);
+      put_check(out, j, p);
+    }
+    local.scalar = count;
+  } else {
+    BlockInputs in;
+    double* const columns[] = {out.utilization, out.tau_max, out.strength, out.sigma_at_max_shear,
+                               out.drive_mass, out.normal_force, out.motor_torque};
+    constexpr std::size_t kColumns = std::size(columns);
+    std::vector<double> lanes((2 + kColumns) * kBlock);
+    double* l = lanes.data();
+    for (std::size_t b0 = 0; b0 < count; b0 += kBlock) {
+      const std::size_t n = std::min(kBlock, count - b0);
+      const std::size_t padded = in.fill(batch, plan, first + b0, n);
+      // A whole block goes straight into the caller's arrays; a padded one through the scratch lanes. A
+      // column not asked for stays null, and the kernel does not store it.
+      const bool direct = padded == n;
+      double* to[kColumns];
+      for (std::size_t c = 0; c < kColumns; ++c)
+        to[c] = !columns[c] ? nullptr : direct ? columns[c] + b0 : l + (2 + c) * kBlock;
+      const kernel::CheckLanes res{l, l + kBlock, to[0], to[1], to[2], to[3], to[4], to[5], to[6]};
+      kernel::check_lanes(plan.options, in.pointers, padded, res);
+      for (std::size_t j = 0; j < n; ++j) {
+        if (!in.valid[j] || static_cast<int>(res.code[j]) == kernel::kUndecided) {
+          check_scalar(batch, first + b0 + j, v, s, p);
+          put_check(out, b0 + j, p);
+          ++local.scalar;
+          continue;
+        }
+        ++local.kernel;
+        out.state[b0 + j] = res.fails[j] != 0 ? 1 : 0;
+        if (!direct)
+          for (std::size_t c = 0; c < kColumns; ++c)
+            if (columns[c]) columns[c][b0 + j] = to[c][j];
       }
     }
   }

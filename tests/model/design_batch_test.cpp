@@ -107,6 +107,29 @@ double expect_kernel_equals_scalar(Batch& b, bool check_too = true, std::vector<
     }
   }
   if (scalar_out) *scalar_out = ps;
+  // The column form gives the struct form's answers bit for bit (the same kernel; here every column asked).
+  {
+    std::vector<unsigned char> state(n, 7);
+    std::vector<double> mp(n, -1), u(n, -1);
+    std::vector<int> ev(n, -1);
+    BatchMessages messages;
+    BatchStats cs;
+    payload_batch(kernel, 0, n, PayloadColumns{state.data(), mp.data(), u.data(), ev.data(), &messages}, &cs);
+    EXPECT_EQ(cs.kernel, stats.kernel);
+    std::size_t m = 0;
+    for (std::size_t i = 0; i < n && bad < 5; ++i) {
+      const PayloadPoint& k = pk[i];
+      const unsigned char want = k.invalid ? kInvalidState : static_cast<unsigned char>(k.payload.status);
+      const bool same_message = !k.invalid || (m < messages.size() && messages[m].first == i && messages[m++].second == k.message);
+      if (state[i] != want || mp[i] != k.payload.max_payload || u[i] != k.payload.utilization_at_max ||
+          ev[i] != k.payload.evaluations || !same_message) {
+        ++bad;
+        ADD_FAILURE() << "payload columns, design " << i << ": state " << int(state[i]) << " " << fmt_double(mp[i])
+                      << " vs " << int(want) << " " << fmt_double(k.payload.max_payload);
+      }
+    }
+    EXPECT_EQ(m, messages.size());
+  }
   if (check_too) {
     std::vector<CheckPoint> ck(n), cs(n);
     BatchStats cstats;
@@ -131,6 +154,34 @@ double expect_kernel_equals_scalar(Batch& b, bool check_too = true, std::vector<
                       << "'";
       }
     }
+    // The column form, with every column, and with only the state and U (the kernel skips the others).
+    std::vector<unsigned char> state(n, 7), state_u(n, 7);
+    std::vector<std::vector<double>> col(7, std::vector<double>(n, -1));
+    std::vector<double> u_only(n, -1);
+    BatchMessages messages;
+    check_batch(kernel, 0, n,
+                CheckColumns{state.data(), col[0].data(), col[1].data(), col[2].data(), col[3].data(), col[4].data(),
+                             col[5].data(), col[6].data(), &messages});
+    CheckColumns some;
+    some.state = state_u.data();
+    some.utilization = u_only.data();
+    check_batch(kernel, 0, n, some);
+    std::size_t m = 0;
+    for (std::size_t i = 0; i < n && bad < 10; ++i) {
+      const CheckPoint& k = ck[i];
+      const unsigned char want = k.invalid ? kInvalidState : static_cast<unsigned char>(k.fails ? 1 : 0);
+      const double fields[] = {k.utilization, k.tau_max, k.strength, k.sigma_at_max_shear,
+                               k.drive_mass, k.normal_force, k.motor_torque};
+      bool same = state[i] == want && state_u[i] == want && u_only[i] == k.utilization;
+      for (int c = 0; c < 7; ++c) same = same && col[c][i] == fields[c];
+      if (k.invalid) same = same && m < messages.size() && messages[m].first == i && messages[m++].second == k.message;
+      if (!same) {
+        ++bad;
+        ADD_FAILURE() << "check columns, design " << i << ": state " << int(state[i]) << " U " << fmt_double(col[0][i])
+                      << " vs " << int(want) << " U " << fmt_double(k.utilization);
+      }
+    }
+    EXPECT_EQ(m, messages.size());
   }
   return n ? double(stats.kernel) / double(n) : 0.0;
 }

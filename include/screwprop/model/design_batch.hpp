@@ -7,6 +7,8 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "screwprop/model/check.hpp"
 #include "screwprop/model/keys.hpp"
@@ -73,6 +75,41 @@ void payload_batch(const DesignBatch& batch, std::size_t first, std::size_t coun
                    BatchStats* stats = nullptr);
 /// check_design (at each design's own rover.payload) of designs [first, first + count) into out[0 .. count).
 void check_batch(const DesignBatch& batch, std::size_t first, std::size_t count, CheckPoint* out,
+                 BatchStats* stats = nullptr);
+
+/// Batch answers as plain arrays, one element per design of the call (index 0 is design `first`), for callers
+/// that read a few fields and need no per-design struct (a sweep, an array for Python). A null array other
+/// than `state` is not written; `messages`, when set, gets (index, message) for each invalid design.
+using BatchMessages = std::vector<std::pair<std::size_t, std::string>>;
+
+/// `state` of a column answer for a design outside the model's domain (see `messages`).
+inline constexpr unsigned char kInvalidState = 255;
+
+struct PayloadColumns {
+  unsigned char* state = nullptr;  ///< the PayloadStatus as its integer, or kInvalidState
+  double* max_payload = nullptr;   ///< [kg]; meaningful with status ok (+inf unbounded, 0 infeasible)
+  double* utilization = nullptr;   ///< utilization_at_max [-]
+  int* evaluations = nullptr;      ///< PayloadResult::evaluations
+  BatchMessages* messages = nullptr;
+};
+
+struct CheckColumns {
+  unsigned char* state = nullptr;  ///< 1 when the design fails (CheckPoint::fails), 0 when it holds, or kInvalidState
+  double* utilization = nullptr;
+  double* tau_max = nullptr;
+  double* strength = nullptr;
+  double* sigma_at_max_shear = nullptr;
+  double* drive_mass = nullptr;
+  double* normal_force = nullptr;
+  double* motor_torque = nullptr;
+  BatchMessages* messages = nullptr;
+};
+
+/// payload_batch into columns: the same answers, written where the kernel puts them.
+void payload_batch(const DesignBatch& batch, std::size_t first, std::size_t count, const PayloadColumns& out,
+                   BatchStats* stats = nullptr);
+/// check_batch into columns: the same answers, written where the kernel puts them.
+void check_batch(const DesignBatch& batch, std::size_t first, std::size_t count, const CheckColumns& out,
                  BatchStats* stats = nullptr);
 
 /// The instruction set the kernel runs on this machine now ("AVX3" is AVX-512, "AVX2", "SSE4", ...).

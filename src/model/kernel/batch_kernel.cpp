@@ -44,7 +44,9 @@ HWY_INLINE V Atan2Upper(D d, V y, V x) {
   const V ax = hn::Abs(x);
   const M y_small = hn::Le(y, ax);
   const V num = hn::IfThenElse(y_small, y, ax), den = hn::IfThenElse(y_small, ax, y);
-  const V t = hn::Atan(d, hn::IfThenElse(hn::Gt(den, hn::Zero(d)), hn::Div(num, den), hn::Zero(d)));
+  // num / den is in [0, 1]: Atan's polynomial itself (Atan adds a reciprocal for |x| > 1, a division)
+  const V t = hn::impl::AtanImpl<double>().AtanPoly(
+      d, hn::IfThenElse(hn::Gt(den, hn::Zero(d)), hn::Div(num, den), hn::Zero(d)));
   V a = hn::IfThenElse(y_small, t, hn::Sub(hn::Set(d, kPi / 2), t));
   a = hn::IfThenElse(hn::Lt(x, hn::Zero(d)), hn::Sub(hn::Set(d, kPi), a), a);
   return a;
@@ -74,14 +76,26 @@ HWY_INLINE Segment SegmentArea(D d, V R, V depth) {
 // it adds are exact zeros and left out.
 HWY_INLINE void Eigen3(D d, V m00, V m02, V m12, V m22, V& lmin, V& lmax, V* spread = nullptr) {
   const V zero = hn::Zero(d);
-  const V three = hn::Set(d, 3.0);
-  const V shift = hn::Div(hn::Add(m00, m22), three);  // trace / 3 (m11 = 0)
+  const V shift = hn::Mul(hn::Add(m00, m22), hn::Set(d, 1.0 / 3.0));  // trace / 3 (m11 = 0), an ulp apart
   V a00 = hn::Sub(m00, shift), a11 = hn::Neg(shift), a22 = hn::Sub(m22, shift), a20 = m02, a21 = m12;
   const V scale = hn::Max(hn::Max(hn::Max(hn::Abs(a00), hn::Abs(a11)), hn::Max(hn::Abs(a22), hn::Abs(a20))),
                           hn::Abs(a21));
-  const M scaled = hn::Gt(scale, zero);
-  // One division and five products where Eigen divides five times: an ulp apart, well inside the agreement.
-  const V inv = hn::Div(hn::Set(d, 1.0), hn::IfThenElse(scaled, scale, hn::Set(d, 1.0)));
+  // Eigen divides by the largest entry; the kernel scales by the power of two at or below it instead, which
+  // is exact (no division, and the scale and its inverse multiply without rounding). Entries then lie
+  // within [-2, 2] rather than [-1, 1]: the same rounding in relative terms, an ulp or so from Eigen's.
+  const hn::RebindToUnsigned<D> du;
+  const auto kExponent = hn::Set(du, 0x7FF0000000000000ull);
+  const auto e = hn::And(hn::BitCast(du, scale), kExponent);
+  // normal scales whose inverse power of two is normal too; any other (0, subnormal, huge, inf, NaN) divides
+  const M normal = hn::And(hn::Gt(scale, zero), hn::RebindMask(d, hn::And(hn::Ne(e, hn::Zero(du)),
+                                                                           hn::Lt(e, hn::Set(du, 0x7FD0000000000000ull)))));
+  V pow2 = hn::BitCast(d, e);
+  V inv = hn::BitCast(d, hn::Sub(hn::Set(du, 0x7FE0000000000000ull), e));  // 2^-k for scale's 2^k
+  if (!hn::AllTrue(d, normal)) {
+    const M scaled = hn::Gt(scale, zero);
+    pow2 = hn::IfThenElse(normal, pow2, hn::IfThenElse(scaled, scale, hn::Set(d, 1.0)));
+    inv = hn::IfThenElse(normal, inv, hn::Div(hn::Set(d, 1.0), pow2));
+  }
   a00 = hn::Mul(a00, inv);
   a11 = hn::Mul(a11, inv);
   a22 = hn::Mul(a22, inv);
@@ -109,8 +123,8 @@ HWY_INLINE void Eigen3(D d, V m00, V m02, V m12, V m22, V& lmin, V& lmax, V* spr
   const V cos_theta = hn::Cos(d, theta), sin_theta = hn::Sin(d, theta);
   const V r0 = hn::Sub(c2_over_3, hn::Mul(rho, hn::Add(cos_theta, hn::Mul(sqrt3, sin_theta))));
   const V r2 = hn::Add(c2_over_3, hn::Mul(hn::Mul(hn::Set(d, 2.0), rho), cos_theta));
-  lmin = hn::Add(hn::Mul(r0, scale), shift);
-  lmax = hn::Add(hn::Mul(r2, scale), shift);
+  lmin = hn::Add(hn::Mul(r0, pow2), shift);
+  lmax = hn::Add(hn::Mul(r2, pow2), shift);
   // The closed form loses digits as two eigenvalues meet: q = a^3 - b^2 cancels, and theta moves by about
   // eps a^1.5 / sqrt(q). `spread` is that sensitivity in units of eps (of the unscaled tensor).
   if (spread) {
@@ -125,12 +139,41 @@ HWY_INLINE V Load(D d, const double* const* in, int k, std::size_t i) { return h
 // Everything of one design that does not depend on the payload, and whether the lane may be decided here.
 struct Design {
   M ok;  // false: the scalar path decides this lane
-  V mass_drive, sin_phi, cos_phi, den, share_blade, share_top, elements, area_wall, element_mass;
+  V mass_drive, sin_phi, cos_phi, share_blade, share_top, elements, area_wall, element_mass;
+  V normal_per_load;  // eq 51's N / W = mu1 sin(phi) / (cos(phi) - mu1 sin(phi))
   V mu1, mu2, intercept, slope, radius;
   V inv_share_blade, inv_share_top, inv_elements, inv_area_wall;
 };
 
-HWY_INLINE Design Prepare(D d, const Options& opt, const double* const* in, std::size_t i) {
+// Terms of inputs that hold one value for the whole call (Options::uniform), worked out once per call by the
+// same operations a lane would do, so the lanes' values are the same bits: a sweep over D and h has one pitch
+// angle and one friction angle, and their sines, cosines and tangents are not recomputed per lane.
+struct Uniform {
+  bool pitch = false;     // fixed_angle with one pitch angle
+  bool friction = false;  // one friction angle
+  V sin_phi, cos_phi, tan_phi, sin_f, cos_f, tan_f;
+};
+
+HWY_INLINE Uniform MakeUniform(D d, const Options& opt, const double* const* in) {
+  Uniform u;
+  u.pitch = opt.fixed_angle && (opt.uniform >> kPitch & 1u);
+  u.friction = (opt.uniform >> kFrictionAngle & 1u) != 0;
+  if (u.pitch) {
+    const V pitch = hn::Set(d, in[kPitch][0]);
+    u.sin_phi = hn::Sin(d, pitch);
+    u.cos_phi = hn::Cos(d, pitch);
+    u.tan_phi = hn::Div(u.sin_phi, u.cos_phi);
+  }
+  if (u.friction) {
+    const V phi_f = hn::Set(d, in[kFrictionAngle][0]);
+    u.sin_f = hn::Sin(d, phi_f);
+    u.cos_f = hn::Cos(d, phi_f);
+    u.tan_f = hn::Div(u.sin_f, u.cos_f);
+  }
+  return u;
+}
+
+HWY_INLINE Design Prepare(D d, const Options& opt, const Uniform& u, const double* const* in, std::size_t i) {
   const V zero = hn::Zero(d), one = hn::Set(d, 1.0), two = hn::Set(d, 2.0);
   const V D_ = Load(d, in, kBallastDiameter, i), h = Load(d, in, kBladeHeight, i), pitch = Load(d, in, kPitch, i);
   const V L = Load(d, in, kLength, i), s = Load(d, in, kSinkage, i);
@@ -144,28 +187,38 @@ HWY_INLINE Design Prepare(D d, const Options& opt, const double* const* in, std:
     ok = hn::And(ok, hn::And(hn::Gt(pitch, zero), hn::Lt(pitch, hn::Set(d, kPi / 2))));
   else
     ok = hn::And(ok, positive(pitch));
-  const V Rb = hn::Div(D_, two);
+  const V Rb = hn::Mul(D_, hn::Set(d, 0.5));  // D / 2 exactly
   const V r = hn::Add(Rb, h);  // tip_radius: D / 2 + h
   if (!opt.ballast_reference) ok = hn::And(ok, hn::Lt(h, s));
   const V depth = hn::Sub(opt.ballast_reference ? Rb : r, s);
   ok = hn::And(ok, hn::Gt(depth, hn::Neg(Rb)));
   // compute_geometry (geometry.hpp)
   const V two_pi_r = hn::Mul(hn::Set(d, 2.0 * kPi), r);
-  V phi, P;
+  V phi, P, tan_phi;
   if (opt.fixed_angle) {
     phi = pitch;
-    P = hn::Mul(two_pi_r, hn::Div(hn::Sin(d, pitch), hn::Cos(d, pitch)));  // 2 pi r tan(phi)
+    if (u.pitch) {
+      g.sin_phi = u.sin_phi;
+      g.cos_phi = u.cos_phi;
+      tan_phi = u.tan_phi;
+    } else {
+      g.sin_phi = hn::Sin(d, phi);
+      g.cos_phi = hn::Cos(d, phi);
+      tan_phi = hn::Div(g.sin_phi, g.cos_phi);
+    }
+    P = hn::Mul(two_pi_r, tan_phi);  // 2 pi r tan(phi)
   } else {
     P = pitch;
     phi = hn::Atan(d, hn::Div(pitch, two_pi_r));  // atan2(P, 2 pi r), both positive
     // checked_geometry's (0, 90) deg test, with a band for the two atans' rounding
     ok = hn::And(ok, hn::And(hn::Gt(phi, hn::Set(d, 1e-9)), hn::Lt(phi, hn::Set(d, kPi / 2 - 1e-9))));
+    g.sin_phi = hn::Sin(d, phi);
+    g.cos_phi = hn::Cos(d, phi);
+    tan_phi = hn::Div(g.sin_phi, g.cos_phi);
   }
-  g.sin_phi = hn::Sin(d, phi);
-  g.cos_phi = hn::Cos(d, phi);
   g.radius = r;
   // self_locking: mu1 tan(phi) >= 1, decided here only away from 1
-  const V lock = hn::Mul(g.mu1, hn::Div(g.sin_phi, g.cos_phi));
+  const V lock = hn::Mul(g.mu1, tan_phi);
   ok = hn::And(ok, hn::Lt(lock, hn::Set(d, 1.0 - 1e-9)));
   const Segment tip = SegmentArea(d, r, depth), ballast = SegmentArea(d, Rb, depth);
   const V area_blade = hn::Sub(tip.area, ballast.area);
@@ -194,7 +247,8 @@ HWY_INLINE Design Prepare(D d, const Options& opt, const double* const* in, std:
   } else {
     g.mass_drive = Load(d, in, kDriveMass, i);
   }
-  g.den = hn::Sub(g.cos_phi, hn::Mul(g.mu1, g.sin_phi));
+  const V den = hn::Sub(g.cos_phi, hn::Mul(g.mu1, g.sin_phi));
+  g.normal_per_load = hn::Div(hn::Mul(g.mu1, g.sin_phi), den);
   g.share_blade = hn::Mul(g.elements, area_blade);
   g.share_top = hn::Mul(g.elements, area_ballast);
   g.element_mass = hn::Mul(Load(d, in, kDensity, i), volume);
@@ -203,11 +257,19 @@ HWY_INLINE Design Prepare(D d, const Options& opt, const double* const* in, std:
   g.inv_elements = hn::Div(one, g.elements);
   g.inv_area_wall = hn::Div(one, g.area_wall);
   // strength_line (stress.hpp)
-  const V c = Load(d, in, kCohesion, i), phi_f = Load(d, in, kFrictionAngle, i);
-  const V sin_f = hn::Sin(d, phi_f), cos_f = hn::Cos(d, phi_f);
+  const V c = Load(d, in, kCohesion, i);
+  V sin_f, cos_f;
+  if (u.friction) {
+    sin_f = u.sin_f;
+    cos_f = u.cos_f;
+  } else {
+    const V phi_f = Load(d, in, kFrictionAngle, i);
+    sin_f = hn::Sin(d, phi_f);
+    cos_f = hn::Cos(d, phi_f);
+  }
   if (opt.paper_criterion) {
     g.intercept = c;
-    g.slope = hn::Div(sin_f, cos_f);
+    g.slope = u.friction ? u.tan_f : hn::Div(sin_f, cos_f);
     // convexity (payload.cpp margin_form): b = (1 - k) / 2 >= 0, decided here only away from 45 deg
     ok = hn::And(ok, hn::Lt(g.slope, hn::Set(d, 1.0 - 1e-9)));
   } else {
@@ -221,13 +283,15 @@ HWY_INLINE Design Prepare(D d, const Options& opt, const double* const* in, std:
 
 struct Tensor {
   V m00, m02, m12, m22;
+  V normal_force;  // eq 51's N
 };
 
 // element_stresses (stress.hpp) at drive load W with N from eq 51 (steady_normal_force).
 HWY_INLINE Tensor TensorAtLoad(D d, const Design& g, V W) {
   const V half = hn::Set(d, 0.5);
   // The divisions by per-design areas are products with their reciprocals (an ulp from the scalar's).
-  const V N = hn::Div(hn::Mul(hn::Mul(g.mu1, W), g.sin_phi), g.den);
+  // N = W mu1 sin(phi) / den: the per-design factor once (a few ulps from the scalar's order)
+  const V N = hn::Mul(W, g.normal_per_load);
   const V sigma_blade = hn::Mul(N, g.inv_share_blade);
   const V tau_blade = hn::Mul(hn::Mul(g.mu1, N), g.inv_share_blade);
   const V sigma_ballast = hn::Mul(W, g.inv_share_top);
@@ -237,7 +301,7 @@ HWY_INLINE Tensor TensorAtLoad(D d, const Design& g, V W) {
   const V tau_wall = hn::Mul(g.mu2, sigma_wall);
   const V sigma_gw = hn::Mul(hn::Add(sigma_ballast, sigma_wall), half);  // (a + b) / 2 exactly
   const V tau_1w = hn::Mul(hn::Add(tau_ballast, tau_wall), half);
-  return {hn::Neg(sigma_blade), tau_1w, tau_blade, hn::Neg(sigma_gw)};
+  return {hn::Neg(sigma_blade), tau_1w, tau_blade, hn::Neg(sigma_gw), N};
 }
 
 // drive_load(rover_mass(payload, m_HD)) = (m_cc + 2 m_HD) g / 2
@@ -292,8 +356,9 @@ void PayloadKernel(const Options& opt, const double* const* in, std::size_t n, c
   const std::size_t N = hn::Lanes(d);
   const V zero = hn::Zero(d), one = hn::Set(d, 1.0), half = hn::Set(d, 0.5);
   const V band = hn::Set(d, kSignBand);
+  const Uniform uni = MakeUniform(d, opt, in);
   for (std::size_t i = 0; i < n; i += N) {
-    const Design g = Prepare(d, opt, in, i);
+    const Design g = Prepare(d, opt, uni, in, i);
     M undecided = hn::Not(g.ok);
     V evaluations = hn::Set(d, 3.0);
     // element_payload_limit (payload.cpp): the margin along the payload, its asymptotic slope from the
@@ -303,8 +368,8 @@ void PayloadKernel(const Options& opt, const double* const* in, std::size_t n, c
     V smin, smax;
     Eigen3(d, hn::Sub(t1.m00, t0.m00), hn::Sub(t1.m02, t0.m02), hn::Sub(t1.m12, t0.m12), hn::Sub(t1.m22, t0.m22), smin,
            smax);
-    const V form_a = hn::Div(hn::Add(one, g.slope), hn::Set(d, 2.0));
-    const V form_b = hn::Div(hn::Sub(one, g.slope), hn::Set(d, 2.0));
+    const V form_a = hn::Mul(hn::Add(one, g.slope), half);  // (1 + k) / 2 exactly
+    const V form_b = hn::Mul(hn::Sub(one, g.slope), half);
     const V slope_margin = hn::Sub(hn::Mul(form_a, smax), hn::Mul(form_b, smin));
     const V slope_size = hn::Add(hn::Abs(hn::Mul(form_a, smax)), hn::Abs(hn::Mul(form_b, smin)));
     V l0min, l0max, spread0;
@@ -402,12 +467,11 @@ void PayloadKernel(const Options& opt, const double* const* in, std::size_t n, c
       // Anderson-Bjorck: when the same end moves twice, scale the other end's value down.
       const M again_b = hn::And(fails, hn::Gt(side, zero));
       const M again_a = hn::And(holds, hn::Lt(side, zero));
-      V mb = hn::Sub(one, hn::Div(f.value, fb));
-      mb = hn::IfThenElse(hn::Gt(mb, zero), mb, half);
-      V ma = hn::Sub(one, hn::Div(f.value, fa));
-      ma = hn::IfThenElse(hn::Gt(ma, zero), ma, half);
-      fa = hn::IfThenElse(again_b, hn::Mul(fa, mb), fa);
-      fb = hn::IfThenElse(again_a, hn::Mul(fb, ma), fb);
+      // (one division: a lane scales at most one end, by 1 - f / f_end of the end that moved)
+      V m = hn::Sub(one, hn::Div(f.value, hn::IfThenElse(fails, fb, fa)));
+      m = hn::IfThenElse(hn::Gt(m, zero), m, half);
+      fa = hn::IfThenElse(again_b, hn::Mul(fa, m), fa);
+      fb = hn::IfThenElse(again_a, hn::Mul(fb, m), fb);
       b = hn::IfThenElse(fails, x, b);
       fb = hn::IfThenElse(fails, f.value, fb);
       a = hn::IfThenElse(holds, x, a);
@@ -442,31 +506,38 @@ void PayloadKernel(const Options& opt, const double* const* in, std::size_t n, c
 void CheckKernel(const Options& opt, const double* const* in, std::size_t n, const CheckLanes& out) {
   const D d;
   const std::size_t N = hn::Lanes(d);
+  const Uniform uni = MakeUniform(d, opt, in);
+  const V inv_sin_uniform = uni.pitch ? hn::Div(hn::Set(d, 1.0), uni.sin_phi) : hn::Zero(d);
   for (std::size_t i = 0; i < n; i += N) {
-    const Design g = Prepare(d, opt, in, i);
+    const Design g = Prepare(d, opt, uni, in, i);
     M undecided = hn::Not(g.ok);
     const V W = DriveLoad(d, g, Load(d, in, kPayload, i));
     const Tensor t = TensorAtLoad(d, g, W);
     V lmin, lmax, spread;
     Eigen3(d, t.m00, t.m02, t.m12, t.m22, lmin, lmax, &spread);
     const Margin m = MarginOf(d, g, lmin, lmax, spread);
-    const V N_ = hn::Div(hn::Mul(hn::Mul(g.mu1, W), g.sin_phi), g.den);
-    const V torque = hn::Div(hn::Mul(g.radius, N_), g.sin_phi);  // eq 50: r N / sin(phi)
+    const V N_ = t.normal_force;
+    const V inv_sin = uni.pitch ? inv_sin_uniform : hn::Div(hn::Set(d, 1.0), g.sin_phi);
+    const V torque = hn::Mul(hn::Mul(g.radius, N_), inv_sin);  // eq 50: r N / sin(phi), an ulp apart
     undecided = hn::Or(undecided, hn::Not(hn::And(Finite(d, m.value), hn::And(Finite(d, torque), Finite(d, W)))));
     undecided = hn::Or(undecided, hn::Le(hn::Abs(m.value), hn::Max(hn::Mul(hn::Set(d, kSignBand), m.terms),
                                                                     hn::Mul(hn::Set(d, 4.0), m.noise))));
     undecided = hn::Or(undecided, hn::Not(StrengthWellConditioned(d, g, m)));
+    // U = tau_max / strength to 1e-12: not where the strength is small beside the margin's rounding (the
+    // strength carries the eigenvalues' rounding through sigma_ms; the payload search has the same rule)
+    undecided = hn::Or(undecided, hn::Gt(m.noise, hn::Mul(hn::Set(d, 2.5e-13), hn::Abs(m.strength))));
     // the check's stresses to 1e-12 of their size: not where the eigenvalues' closed form loses digits
     undecided = hn::Or(undecided, hn::Gt(m.noise, hn::Mul(hn::Set(d, 2.5e-13), m.terms)));
     hn::StoreU(hn::IfThenElse(undecided, hn::Set(d, kUndecided), hn::Zero(d)), d, out.code + i);
     hn::StoreU(hn::IfThenElseZero(hn::Ge(m.value, hn::Zero(d)), hn::Set(d, 1.0)), d, out.fails + i);
-    hn::StoreU(Utilization(d, m), d, out.utilization + i);
-    hn::StoreU(m.tau_max, d, out.tau_max + i);
-    hn::StoreU(m.strength, d, out.strength + i);
-    hn::StoreU(m.sigma_ms, d, out.sigma_at_max_shear + i);
-    hn::StoreU(g.mass_drive, d, out.drive_mass + i);
-    hn::StoreU(N_, d, out.normal_force + i);
-    hn::StoreU(torque, d, out.motor_torque + i);
+    // (a null column is not asked for; the branches go the same way for the whole call)
+    if (out.utilization) hn::StoreU(Utilization(d, m), d, out.utilization + i);
+    if (out.tau_max) hn::StoreU(m.tau_max, d, out.tau_max + i);
+    if (out.strength) hn::StoreU(m.strength, d, out.strength + i);
+    if (out.sigma_at_max_shear) hn::StoreU(m.sigma_ms, d, out.sigma_at_max_shear + i);
+    if (out.drive_mass) hn::StoreU(g.mass_drive, d, out.drive_mass + i);
+    if (out.normal_force) hn::StoreU(N_, d, out.normal_force + i);
+    if (out.motor_torque) hn::StoreU(torque, d, out.motor_torque + i);
   }
 }
 

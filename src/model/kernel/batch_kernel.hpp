@@ -36,6 +36,8 @@ struct Options {
   bool distributed = true;      ///< model.load_sharing = distributed
   bool paper_criterion = true;  ///< model.failure_criterion = paper
   bool shell_mass = false;      ///< drive.mass_model = shell
+  /// Bit k set: input k holds one value for the whole call (its terms are worked out once, not per lane).
+  unsigned uniform = 0;
 };
 
 /// Every block holds a multiple of this many designs (the widest vector, AVX-512's 8 doubles).
@@ -51,6 +53,7 @@ struct PayloadLanes {
   double* evaluations;  ///< margin evaluations of the lane
 };
 
+/// A null array other than `code` and `fails` is not written.
 struct CheckLanes {
   double* code;  ///< kOk or kUndecided
   double* fails;  ///< 1 when margin >= 0
