@@ -252,10 +252,17 @@ HWY_INLINE Design Prepare(D d, const Options& opt, const Uniform& u, const doubl
   g.share_blade = hn::Mul(g.elements, area_blade);
   g.share_top = hn::Mul(g.elements, area_ballast);
   g.element_mass = hn::Mul(Load(d, in, kDensity, i), volume);
-  g.inv_share_blade = hn::Div(one, g.share_blade);
-  g.inv_share_top = hn::Div(one, g.share_top);
-  g.inv_elements = hn::Div(one, g.elements);
-  g.inv_area_wall = hn::Div(one, g.area_wall);
+  // Two divisions for four reciprocals: 1 / (x y) times y is 1 / x (an ulp or two from the scalar's
+  // division). A product outside [1e-280, 1e280] could over- or underflow: the scalar path takes the lane.
+  const V pair_a = hn::Mul(g.share_blade, g.share_top), pair_b = hn::Mul(g.elements, g.area_wall);
+  const V lo_pair = hn::Set(d, 1e-280), hi_pair = hn::Set(d, 1e280);
+  ok = hn::And(ok, hn::And(hn::And(hn::Gt(pair_a, lo_pair), hn::Lt(pair_a, hi_pair)),
+                           hn::And(hn::Gt(pair_b, lo_pair), hn::Lt(pair_b, hi_pair))));
+  const V inv_a = hn::Div(one, pair_a), inv_b = hn::Div(one, pair_b);
+  g.inv_share_blade = hn::Mul(g.share_top, inv_a);
+  g.inv_share_top = hn::Mul(g.share_blade, inv_a);
+  g.inv_elements = hn::Mul(g.area_wall, inv_b);
+  g.inv_area_wall = hn::Mul(g.elements, inv_b);
   // strength_line (stress.hpp)
   const V c = Load(d, in, kCohesion, i);
   V sin_f, cos_f;
