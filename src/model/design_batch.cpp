@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -169,26 +170,49 @@ KernelPlan kernel_plan(const DesignBatch& batch) {
 constexpr std::size_t kBlock = 512;
 static_assert(kBlock % kernel::kBlockMultiple == 0);
 
-// One block's inputs as the kernel reads them, and which designs pass their keys' range checks.
-struct BlockInputs {
-  std::vector<double> values[kernel::kInputs];
-  std::vector<char> valid;
-  const double* pointers[kernel::kInputs];
-  BlockInputs() {
-    for (int k = 0; k < kernel::kInputs; ++k) {
-      values[k].resize(kBlock);
-      pointers[k] = values[k].data();
-    }
-    valid.resize(kBlock);
+// Marks valid[j] = 0 where src[j] fails its key's range check (keys.cpp in_range, and finite): the range's
+// test chosen once per key, not per value.
+template <class InRange>
+void mark_out_of_range(const double* src, std::size_t n, char* valid, InRange in_range_of) {
+  for (std::size_t j = 0; j < n; ++j)
+    if (!(std::isfinite(src[j]) && in_range_of(src[j]))) valid[j] = 0;
+}
+
+void mark_out_of_range(const KeySpec& spec, const double* src, std::size_t n, char* valid) {
+  switch (spec.range) {
+    case KeySpec::Range::positive: return mark_out_of_range(src, n, valid, [](double v) { return v > 0; });
+    case KeySpec::Range::non_negative: return mark_out_of_range(src, n, valid, [](double v) { return v >= 0; });
+    default: return mark_out_of_range(src, n, valid, [&spec](double v) { return in_range(spec, v); });
   }
+}
+
+// Rounds up to the kernel's block multiple.
+std::size_t padded_size(std::size_t n) {
+  return (n + kernel::kBlockMultiple - 1) / kernel::kBlockMultiple * kernel::kBlockMultiple;
+}
+
+// One block's inputs as the kernel reads them, and which designs pass their keys' range checks. The arrays
+// hold min(kBlock, the call's padded size) designs, left uninitialised until filled.
+struct BlockInputs {
+  std::size_t capacity;
+  std::unique_ptr<double[]> storage;
+  std::unique_ptr<char[]> valid;
+  const double* pointers[kernel::kInputs];
   bool broadcast = false;  // the base values are in place (they stay for every block of the call)
+  explicit BlockInputs(std::size_t count)
+      : capacity(std::min(kBlock, padded_size(count))),
+        storage(new double[kernel::kInputs * capacity]),
+        valid(new char[capacity]) {
+    for (int k = 0; k < kernel::kInputs; ++k) pointers[k] = storage.get() + static_cast<std::size_t>(k) * capacity;
+  }
+  double* values(int k) { return storage.get() + static_cast<std::size_t>(k) * capacity; }
   // Designs [first, first + n) of the batch; returns n rounded up to kBlockMultiple (padded with the last).
   std::size_t fill(const DesignBatch& batch, const KernelPlan& plan, std::size_t first, std::size_t n) {
-    const std::size_t padded = (n + kernel::kBlockMultiple - 1) / kernel::kBlockMultiple * kernel::kBlockMultiple;
+    const std::size_t padded = padded_size(n);
     for (int k = 0; k < kernel::kInputs; ++k) {
-      double* x = values[k].data();
+      double* x = values(k);
       if (plan.source[k] < 0) {
-        if (!broadcast) std::fill(x, x + kBlock, plan.base[k]);
+        if (!broadcast) std::fill(x, x + capacity, plan.base[k]);
       } else {
         const double* src = batch.values[static_cast<std::size_t>(plan.source[k])] + first;
         std::copy(src, src + n, x);
@@ -196,15 +220,20 @@ struct BlockInputs {
       }
     }
     broadcast = true;
-    std::fill(valid.begin(), valid.begin() + static_cast<std::ptrdiff_t>(n), 1);
-    for (std::size_t k = 0; k < batch.keys.size(); ++k) {
-      const KeySpec& spec = batch.keys[k].spec();
-      const double* src = batch.values[k] + first;
-      for (std::size_t j = 0; j < n; ++j)
-        if (!(std::isfinite(src[j]) && in_range(spec, src[j]))) valid[j] = 0;
-    }
+    std::fill(valid.get(), valid.get() + n, 1);
+    for (std::size_t k = 0; k < batch.keys.size(); ++k)
+      mark_out_of_range(batch.keys[k].spec(), batch.values[k] + first, n, valid.get());
     return padded;
   }
+};
+
+// Scratch lanes for `columns` outputs of one block (uninitialised).
+struct Lanes {
+  std::size_t capacity;
+  std::unique_ptr<double[]> storage;
+  Lanes(std::size_t columns, std::size_t count)
+      : capacity(std::min(kBlock, padded_size(count))), storage(new double[columns * capacity]) {}
+  double* operator[](std::size_t c) const { return storage.get() + c * capacity; }
 };
 
 }  // namespace
@@ -221,10 +250,9 @@ void payload_batch(const DesignBatch& batch, std::size_t first, std::size_t coun
     for (std::size_t i = 0; i < count; ++i) payload_scalar(batch, first + i, v, s, out[i]);
     local.scalar = count;
   } else {
-    BlockInputs in;
-    std::vector<double> lanes(4 * kBlock);
-    const kernel::PayloadLanes res{lanes.data(), lanes.data() + kBlock, lanes.data() + 2 * kBlock,
-                                   lanes.data() + 3 * kBlock};
+    BlockInputs in(count);
+    const Lanes l(4, count);
+    const kernel::PayloadLanes res{l[0], l[1], l[2], l[3]};
     for (std::size_t b0 = 0; b0 < count; b0 += kBlock) {
       const std::size_t n = std::min(kBlock, count - b0);
       const std::size_t padded = in.fill(batch, plan, first + b0, n);
@@ -265,11 +293,9 @@ void check_batch(const DesignBatch& batch, std::size_t first, std::size_t count,
     for (std::size_t i = 0; i < count; ++i) check_scalar(batch, first + i, v, s, out[i]);
     local.scalar = count;
   } else {
-    BlockInputs in;
-    std::vector<double> lanes(9 * kBlock);
-    double* l = lanes.data();
-    const kernel::CheckLanes res{l, l + kBlock, l + 2 * kBlock, l + 3 * kBlock, l + 4 * kBlock,
-                                 l + 5 * kBlock, l + 6 * kBlock, l + 7 * kBlock, l + 8 * kBlock};
+    BlockInputs in(count);
+    const Lanes l(9, count);
+    const kernel::CheckLanes res{l[0], l[1], l[2], l[3], l[4], l[5], l[6], l[7], l[8]};
     for (std::size_t b0 = 0; b0 < count; b0 += kBlock) {
       const std::size_t n = std::min(kBlock, count - b0);
       const std::size_t padded = in.fill(batch, plan, first + b0, n);
@@ -338,16 +364,15 @@ void payload_batch(const DesignBatch& batch, std::size_t first, std::size_t coun
     }
     local.scalar = count;
   } else {
-    BlockInputs in;
-    std::vector<double> lanes(4 * kBlock);
-    double* l = lanes.data();
+    BlockInputs in(count);
+    const Lanes l(4, count);
     for (std::size_t b0 = 0; b0 < count; b0 += kBlock) {
       const std::size_t n = std::min(kBlock, count - b0);
       const std::size_t padded = in.fill(batch, plan, first + b0, n);
       // A whole block goes straight into the caller's arrays; a padded one through the scratch lanes.
       const bool direct = padded == n;
-      const kernel::PayloadLanes res{l, direct && out.max_payload ? out.max_payload + b0 : l + kBlock,
-                                     direct && out.utilization ? out.utilization + b0 : l + 2 * kBlock, l + 3 * kBlock};
+      const kernel::PayloadLanes res{l[0], direct && out.max_payload ? out.max_payload + b0 : l[1],
+                                     direct && out.utilization ? out.utilization + b0 : l[2], l[3]};
       kernel::payload_lanes(plan.options, in.pointers, padded, res);
       for (std::size_t j = 0; j < n; ++j) {
         const int code = static_cast<int>(res.code[j]);
@@ -390,12 +415,11 @@ void check_batch(const DesignBatch& batch, std::size_t first, std::size_t count,
     }
     local.scalar = count;
   } else {
-    BlockInputs in;
+    BlockInputs in(count);
     double* const columns[] = {out.utilization, out.tau_max, out.strength, out.sigma_at_max_shear,
                                out.drive_mass, out.normal_force, out.motor_torque};
     constexpr std::size_t kColumns = std::size(columns);
-    std::vector<double> lanes((2 + kColumns) * kBlock);
-    double* l = lanes.data();
+    const Lanes l(2 + kColumns, count);
     for (std::size_t b0 = 0; b0 < count; b0 += kBlock) {
       const std::size_t n = std::min(kBlock, count - b0);
       const std::size_t padded = in.fill(batch, plan, first + b0, n);
@@ -404,8 +428,8 @@ void check_batch(const DesignBatch& batch, std::size_t first, std::size_t count,
       const bool direct = padded == n;
       double* to[kColumns];
       for (std::size_t c = 0; c < kColumns; ++c)
-        to[c] = !columns[c] ? nullptr : direct ? columns[c] + b0 : l + (2 + c) * kBlock;
-      const kernel::CheckLanes res{l, l + kBlock, to[0], to[1], to[2], to[3], to[4], to[5], to[6]};
+        to[c] = !columns[c] ? nullptr : direct ? columns[c] + b0 : l[2 + c];
+      const kernel::CheckLanes res{l[0], l[1], to[0], to[1], to[2], to[3], to[4], to[5], to[6]};
       kernel::check_lanes(plan.options, in.pointers, padded, res);
       for (std::size_t j = 0; j < n; ++j) {
         if (!in.valid[j] || static_cast<int>(res.code[j]) == kernel::kUndecided) {
