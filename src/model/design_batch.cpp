@@ -198,7 +198,6 @@ struct BlockInputs {
   std::unique_ptr<double[]> storage;
   std::unique_ptr<char[]> valid;
   const double* pointers[kernel::kInputs];
-  bool broadcast = false;  // the base values are in place (they stay for every block of the call)
   explicit BlockInputs(std::size_t count)
       : capacity(std::min(kBlock, padded_size(count))),
         storage(new double[kernel::kInputs * capacity]),
@@ -212,14 +211,13 @@ struct BlockInputs {
     for (int k = 0; k < kernel::kInputs; ++k) {
       double* x = values(k);
       if (plan.source[k] < 0) {
-        if (!broadcast) std::fill(x, x + capacity, plan.base[k]);
+        x[0] = plan.base[k];  // the kernel reads a uniform input from element 0 only
       } else {
         const double* src = batch.values[static_cast<std::size_t>(plan.source[k])] + first;
         std::copy(src, src + n, x);
         std::fill(x + n, x + padded, src[n - 1]);
       }
     }
-    broadcast = true;
     std::fill(valid.get(), valid.get() + n, 1);
     for (std::size_t k = 0; k < batch.keys.size(); ++k)
       mark_out_of_range(batch.keys[k].spec(), batch.values[k] + first, n, valid.get());

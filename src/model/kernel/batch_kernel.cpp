@@ -134,7 +134,11 @@ HWY_INLINE void Eigen3(D d, V m00, V m02, V m12, V m22, V& lmin, V& lmax, V* spr
   }
 }
 
-HWY_INLINE V Load(D d, const double* const* in, int k, std::size_t i) { return hn::LoadU(d, in[k] + i); }
+// Input k at designs [i, i + lanes): an input that holds one value for the call (Options::uniform) is read
+// once, from element 0 (design_batch.cpp writes only that one).
+HWY_INLINE V Load(D d, const Options& opt, const double* const* in, int k, std::size_t i) {
+  return (opt.uniform >> k & 1u) ? hn::Set(d, in[k][0]) : hn::LoadU(d, in[k] + i);
+}
 
 // Everything of one design that does not depend on the payload, and whether the lane may be decided here.
 struct Design {
@@ -175,11 +179,11 @@ HWY_INLINE Uniform MakeUniform(D d, const Options& opt, const double* const* in)
 
 HWY_INLINE Design Prepare(D d, const Options& opt, const Uniform& u, const double* const* in, std::size_t i) {
   const V zero = hn::Zero(d), one = hn::Set(d, 1.0), two = hn::Set(d, 2.0);
-  const V D_ = Load(d, in, kBallastDiameter, i), h = Load(d, in, kBladeHeight, i), pitch = Load(d, in, kPitch, i);
-  const V L = Load(d, in, kLength, i), s = Load(d, in, kSinkage, i);
+  const V D_ = Load(d, opt, in, kBallastDiameter, i), h = Load(d, opt, in, kBladeHeight, i), pitch = Load(d, opt, in, kPitch, i);
+  const V L = Load(d, opt, in, kLength, i), s = Load(d, opt, in, kSinkage, i);
   Design g;
-  g.mu1 = Load(d, in, kMuDrive, i);
-  g.mu2 = Load(d, in, kMuSubstrate, i);
+  g.mu1 = Load(d, opt, in, kMuDrive, i);
+  g.mu2 = Load(d, opt, in, kMuSubstrate, i);
   // geometry_problem (geometry.cpp): any lane outside the domain goes to the scalar path for its message.
   auto positive = [&](V x) { return hn::And(hn::Gt(x, zero), Finite(d, x)); };
   M ok = hn::And(hn::And(positive(D_), positive(h)), hn::And(positive(L), positive(s)));
@@ -234,7 +238,7 @@ HWY_INLINE Design Prepare(D d, const Options& opt, const Uniform& u, const doubl
   // drive_mass (geometry.hpp)
   if (opt.shell_mass) {
     const V two_pi_rb = hn::Mul(hn::Set(d, 2.0 * kPi), Rb);
-    const V shell = hn::Mul(hn::Add(hn::Mul(two_pi_rb, L), hn::Mul(two_pi_rb, Rb)), Load(d, in, kShellThickness, i));
+    const V shell = hn::Mul(hn::Add(hn::Mul(two_pi_rb, L), hn::Mul(two_pi_rb, Rb)), Load(d, opt, in, kShellThickness, i));
     const V c = hn::Div(P, hn::Set(d, 2.0 * kPi));
     const V cc = hn::Mul(c, c);
     auto F = [&](V rho) {
@@ -242,16 +246,16 @@ HWY_INLINE Design Prepare(D d, const Options& opt, const Uniform& u, const doubl
       return hn::Add(hn::Mul(rho, q), hn::Mul(cc, hn::Log(d, hn::Add(rho, q))));
     };
     const V turn = hn::Mul(hn::Set(d, kPi), hn::Sub(F(r), F(Rb)));
-    const V blade = hn::Mul(hn::Mul(hn::Div(L, P), turn), Load(d, in, kBladeThickness, i));
-    g.mass_drive = hn::Add(Load(d, in, kFittingsMass, i), hn::Mul(Load(d, in, kMaterialDensity, i), hn::Add(shell, blade)));
+    const V blade = hn::Mul(hn::Mul(hn::Div(L, P), turn), Load(d, opt, in, kBladeThickness, i));
+    g.mass_drive = hn::Add(Load(d, opt, in, kFittingsMass, i), hn::Mul(Load(d, opt, in, kMaterialDensity, i), hn::Add(shell, blade)));
   } else {
-    g.mass_drive = Load(d, in, kDriveMass, i);
+    g.mass_drive = Load(d, opt, in, kDriveMass, i);
   }
   const V den = hn::Sub(g.cos_phi, hn::Mul(g.mu1, g.sin_phi));
   g.normal_per_load = hn::Div(hn::Mul(g.mu1, g.sin_phi), den);
   g.share_blade = hn::Mul(g.elements, area_blade);
   g.share_top = hn::Mul(g.elements, area_ballast);
-  g.element_mass = hn::Mul(Load(d, in, kDensity, i), volume);
+  g.element_mass = hn::Mul(Load(d, opt, in, kDensity, i), volume);
   // Two divisions for four reciprocals: 1 / (x y) times y is 1 / x (an ulp or two from the scalar's
   // division). A product outside [1e-280, 1e280] could over- or underflow: the scalar path takes the lane.
   const V pair_a = hn::Mul(g.share_blade, g.share_top), pair_b = hn::Mul(g.elements, g.area_wall);
@@ -264,13 +268,13 @@ HWY_INLINE Design Prepare(D d, const Options& opt, const Uniform& u, const doubl
   g.inv_elements = hn::Mul(g.area_wall, inv_b);
   g.inv_area_wall = hn::Mul(g.elements, inv_b);
   // strength_line (stress.hpp)
-  const V c = Load(d, in, kCohesion, i);
+  const V c = Load(d, opt, in, kCohesion, i);
   V sin_f, cos_f;
   if (u.friction) {
     sin_f = u.sin_f;
     cos_f = u.cos_f;
   } else {
-    const V phi_f = Load(d, in, kFrictionAngle, i);
+    const V phi_f = Load(d, opt, in, kFrictionAngle, i);
     sin_f = hn::Sin(d, phi_f);
     cos_f = hn::Cos(d, phi_f);
   }
@@ -518,7 +522,7 @@ void CheckKernel(const Options& opt, const double* const* in, std::size_t n, con
   for (std::size_t i = 0; i < n; i += N) {
     const Design g = Prepare(d, opt, uni, in, i);
     M undecided = hn::Not(g.ok);
-    const V W = DriveLoad(d, g, Load(d, in, kPayload, i));
+    const V W = DriveLoad(d, g, Load(d, opt, in, kPayload, i));
     const Tensor t = TensorAtLoad(d, g, W);
     V lmin, lmax, spread;
     Eigen3(d, t.m00, t.m02, t.m12, t.m22, lmin, lmax, &spread);
