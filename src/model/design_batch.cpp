@@ -266,7 +266,11 @@ void payload_batch(const DesignBatch& batch, std::size_t first, std::size_t coun
         ++local.kernel;
         p.invalid = false;
         p.message.clear();
-        p.payload = PayloadResult{};
+        // (field by field: assigning a whole PayloadResult{} costs more than the kernel's answer)
+        p.payload.tier = false;
+        p.payload.limit = PayloadLimit::element;
+        p.payload.reason.clear();
+        p.payload.at_max.reset();
         p.payload.status = code == kernel::kOk ? PayloadStatus::ok
                            : code == kernel::kInfeasible ? PayloadStatus::infeasible
                                                          : PayloadStatus::unbounded;
