@@ -155,7 +155,8 @@ struct Design {
 struct Uniform {
   bool pitch = false;     // fixed_angle with one pitch angle
   bool friction = false;  // one friction angle
-  V sin_phi, cos_phi, tan_phi, sin_f, cos_f, tan_f;
+  bool normal = false;     // and one mu1: eq 51's N / W is one number too
+  V sin_phi, cos_phi, tan_phi, sin_f, cos_f, tan_f, normal_per_load;
 };
 
 HWY_INLINE Uniform MakeUniform(D d, const Options& opt, const double* const* in) {
@@ -167,6 +168,11 @@ HWY_INLINE Uniform MakeUniform(D d, const Options& opt, const double* const* in)
     u.sin_phi = hn::Sin(d, pitch);
     u.cos_phi = hn::Cos(d, pitch);
     u.tan_phi = hn::Div(u.sin_phi, u.cos_phi);
+    u.normal = (opt.uniform >> kMuDrive & 1u) != 0;
+    if (u.normal) {
+      const V mu1 = hn::Set(d, in[kMuDrive][0]);
+      u.normal_per_load = hn::Div(hn::Mul(mu1, u.sin_phi), hn::Sub(u.cos_phi, hn::Mul(mu1, u.sin_phi)));
+    }
   }
   if (u.friction) {
     const V phi_f = hn::Set(d, in[kFrictionAngle][0]);
@@ -251,8 +257,8 @@ HWY_INLINE Design Prepare(D d, const Options& opt, const Uniform& u, const doubl
   } else {
     g.mass_drive = Load(d, opt, in, kDriveMass, i);
   }
-  const V den = hn::Sub(g.cos_phi, hn::Mul(g.mu1, g.sin_phi));
-  g.normal_per_load = hn::Div(hn::Mul(g.mu1, g.sin_phi), den);
+  g.normal_per_load = u.normal ? u.normal_per_load
+                               : hn::Div(hn::Mul(g.mu1, g.sin_phi), hn::Sub(g.cos_phi, hn::Mul(g.mu1, g.sin_phi)));
   g.share_blade = hn::Mul(g.elements, area_blade);
   g.share_top = hn::Mul(g.elements, area_ballast);
   g.element_mass = hn::Mul(Load(d, opt, in, kDensity, i), volume);
