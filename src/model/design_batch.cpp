@@ -433,19 +433,24 @@ void check_batch(const DesignBatch& batch, std::size_t first, std::size_t count,
         to[c] = !columns[c] ? nullptr : direct ? columns[c] + b0 : l[2 + c];
       const kernel::CheckLanes res{l[0], l[1], to[0], to[1], to[2], to[3], to[4], to[5], to[6]};
       kernel::check_lanes(plan.options, in.pointers, padded, res);
-      for (std::size_t j = 0; j < n; ++j) {
-        if (!in.valid[j] || static_cast<int>(res.code[j]) == kernel::kUndecided) {
-          check_scalar(batch, first + b0 + j, v, s, p);
-          put_check(out, b0 + j, p);
-          ++local.scalar;
-          continue;
-        }
-        ++local.kernel;
-        out.state[b0 + j] = res.fails[j] != 0 ? 1 : 0;
-        if (!direct)
-          for (std::size_t c = 0; c < kColumns; ++c)
-            if (columns[c]) columns[c][b0 + j] = to[c][j];
-      }
+      // Every design's kernel answer in straight (vectorisable) loops, then the scalar path over those the
+      // kernel left undecided or whose keys are out of range.
+      unsigned char* state = out.state + b0;
+      for (std::size_t j = 0; j < n; ++j) state[j] = res.fails[j] != 0 ? 1 : 0;
+      if (!direct)
+        for (std::size_t c = 0; c < kColumns; ++c)
+          if (columns[c]) std::copy(to[c], to[c] + n, columns[c] + b0);
+      std::size_t scalar = 0;
+      for (std::size_t j = 0; j < n; ++j)
+        scalar += (!in.valid[j]) | (res.code[j] == static_cast<double>(kernel::kUndecided));
+      if (scalar)
+        for (std::size_t j = 0; j < n; ++j)
+          if (!in.valid[j] || res.code[j] == static_cast<double>(kernel::kUndecided)) {
+            check_scalar(batch, first + b0 + j, v, s, p);
+            put_check(out, b0 + j, p);
+          }
+      local.scalar += scalar;
+      local.kernel += n - scalar;
     }
   }
   if (stats) {
