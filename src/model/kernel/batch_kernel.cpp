@@ -74,7 +74,23 @@ HWY_INLINE Segment SegmentArea(D d, V R, V depth) {
 //   [m00 0 m02; 0 0 m12; m02 m12 m22]  (eq 60's pattern)
 // by Eigen's computeDirect (SelfAdjointEigenSolver.h), operation for operation; the terms in m(1,0) = 0 that
 // it adds are exact zeros and left out.
-HWY_INLINE void Eigen3(D d, V m00, V m02, V m12, V m22, V& lmin, V& lmax, V* spread = nullptr) {
+// What the eigenvalues' sensitivity (`spread` below) is made of, kept so that it can be worked out later
+// for the one point where it is read.
+struct EigenAux {
+  V q, a_over_3, rho, scale;
+};
+
+// The closed form loses digits as two eigenvalues meet: q = a^3 - b^2 cancels, and theta moves by about
+// eps a^1.5 / sqrt(q). The spread is that sensitivity in units of eps (of the unscaled tensor).
+HWY_INLINE V SpreadOf(D d, const EigenAux& x) {
+  const V sq = hn::Sqrt(x.q);
+  const V a15 = hn::Mul(x.a_over_3, x.rho);
+  return hn::Mul(x.scale, hn::Add(hn::Set(d, 4.0), hn::IfThenElse(hn::Gt(sq, hn::Zero(d)), hn::Div(a15, sq),
+                                                                  hn::Set(d, kInf))));
+}
+
+HWY_INLINE void Eigen3(D d, V m00, V m02, V m12, V m22, V& lmin, V& lmax, V* spread = nullptr,
+                       EigenAux* aux = nullptr) {
   const V zero = hn::Zero(d);
   const V shift = hn::Mul(hn::Add(m00, m22), hn::Set(d, 1.0 / 3.0));  // trace / 3 (m11 = 0), an ulp apart
   V a00 = hn::Sub(m00, shift), a11 = hn::Neg(shift), a22 = hn::Sub(m22, shift), a20 = m02, a21 = m12;
@@ -125,13 +141,8 @@ HWY_INLINE void Eigen3(D d, V m00, V m02, V m12, V m22, V& lmin, V& lmax, V* spr
   const V r2 = hn::Add(c2_over_3, hn::Mul(hn::Mul(hn::Set(d, 2.0), rho), cos_theta));
   lmin = hn::Add(hn::Mul(r0, pow2), shift);
   lmax = hn::Add(hn::Mul(r2, pow2), shift);
-  // The closed form loses digits as two eigenvalues meet: q = a^3 - b^2 cancels, and theta moves by about
-  // eps a^1.5 / sqrt(q). `spread` is that sensitivity in units of eps (of the unscaled tensor).
-  if (spread) {
-    const V sq = hn::Sqrt(q);
-    const V a15 = hn::Mul(a_over_3, rho);
-    *spread = hn::Mul(scale, hn::Add(hn::Set(d, 4.0), hn::IfThenElse(hn::Gt(sq, zero), hn::Div(a15, sq), hn::Set(d, kInf))));
-  }
+  if (aux) *aux = {q, a_over_3, rho, scale};
+  if (spread) *spread = SpreadOf(d, {q, a_over_3, rho, scale});
 }
 
 // Input k at designs [i, i + lanes): an input that holds one value for the call (Options::uniform) is read
@@ -348,13 +359,29 @@ HWY_INLINE Margin MarginOf(D d, const Design& g, V lmin, V lmax, V spread) {
   return m;
 }
 
-// with_noise: also the margin's rounding estimate (a square root and a division more: only where read).
-template <bool with_noise = false>
-HWY_INLINE Margin MarginAtPayload(D d, const Design& g, V payload) {
+// The margin at a payload and what its spread is made of (the noise itself is left out: see Held).
+HWY_INLINE Margin MarginAtPayload(D d, const Design& g, V payload, EigenAux& aux) {
   const Tensor t = TensorAtLoad(d, g, DriveLoad(d, g, payload));
-  V lmin, lmax, spread = hn::Zero(d);
-  Eigen3(d, t.m00, t.m02, t.m12, t.m22, lmin, lmax, with_noise ? &spread : nullptr);
-  return MarginOf(d, g, lmin, lmax, spread);
+  V lmin, lmax;
+  Eigen3(d, t.m00, t.m02, t.m12, t.m22, lmin, lmax, nullptr, &aux);
+  return MarginOf(d, g, lmin, lmax, hn::Zero(d));
+}
+
+// The search's holding end as evaluated, so that the answer's U and noise need no evaluation more: they
+// are the same bits MarginAtPayload<true> gives at that payload.
+struct Held {
+  V tau_max, strength, sigma_ms, terms;
+  EigenAux aux;
+};
+HWY_INLINE Held HeldOf(const Margin& m, const EigenAux& aux) { return {m.tau_max, m.strength, m.sigma_ms, m.terms, aux}; }
+HWY_INLINE EigenAux Select(M take, const EigenAux& x, const EigenAux& y) {
+  return {hn::IfThenElse(take, x.q, y.q), hn::IfThenElse(take, x.a_over_3, y.a_over_3),
+          hn::IfThenElse(take, x.rho, y.rho), hn::IfThenElse(take, x.scale, y.scale)};
+}
+HWY_INLINE Held Select(M take, const Held& x, const Held& y) {
+  return {hn::IfThenElse(take, x.tau_max, y.tau_max), hn::IfThenElse(take, x.strength, y.strength),
+          hn::IfThenElse(take, x.sigma_ms, y.sigma_ms), hn::IfThenElse(take, x.terms, y.terms),
+          Select(take, x.aux, y.aux)};
 }
 
 // utilization (stress.cpp): tau_max / strength, +inf when the strength is not positive.
@@ -390,7 +417,8 @@ void PayloadKernel(const Options& opt, const double* const* in, std::size_t n, c
     const V slope_margin = hn::Sub(hn::Mul(form_a, smax), hn::Mul(form_b, smin));
     const V slope_size = hn::Add(hn::Abs(hn::Mul(form_a, smax)), hn::Abs(hn::Mul(form_b, smin)));
     V l0min, l0max, spread0;
-    Eigen3(d, t0.m00, t0.m02, t0.m12, t0.m22, l0min, l0max, &spread0);
+    EigenAux aux0;
+    Eigen3(d, t0.m00, t0.m02, t0.m12, t0.m22, l0min, l0max, &spread0, &aux0);
     const Margin f0 = MarginOf(d, g, l0min, l0max, spread0);
     undecided = hn::Or(undecided, hn::Not(Finite(d, f0.value)));
     undecided = hn::Or(undecided, hn::Le(hn::Abs(f0.value), hn::Max(hn::Mul(band, f0.terms), hn::Mul(hn::Set(d, 4.0), f0.noise))));
@@ -406,12 +434,14 @@ void PayloadKernel(const Options& opt, const double* const* in, std::size_t n, c
     // the first trial for the failing end. If rounding made f(0.999 m0) fail, [0, 0.999 m0] is the bracket.
     const V m0 = hn::Mul(hn::Set(d, 0.999), hn::Div(hn::Neg(f0.value), hn::IfThenElse(active, slope_margin, one)));
     const V start = hn::IfThenElse(hn::And(active, hn::And(Finite(d, m0), hn::Gt(m0, zero))), m0, zero);
-    const Margin fs = MarginAtPayload(d, g, start);
+    EigenAux aux_s, aux_h;
+    const Margin fs = MarginAtPayload(d, g, start, aux_s);
     const M start_holds = hn::And(hn::Gt(start, zero), hn::Lt(fs.value, zero));
     V lo = hn::IfThenElse(start_holds, start, zero);
     V flo = hn::IfThenElse(start_holds, fs.value, f0.value);
     V hi = hn::IfThenElse(start_holds, hn::Mul(start, hn::Set(d, 1.25)), hn::IfThenElse(hn::Gt(start, zero), start, one));
-    Margin fh = MarginAtPayload(d, g, hi);
+    Held held = Select(start_holds, HeldOf(fs, aux_s), HeldOf(f0, aux0));
+    Margin fh = MarginAtPayload(d, g, hi, aux_h);
     fh.value = hn::IfThenElse(hn::AndNot(start_holds, hn::Gt(start, zero)), fs.value, fh.value);
     evaluations = hn::Add(evaluations, hn::IfThenElseZero(active, hn::Set(d, 2.0)));
     undecided = hn::Or(undecided, hn::And(active, hn::Not(Finite(d, fs.value))));
@@ -425,15 +455,22 @@ void PayloadKernel(const Options& opt, const double* const* in, std::size_t n, c
       if (hn::AllFalse(d, grow)) break;
       lo = hn::IfThenElse(grow, hi, lo);
       flo = hn::IfThenElse(grow, fh.value, flo);
+      held = Select(grow, HeldOf(fh, aux_h), held);
       hi = hn::IfThenElse(grow, hn::Mul(hi, hn::Set(d, 4.0)), hi);
       // Above 1e15 kg the scalar search says unbounded; near it, the scalar path decides.
       const M top = hn::And(grow, hn::Gt(hi, hn::Set(d, 1e14)));
       undecided = hn::Or(undecided, top);
       active = hn::AndNot(top, active);
-      const Margin f = MarginAtPayload(d, g, hi);
+      EigenAux aux_f;
+      const Margin f = MarginAtPayload(d, g, hi, aux_f);
       const M grown = hn::AndNot(top, grow);
       evaluations = hn::Add(evaluations, hn::IfThenElseZero(grown, one));
       fh.value = hn::IfThenElse(grown, f.value, fh.value);
+      fh.tau_max = hn::IfThenElse(grown, f.tau_max, fh.tau_max);
+      fh.strength = hn::IfThenElse(grown, f.strength, fh.strength);
+      fh.sigma_ms = hn::IfThenElse(grown, f.sigma_ms, fh.sigma_ms);
+      fh.terms = hn::IfThenElse(grown, f.terms, fh.terms);
+      aux_h = Select(grown, aux_f, aux_h);
       if (it > kCap) {
         undecided = hn::Or(undecided, active);
         active = hn::And(active, hn::Not(active));
@@ -475,7 +512,8 @@ void PayloadKernel(const Options& opt, const double* const* in, std::size_t n, c
       const V nudge = hn::Mul(half, tol);
       x = hn::Max(x, hn::Add(a, nudge));
       x = hn::Min(x, hn::Sub(b, nudge));
-      const Margin f = MarginAtPayload(d, g, x);
+      EigenAux aux_f;
+      const Margin f = MarginAtPayload(d, g, x, aux_f);
       evaluations = hn::Add(evaluations, hn::IfThenElseZero(active, one));
       undecided = hn::Or(undecided, hn::And(active, hn::Not(Finite(d, f.value))));
       active = hn::AndNot(undecided, active);
@@ -493,11 +531,20 @@ void PayloadKernel(const Options& opt, const double* const* in, std::size_t n, c
       fb = hn::IfThenElse(fails, f.value, fb);
       a = hn::IfThenElse(holds, x, a);
       fa = hn::IfThenElse(holds, f.value, fa);
+      held = Select(holds, HeldOf(f, aux_f), held);
       side = hn::IfThenElse(fails, one, hn::IfThenElse(holds, hn::Neg(one), side));
     }
     const M found = hn::Not(hn::Or(hn::Or(undecided, infeasible), unbounded));
     const V m_star = hn::IfThenElseZero(found, a);
-    const Margin at = MarginAtPayload<true>(d, g, m_star);
+    // The margin at m* = a as evaluated when a moved there, its noise worked out now (MarginOf's formula).
+    Margin at;
+    at.value = zero;
+    at.tau_max = held.tau_max;
+    at.strength = held.strength;
+    at.sigma_ms = held.sigma_ms;
+    at.terms = held.terms;
+    at.noise = hn::Mul(hn::Set(d, kNoise),
+                       hn::Add(held.terms, hn::Mul(hn::Add(hn::Set(d, 1.0), hn::Abs(g.slope)), SpreadOf(d, held.aux))));
     const V u = Utilization(d, at);
     undecided = hn::Or(undecided, hn::And(found, hn::Not(StrengthWellConditioned(d, g, at))));
     // Where rounding moves the root: a margin that rounds by kNoise ulps of its terms, over its slope at the
