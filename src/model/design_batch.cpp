@@ -214,8 +214,13 @@ struct BlockInputs {
         x[0] = plan.base[k];  // the kernel reads a uniform input from element 0 only
       } else {
         const double* src = batch.values[static_cast<std::size_t>(plan.source[k])] + first;
-        std::copy(src, src + n, x);
-        std::fill(x + n, x + padded, src[n - 1]);
+        if (padded == n) {
+          pointers[k] = src;  // a whole block: the kernel reads the key's own array
+        } else {
+          std::copy(src, src + n, x);
+          std::fill(x + n, x + padded, src[n - 1]);
+          pointers[k] = x;
+        }
       }
     }
     std::fill(valid.get(), valid.get() + n, 1);
