@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <memory>
+#include <utility>
 #include <vector>
 
 #include "model/kernel/batch_kernel.hpp"
@@ -158,6 +160,8 @@ KernelPlan kernel_plan(const DesignBatch& batch) {
     if (input == -1) return plan;  // a key the kernel does not know (the drawbar pull turns the tier on)
     if (input >= 0) plan.source[input] = static_cast<int>(k);
   }
+  for (int k = 0; k < kInputs; ++k)
+    if (plan.source[k] < 0) plan.options.uniform |= 1u << k;
   plan.usable = true;
   return plan;
 }
@@ -166,40 +170,73 @@ KernelPlan kernel_plan(const DesignBatch& batch) {
 constexpr std::size_t kBlock = 512;
 static_assert(kBlock % kernel::kBlockMultiple == 0);
 
-// One block's inputs as the kernel reads them, and which designs pass their keys' range checks.
-struct BlockInputs {
-  std::vector<double> values[kernel::kInputs];
-  std::vector<char> valid;
-  const double* pointers[kernel::kInputs];
-  BlockInputs() {
-    for (int k = 0; k < kernel::kInputs; ++k) {
-      values[k].resize(kBlock);
-      pointers[k] = values[k].data();
-    }
-    valid.resize(kBlock);
+// Marks valid[j] = 0 where src[j] fails its key's range check (keys.cpp in_range, and finite): the range's
+// test chosen once per key, not per value.
+template <class InRange>
+void mark_out_of_range(const double* src, std::size_t n, char* valid, InRange in_range_of) {
+  for (std::size_t j = 0; j < n; ++j)
+    if (!(std::isfinite(src[j]) && in_range_of(src[j]))) valid[j] = 0;
+}
+
+void mark_out_of_range(const KeySpec& spec, const double* src, std::size_t n, char* valid) {
+  switch (spec.range) {
+    case KeySpec::Range::positive: return mark_out_of_range(src, n, valid, [](double v) { return v > 0; });
+    case KeySpec::Range::non_negative: return mark_out_of_range(src, n, valid, [](double v) { return v >= 0; });
+    default: return mark_out_of_range(src, n, valid, [&spec](double v) { return in_range(spec, v); });
   }
+}
+
+// Rounds up to the kernel's block multiple.
+std::size_t padded_size(std::size_t n) {
+  return (n + kernel::kBlockMultiple - 1) / kernel::kBlockMultiple * kernel::kBlockMultiple;
+}
+
+// One block's inputs as the kernel reads them, and which designs pass their keys' range checks. The arrays
+// hold min(kBlock, the call's padded size) designs, left uninitialised until filled.
+struct BlockInputs {
+  std::size_t capacity;
+  std::unique_ptr<double[]> storage;
+  std::unique_ptr<char[]> valid;
+  const double* pointers[kernel::kInputs];
+  explicit BlockInputs(std::size_t count)
+      : capacity(std::min(kBlock, padded_size(count))),
+        storage(new double[kernel::kInputs * capacity]),
+        valid(new char[capacity]) {
+    for (int k = 0; k < kernel::kInputs; ++k) pointers[k] = storage.get() + static_cast<std::size_t>(k) * capacity;
+  }
+  double* values(int k) { return storage.get() + static_cast<std::size_t>(k) * capacity; }
   // Designs [first, first + n) of the batch; returns n rounded up to kBlockMultiple (padded with the last).
   std::size_t fill(const DesignBatch& batch, const KernelPlan& plan, std::size_t first, std::size_t n) {
-    const std::size_t padded = (n + kernel::kBlockMultiple - 1) / kernel::kBlockMultiple * kernel::kBlockMultiple;
+    const std::size_t padded = padded_size(n);
     for (int k = 0; k < kernel::kInputs; ++k) {
-      double* x = values[k].data();
+      double* x = values(k);
       if (plan.source[k] < 0) {
-        std::fill(x, x + padded, plan.base[k]);
+        x[0] = plan.base[k];  // the kernel reads a uniform input from element 0 only
       } else {
         const double* src = batch.values[static_cast<std::size_t>(plan.source[k])] + first;
-        std::copy(src, src + n, x);
-        std::fill(x + n, x + padded, src[n - 1]);
+        if (padded == n) {
+          pointers[k] = src;  // a whole block: the kernel reads the key's own array
+        } else {
+          std::copy(src, src + n, x);
+          std::fill(x + n, x + padded, src[n - 1]);
+          pointers[k] = x;
+        }
       }
     }
-    std::fill(valid.begin(), valid.begin() + static_cast<std::ptrdiff_t>(n), 1);
-    for (std::size_t k = 0; k < batch.keys.size(); ++k) {
-      const KeySpec& spec = batch.keys[k].spec();
-      const double* src = batch.values[k] + first;
-      for (std::size_t j = 0; j < n; ++j)
-        if (!(std::isfinite(src[j]) && in_range(spec, src[j]))) valid[j] = 0;
-    }
+    std::fill(valid.get(), valid.get() + n, 1);
+    for (std::size_t k = 0; k < batch.keys.size(); ++k)
+      mark_out_of_range(batch.keys[k].spec(), batch.values[k] + first, n, valid.get());
     return padded;
   }
+};
+
+// Scratch lanes for `columns` outputs of one block (uninitialised).
+struct Lanes {
+  std::size_t capacity;
+  std::unique_ptr<double[]> storage;
+  Lanes(std::size_t columns, std::size_t count)
+      : capacity(std::min(kBlock, padded_size(count))), storage(new double[columns * capacity]) {}
+  double* operator[](std::size_t c) const { return storage.get() + c * capacity; }
 };
 
 }  // namespace
@@ -216,10 +253,9 @@ void payload_batch(const DesignBatch& batch, std::size_t first, std::size_t coun
     for (std::size_t i = 0; i < count; ++i) payload_scalar(batch, first + i, v, s, out[i]);
     local.scalar = count;
   } else {
-    BlockInputs in;
-    std::vector<double> lanes(4 * kBlock);
-    const kernel::PayloadLanes res{lanes.data(), lanes.data() + kBlock, lanes.data() + 2 * kBlock,
-                                   lanes.data() + 3 * kBlock};
+    BlockInputs in(count);
+    const Lanes l(4, count);
+    const kernel::PayloadLanes res{l[0], l[1], l[2], l[3]};
     for (std::size_t b0 = 0; b0 < count; b0 += kBlock) {
       const std::size_t n = std::min(kBlock, count - b0);
       const std::size_t padded = in.fill(batch, plan, first + b0, n);
@@ -235,7 +271,11 @@ void payload_batch(const DesignBatch& batch, std::size_t first, std::size_t coun
         ++local.kernel;
         p.invalid = false;
         p.message.clear();
-        p.payload = PayloadResult{};
+        // (field by field: assigning a whole PayloadResult{} costs more than the kernel's answer)
+        p.payload.tier = false;
+        p.payload.limit = PayloadLimit::element;
+        p.payload.reason.clear();
+        p.payload.at_max.reset();
         p.payload.status = code == kernel::kOk ? PayloadStatus::ok
                            : code == kernel::kInfeasible ? PayloadStatus::infeasible
                                                          : PayloadStatus::unbounded;
@@ -260,11 +300,9 @@ void check_batch(const DesignBatch& batch, std::size_t first, std::size_t count,
     for (std::size_t i = 0; i < count; ++i) check_scalar(batch, first + i, v, s, out[i]);
     local.scalar = count;
   } else {
-    BlockInputs in;
-    std::vector<double> lanes(9 * kBlock);
-    double* l = lanes.data();
-    const kernel::CheckLanes res{l, l + kBlock, l + 2 * kBlock, l + 3 * kBlock, l + 4 * kBlock,
-                                 l + 5 * kBlock, l + 6 * kBlock, l + 7 * kBlock, l + 8 * kBlock};
+    BlockInputs in(count);
+    const Lanes l(9, count);
+    const kernel::CheckLanes res{l[0], l[1], l[2], l[3], l[4], l[5], l[6], l[7], l[8]};
     for (std::size_t b0 = 0; b0 < count; b0 += kBlock) {
       const std::size_t n = std::min(kBlock, count - b0);
       const std::size_t padded = in.fill(batch, plan, first + b0, n);
@@ -288,6 +326,136 @@ void check_batch(const DesignBatch& batch, std::size_t first, std::size_t count,
         p.normal_force = res.normal_force[j];
         p.motor_torque = res.motor_torque[j];
       }
+    }
+  }
+  if (stats) {
+    stats->kernel += local.kernel;
+    stats->scalar += local.scalar;
+  }
+}
+
+namespace {
+
+void put_payload(const PayloadColumns& out, std::size_t j, PayloadPoint& p) {
+  out.state[j] = p.invalid ? kInvalidState : static_cast<unsigned char>(p.payload.status);
+  if (out.max_payload) out.max_payload[j] = p.payload.max_payload;
+  if (out.utilization) out.utilization[j] = p.payload.utilization_at_max;
+  if (out.evaluations) out.evaluations[j] = p.payload.evaluations;
+  if (p.invalid && out.messages) out.messages->emplace_back(j, std::move(p.message));
+}
+
+void put_check(const CheckColumns& out, std::size_t j, CheckPoint& p) {
+  out.state[j] = p.invalid ? kInvalidState : static_cast<unsigned char>(p.fails ? 1 : 0);
+  const std::pair<double*, double> fields[] = {
+      {out.utilization, p.utilization},   {out.tau_max, p.tau_max},           {out.strength, p.strength},
+      {out.sigma_at_max_shear, p.sigma_at_max_shear}, {out.drive_mass, p.drive_mass},
+      {out.normal_force, p.normal_force}, {out.motor_torque, p.motor_torque}};
+  for (const auto& [column, x] : fields)
+    if (column) column[j] = x;
+  if (p.invalid && out.messages) out.messages->emplace_back(j, std::move(p.message));
+}
+
+}  // namespace
+
+void payload_batch(const DesignBatch& batch, std::size_t first, std::size_t count, const PayloadColumns& out,
+                   BatchStats* stats) {
+  Vehicle v;
+  Substrate s;
+  PayloadPoint p;
+  BatchStats local;
+  const KernelPlan plan = kernel_plan(batch);
+  if (!plan.usable) {
+    for (std::size_t j = 0; j < count; ++j) {
+      payload_scalar(batch, first + j, v, s, p);
+      put_payload(out, j, p);
+    }
+    local.scalar = count;
+  } else {
+    BlockInputs in(count);
+    const Lanes l(4, count);
+    for (std::size_t b0 = 0; b0 < count; b0 += kBlock) {
+      const std::size_t n = std::min(kBlock, count - b0);
+      const std::size_t padded = in.fill(batch, plan, first + b0, n);
+      // A whole block goes straight into the caller's arrays; a padded one through the scratch lanes.
+      const bool direct = padded == n;
+      const kernel::PayloadLanes res{l[0], direct && out.max_payload ? out.max_payload + b0 : l[1],
+                                     direct && out.utilization ? out.utilization + b0 : l[2], l[3]};
+      kernel::payload_lanes(plan.options, in.pointers, padded, res);
+      for (std::size_t j = 0; j < n; ++j) {
+        const int code = static_cast<int>(res.code[j]);
+        if (!in.valid[j] || code == kernel::kUndecided) {
+          payload_scalar(batch, first + b0 + j, v, s, p);
+          put_payload(out, b0 + j, p);
+          ++local.scalar;
+          continue;
+        }
+        ++local.kernel;
+        // (the kernel's max_payload is 0 where infeasible, +inf where unbounded)
+        out.state[b0 + j] = static_cast<unsigned char>(code == kernel::kOk           ? PayloadStatus::ok
+                                                       : code == kernel::kInfeasible ? PayloadStatus::infeasible
+                                                                                     : PayloadStatus::unbounded);
+        if (out.evaluations) out.evaluations[b0 + j] = static_cast<int>(res.evaluations[j]);
+        if (!direct) {
+          if (out.max_payload) out.max_payload[b0 + j] = res.max_payload[j];
+          if (out.utilization) out.utilization[b0 + j] = res.utilization[j];
+        }
+      }
+    }
+  }
+  if (stats) {
+    stats->kernel += local.kernel;
+    stats->scalar += local.scalar;
+  }
+}
+
+void check_batch(const DesignBatch& batch, std::size_t first, std::size_t count, const CheckColumns& out,
+                 BatchStats* stats) {
+  Vehicle v;
+  Substrate s;
+  CheckPoint p;
+  BatchStats local;
+  const KernelPlan plan = kernel_plan(batch);
+  if (!plan.usable) {
+    for (std::size_t j = 0; j < count; ++j) {
+      check_scalar(batch, first + j, v, s, p);
+      put_check(out, j, p);
+    }
+    local.scalar = count;
+  } else {
+    BlockInputs in(count);
+    double* const columns[] = {out.utilization, out.tau_max, out.strength, out.sigma_at_max_shear,
+                               out.drive_mass, out.normal_force, out.motor_torque};
+    constexpr std::size_t kColumns = std::size(columns);
+    const Lanes l(2 + kColumns, count);
+    for (std::size_t b0 = 0; b0 < count; b0 += kBlock) {
+      const std::size_t n = std::min(kBlock, count - b0);
+      const std::size_t padded = in.fill(batch, plan, first + b0, n);
+      // A whole block goes straight into the caller's arrays; a padded one through the scratch lanes. A
+      // column not asked for stays null, and the kernel does not store it.
+      const bool direct = padded == n;
+      double* to[kColumns];
+      for (std::size_t c = 0; c < kColumns; ++c)
+        to[c] = !columns[c] ? nullptr : direct ? columns[c] + b0 : l[2 + c];
+      const kernel::CheckLanes res{l[0], l[1], to[0], to[1], to[2], to[3], to[4], to[5], to[6]};
+      kernel::check_lanes(plan.options, in.pointers, padded, res);
+      // Every design's kernel answer in straight (vectorisable) loops, then the scalar path over those the
+      // kernel left undecided or whose keys are out of range.
+      unsigned char* state = out.state + b0;
+      for (std::size_t j = 0; j < n; ++j) state[j] = res.fails[j] != 0 ? 1 : 0;
+      if (!direct)
+        for (std::size_t c = 0; c < kColumns; ++c)
+          if (columns[c]) std::copy(to[c], to[c] + n, columns[c] + b0);
+      std::size_t scalar = 0;
+      for (std::size_t j = 0; j < n; ++j)
+        scalar += (!in.valid[j]) | (res.code[j] == static_cast<double>(kernel::kUndecided));
+      if (scalar)
+        for (std::size_t j = 0; j < n; ++j)
+          if (!in.valid[j] || res.code[j] == static_cast<double>(kernel::kUndecided)) {
+            check_scalar(batch, first + b0 + j, v, s, p);
+            put_check(out, b0 + j, p);
+          }
+      local.scalar += scalar;
+      local.kernel += n - scalar;
     }
   }
   if (stats) {
