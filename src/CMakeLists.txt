@@ -38,11 +38,14 @@ screwprop_area(model
 # reference's roundings (docs/performance.md).
 target_include_directories(screwprop_model PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set_source_files_properties(model/kernel/batch_kernel.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
-# Sanitizer builds compile the kernel for the baseline target only: five SIMD targets under ASan take clang a
-# quarter of an hour and gigabytes for this one file, and the release build tests every target anyway.
-option(SCREWPROP_SIMD_STATIC_ONLY "compile the batch kernel for the baseline SIMD target only (sanitizer builds)" OFF)
-if(SCREWPROP_SIMD_STATIC_ONLY)
+# Sanitizer builds (the asan and fuzz presets) compile the kernel for the baseline SIMD target only and without
+# instrumentation: under ASan + UBSan clang spends over a quarter of an hour and gigabytes on this one file of
+# inlined SIMD lanes. The release build tests the kernel on every target against the scalar path, which the
+# sanitizer builds do instrument (docs/performance.md).
+option(SCREWPROP_SANITIZER_BUILD "batch kernel: baseline SIMD target only, not instrumented (sanitizer presets)" OFF)
+if(SCREWPROP_SANITIZER_BUILD)
   set_property(SOURCE model/kernel/batch_kernel.cpp APPEND PROPERTY COMPILE_DEFINITIONS HWY_COMPILE_ONLY_STATIC=1)
+  set_property(SOURCE model/kernel/batch_kernel.cpp APPEND PROPERTY COMPILE_OPTIONS -fno-sanitize=all)
 endif()
 screwprop_area(optimize
   SOURCES optimize/solver.cpp optimize/ipopt_solver.cpp optimize/nlopt_solver.cpp optimize/design_problem.cpp
