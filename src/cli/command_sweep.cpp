@@ -1,14 +1,7 @@
 // `screwprop sweep`: a CSV grid of maximum payload per substrate.
 #include <fmt/format.h>
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstring>
 #include <filesystem>
-#include <stdexcept>
 #include <string>
 #include <iostream>
 
@@ -19,71 +12,6 @@
 #include "screwprop/io/atomic_file.hpp"
 
 namespace screwprop::cli {
-
-namespace {
-
-// A CSV written as its rows come, through a temporary file beside `path` renamed over it at the end
-// (io/atomic_file.hpp's discipline: a failure or a kill leaves no half file under the name).
-class StreamingFile {
- public:
-  explicit StreamingFile(std::string path) : path_(std::move(path)) {
-    const std::filesystem::path target(path_);
-    if (target.has_parent_path()) std::filesystem::create_directories(target.parent_path());
-    tmp_ = path_ + ".tmp.XXXXXX";
-    fd_ = ::mkstemp(tmp_.data());
-    if (fd_ < 0) throw std::runtime_error("cannot create a temporary file beside " + path_ + ": " + std::strerror(errno));
-    buffer_.reserve(kFlushAt + 4096);
-  }
-  StreamingFile(const StreamingFile&) = delete;
-  StreamingFile& operator=(const StreamingFile&) = delete;
-  ~StreamingFile() {
-    if (fd_ >= 0) {
-      ::close(fd_);
-      ::unlink(tmp_.c_str());
-    }
-  }
-  std::string& buffer() { return buffer_; }
-  void maybe_flush() {
-    if (buffer_.size() >= kFlushAt) flush();
-  }
-  // Writes the rest, syncs and renames into place.
-  void commit() {
-    flush();
-    ::fchmod(fd_, 0644);
-    const int fd = fd_;
-    fd_ = -1;
-    if (::fsync(fd) != 0 || ::close(fd) != 0) {
-      ::unlink(tmp_.c_str());
-      throw std::runtime_error("cannot flush " + path_ + ": " + std::strerror(errno));
-    }
-    if (::rename(tmp_.c_str(), path_.c_str()) != 0) {
-      const std::string why = std::strerror(errno);
-      ::unlink(tmp_.c_str());
-      throw std::runtime_error("cannot rename into " + path_ + ": " + why);
-    }
-  }
-
- private:
-  static constexpr std::size_t kFlushAt = 1 << 20;
-  void flush() {
-    const char* data = buffer_.data();
-    std::size_t left = buffer_.size();
-    while (left > 0) {
-      const ssize_t n = ::write(fd_, data, left);
-      if (n < 0) {
-        if (errno == EINTR) continue;
-        throw std::runtime_error("cannot write " + path_ + ": " + std::strerror(errno));
-      }
-      data += n;
-      left -= static_cast<std::size_t>(n);
-    }
-    buffer_.clear();
-  }
-  std::string path_, tmp_, buffer_;
-  int fd_ = -1;
-};
-
-}  // namespace
 
 int run_sweep(const CommonArgs& args, const SweepArgs& sweep) {
   const Problem p = load_problem(args.problem, args.sets);
@@ -102,14 +30,17 @@ int run_sweep(const CommonArgs& args, const SweepArgs& sweep) {
   Table t(header);
   for (const auto& s : subs) {
     const std::string file = (std::filesystem::path(sweep.out) / (s.name + ".csv")).string();
-    // Rows go to the file as the chunks come: memory of a few chunks, whatever the grid (issue 12).
-    StreamingFile csv(file);
-    csv.buffer() = sweep_csv_header(x, y, tier);
+    // Rows go to the file as the chunks come (through a temporary file renamed at the end, io/atomic_file.hpp):
+    // memory of a few chunks, whatever the grid.
+    AtomicFileWriter csv(file);
+    csv.append(sweep_csv_header(x, y, tier));
+    std::string line;
     const SweepSummary sum = stream_sweep(
         p.vehicle, s, x, y,
         [&](const SweepPoint& pt) {
-          append_sweep_csv_row(csv.buffer(), x, y, pt, tier);
-          csv.maybe_flush();
+          line.clear();
+          append_sweep_csv_row(line, x, y, pt, tier);
+          csv.append(line);
         },
         sweep.threads);
     csv.commit();

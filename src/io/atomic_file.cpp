@@ -66,18 +66,22 @@ void AtomicFileWriter::append(std::string_view text) {
   if (buffer_.size() >= (1 << 20)) flush();
 }
 
-void AtomicFileWriter::flush() {
-  const char* data = buffer_.data();
-  std::size_t left = buffer_.size();
+void write_all(int fd, std::string_view data, const std::string& path) {
+  const char* at = data.data();
+  std::size_t left = data.size();
   while (left > 0) {
-    const ssize_t n = ::write(fd_, data, left);
+    const ssize_t n = ::write(fd, at, left);
     if (n < 0) {
       if (errno == EINTR) continue;
-      throw std::runtime_error("cannot write " + path_ + ": " + std::strerror(errno));
+      throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
     }
-    data += n;
+    at += n;
     left -= static_cast<std::size_t>(n);
   }
+}
+
+void AtomicFileWriter::flush() {
+  write_all(fd_, buffer_, path_);
   buffer_.clear();
 }
 

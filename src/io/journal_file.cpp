@@ -1,5 +1,7 @@
 #include "screwprop/io/journal_file.hpp"
 
+#include "screwprop/io/atomic_file.hpp"
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -32,19 +34,7 @@ JournalWriter::~JournalWriter() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-void JournalWriter::append(std::string_view lines) {
-  const char* data = lines.data();
-  std::size_t left = lines.size();
-  while (left > 0) {
-    const ssize_t n = ::write(fd_, data, left);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      throw std::runtime_error("cannot write " + path_ + ": " + std::strerror(errno));
-    }
-    data += n;
-    left -= static_cast<std::size_t>(n);
-  }
-}
+void JournalWriter::append(std::string_view lines) { write_all(fd_, lines, path_); }
 
 void JournalWriter::sync() {
   if (fd_ >= 0 && ::fsync(fd_) != 0) throw std::runtime_error("cannot flush " + path_ + ": " + std::strerror(errno));

@@ -12,6 +12,9 @@ void write_file_atomic(const std::string& path, const std::string& content, bool
 /// The same, for a file written a piece at a time (a table of many rows, without all of it in memory): the
 /// pieces go to a temporary file beside `path`, and commit() renames it into place. A writer destroyed
 /// without commit() removes its temporary. Throws std::runtime_error naming the path.
+/// Writes all of `data` to `fd`, retrying short writes and EINTR; std::runtime_error naming `path` otherwise.
+void write_all(int fd, std::string_view data, const std::string& path);
+
 class AtomicFileWriter {
  public:
   explicit AtomicFileWriter(const std::string& path);
