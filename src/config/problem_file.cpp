@@ -93,19 +93,6 @@ std::vector<std::string> substrate_key_names() {
   return out;
 }
 
-// A --set value "Fx" (F a finite number): a factor of the value the document holds; nullopt for any other text.
-std::optional<double> override_factor(const std::string& value) {
-  if (value.size() < 2 || (value.back() != 'x' && value.back() != 'X')) return std::nullopt;
-  try {
-    std::size_t used = 0;
-    const double f = std::stod(value.substr(0, value.size() - 1), &used);
-    if (used != value.size() - 1 || !std::isfinite(f)) return std::nullopt;
-    return f;
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
-}
-
 // The text of `factor` times the value of numeric key `spec` that `node` holds: SI, every digit, rad for an
 // angle (a bare number there would be refused). `where` names the file for the error of a missing value.
 std::string scaled_value(const KeySpec& spec, const YAML::Node& node, double factor, const Origin& o,
@@ -157,7 +144,7 @@ SubstrateOverrides apply_overrides(YAML::Node root, const std::vector<std::strin
       }
       throw ConfigError(o.file + " (--set)", key, 0, unknown_message("unknown key", key, names));
     }
-    if (const auto factor = override_factor(value); factor && !optimize_key) {
+    if (const auto factor = parse_factor(value); factor && !optimize_key) {
       const KeySpec* spec = find_problem_key(key);
       if (!spec) throw ConfigError(o.file + " (--set " + key + ")", key, 0, "a factor (Fx) applies to numeric keys only");
       value = scaled_value(*spec, dotted_node(root, key), *factor, o, key, o.file + " (--set " + key + ")");
@@ -427,7 +414,7 @@ SubstrateFile load_substrate_file(const std::string& path, const std::vector<std
       if (std::find(allowed.begin(), allowed.end(), key) == allowed.end())
         throw ConfigError(path + " (--set)", shown, 0,
                           unknown_message("unknown substrate key", key, allowed, shown.substr(0, shown.size() - key.size())));
-      if (const auto factor = override_factor(value); factor && root.IsMap()) {
+      if (const auto factor = parse_factor(value); factor && root.IsMap()) {
         if (field == substrate_fields().end())
           throw ConfigError(where, shown, 0, "a factor (Fx) applies to numeric keys only");
         root[key] = scaled_value(field->spec, root[key], *factor, o, key, where);

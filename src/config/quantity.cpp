@@ -142,4 +142,29 @@ double parse_quantity(std::string_view text, const Dimension& expected) {
   return si;
 }
 
+bool is_factor_text(std::string_view text) { return !text.empty() && (text.back() == 'x' || text.back() == 'X'); }
+
+std::optional<double> parse_factor(std::string_view text) {
+  if (!is_factor_text(text)) return std::nullopt;
+  const std::string number(text.substr(0, text.size() - 1));
+  try {
+    std::size_t used = 0;
+    const double f = std::stod(number, &used);
+    if (used != number.size() || !std::isfinite(f)) return std::nullopt;
+    return f;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+int parse_axis_count(const std::string& text) {
+  try {
+    std::size_t used = 0;
+    const int n = std::stoi(text, &used);
+    return used == text.size() ? n : 0;
+  } catch (const std::exception&) {
+    return 0;
+  }
+}
+
 }  // namespace screwprop

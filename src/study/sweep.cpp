@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "screwprop/config/problem_file.hpp"
+#include "screwprop/config/quantity.hpp"
 #include "screwprop/model/check.hpp"
 #include "screwprop/model/units.hpp"
 #include "screwprop/study/design_points.hpp"
@@ -72,29 +73,16 @@ SweepAxis parse_axis(const std::string& text, const Vehicle& base, const std::st
     return fail(axis.key, fmt::format("does not hold under model.pitch_mode = {}; set the other pitch mode",
                                       option_name(base.options.pitch_mode)));
   const double base_value = get_value(base, axis.key);
-  auto bound = [&](std::string s) {
-    if (!s.empty() && (s.back() == 'x' || s.back() == 'X')) {
-      s.pop_back();
-      try {
-        std::size_t used = 0;
-        const double f = std::stod(s, &used);
-        if (used != s.size() || !std::isfinite(f)) throw std::invalid_argument(s);
-        return f * base_value;
-      } catch (const std::exception&) {
-        fail(axis.key, fmt::format("'{}x' is not a factor of the file's value", s));
-      }
+  auto bound = [&](const std::string& s) {
+    if (is_factor_text(s)) {
+      const auto f = parse_factor(s);
+      if (!f) fail(axis.key, fmt::format("'{}' is not a factor of the file's value", s));
+      return *f * base_value;
     }
     return parse_value(axis.key, s, option);
   };
   const double lo = bound(range.substr(0, c1)), hi = bound(range.substr(c1 + 1, c2 - c1 - 1));
-  int n = 0;
-  try {
-    std::size_t used = 0;
-    n = std::stoi(range.substr(c2 + 1), &used);
-    if (used != range.size() - c2 - 1) n = 0;
-  } catch (const std::exception&) {
-    n = 0;
-  }
+  const int n = parse_axis_count(range.substr(c2 + 1));
   if (n < 1 || n > 100000) return fail(axis.key, fmt::format("N in '{}' must be a whole number from 1 to 100000", range));
   if (n == 1 && lo != hi) return fail(axis.key, "with N = 1, LO and HI must be equal");
   for (int i = 0; i < n; ++i) {

@@ -49,25 +49,14 @@ TradeoffAxis parse_tradeoff_axis(const std::string& text, const Problem& p, cons
   const std::string range = text.substr(eq + 1);
   const auto c1 = range.find(':'), c2 = range.rfind(':');
   if (c1 == std::string::npos || c1 == c2) throw ConfigError(option, axis.key, 0, fmt::format("range '{}' is not LO:HI:N", range));
-  int n = 0;
-  try {
-    std::size_t used = 0;
-    n = std::stoi(range.substr(c2 + 1), &used);
-    if (used != range.size() - c2 - 1) n = 0;
-  } catch (const std::exception&) {
-  }
+  const int n = parse_axis_count(range.substr(c2 + 1));
   if (n < 2 || n > 10000) throw ConfigError(option, axis.key, 0, fmt::format("N in '{}' must be a whole number from 2 to 10000", range));
   // A bound: {value, is a factor}.
   auto bound = [&](std::string s) -> std::pair<double, bool> {
     while (!s.empty() && s.back() == ' ') s.pop_back();
-    if (!s.empty() && (s.back() == 'x' || s.back() == 'X')) {
+    if (is_factor_text(s)) {
       if (!kind->factor) throw ConfigError(option, axis.key, 0, "takes values with units, not a factor of the file's value");
-      try {
-        std::size_t used = 0;
-        const double f = std::stod(s.substr(0, s.size() - 1), &used);
-        if (used == s.size() - 1 && std::isfinite(f)) return {f, true};
-      } catch (const std::exception&) {
-      }
+      if (const auto f = parse_factor(s)) return {*f, true};
       throw ConfigError(option, axis.key, 0, fmt::format("'{}' is not a factor of the file's value", s));
     }
     try {
