@@ -67,12 +67,16 @@ void for_each_payload_chunk(const DesignBatch& batch, int threads,
   }
 }
 
+// Every chunk computed in place in the answer (not through for_each_payload_chunk's buffers and a copy), as
+// check_points does.
 std::vector<PayloadPoint> payload_points(const DesignBatch& batch, int threads, const std::atomic<bool>* cancel) {
   std::vector<PayloadPoint> out(batch.size);
-  for_each_payload_chunk(
-      batch, threads,
-      [&](std::size_t first, std::span<const PayloadPoint> pts) { std::move(pts.begin(), pts.end(), out.begin() + first); },
-      cancel);
+  const std::size_t chunks = (batch.size + kDesignChunk - 1) / kDesignChunk;
+  run_parallel(chunks, worker_count(threads, chunks), [&](std::size_t c) {
+    if (cancel && cancel->load()) throw std::runtime_error("cancelled");
+    const std::size_t first = c * kDesignChunk;
+    payload_batch(batch, first, std::min(kDesignChunk, batch.size - first), out.data() + first);
+  });
   return out;
 }
 
