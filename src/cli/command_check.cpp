@@ -107,9 +107,9 @@ int run_check(const CommonArgs& args) {
     t.add(r);
   };
   if (tier) {
-    std::vector<std::string> r{"status", ""};
-    for (const auto& res : results) r.emplace_back(status_name(res.tier->status));
-    t.add(r);
+    std::vector<std::string> status{"status", ""};
+    for (const auto& res : results) status.emplace_back(status_name(res.tier->status));
+    t.add(status);
     row("sinkage z", "m", [](const CheckResult& r) { return num(r.tier->sinkage); });
     row("contact width b", "m", [](const CheckResult& r) { return num(r.tier->contact_width); });
     row("bearing capacity q_ult", "Pa", [](const CheckResult& r) { return num(r.tier->bearing.ultimate); });

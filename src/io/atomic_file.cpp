@@ -12,37 +12,11 @@
 
 namespace screwprop {
 
+// One code path for whole-file and streamed writes: the writer's temporary file, flush, fsync and rename.
 void write_file_atomic(const std::string& path, const std::string& content, bool sync) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  if (target.has_parent_path()) fs::create_directories(target.parent_path());
-  std::string tmp = path + ".tmp.XXXXXX";
-  const int fd = ::mkstemp(tmp.data());
-  if (fd < 0) throw std::runtime_error("cannot create a temporary file beside " + path + ": " + std::strerror(errno));
-  const char* data = content.data();
-  std::size_t left = content.size();
-  while (left > 0) {
-    const ssize_t n = ::write(fd, data, left);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      const std::string why = std::strerror(errno);
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw std::runtime_error("cannot write " + path + ": " + why);
-    }
-    data += n;
-    left -= static_cast<std::size_t>(n);
-  }
-  ::fchmod(fd, 0644);
-  if ((sync && ::fsync(fd) != 0) || ::close(fd) != 0) {
-    ::unlink(tmp.c_str());
-    throw std::runtime_error("cannot flush " + path + ": " + std::strerror(errno));
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    ::unlink(tmp.c_str());
-    throw std::runtime_error("cannot rename into " + path + ": " + why);
-  }
+  AtomicFileWriter writer(path);
+  writer.append(content);
+  writer.commit(sync);
 }
 
 AtomicFileWriter::AtomicFileWriter(const std::string& path) : path_(path), tmp_(path + ".tmp.XXXXXX") {
@@ -62,8 +36,17 @@ AtomicFileWriter::~AtomicFileWriter() {
 }
 
 void AtomicFileWriter::append(std::string_view text) {
-  buffer_ += text;
-  if (buffer_.size() >= (1 << 20)) flush();
+  constexpr std::size_t kBuffer = 1 << 20;
+  if (buffer_.size() + text.size() < kBuffer) {
+    buffer_ += text;
+    return;
+  }
+  flush();
+  if (text.size() >= kBuffer) {
+    write_all(fd_, text, path_);  // large pieces go straight to the file, not through a copy
+  } else {
+    buffer_ += text;
+  }
 }
 
 void write_all(int fd, std::string_view data, const std::string& path) {
@@ -90,8 +73,12 @@ void AtomicFileWriter::commit(bool sync) {
   ::fchmod(fd_, 0644);
   const int fd = fd_;
   fd_ = -1;
-  if ((sync && ::fsync(fd) != 0) || ::close(fd) != 0) {
-    const std::string why = std::strerror(errno);
+  // The descriptor is closed whether or not fsync succeeded (a failed fsync used to leak it).
+  const bool synced = !sync || ::fsync(fd) == 0;
+  const int sync_errno = errno;
+  const bool closed = ::close(fd) == 0;
+  if (!synced || !closed) {
+    const std::string why = std::strerror(synced ? errno : sync_errno);
     ::unlink(tmp_.c_str());
     throw std::runtime_error("cannot flush " + path_ + ": " + why);
   }

@@ -9,19 +9,19 @@ namespace screwprop {
 /// to disk before the rename (survives a power cut, at a millisecond or so per file). Throws std::runtime_error.
 void write_file_atomic(const std::string& path, const std::string& content, bool sync = true);
 
-/// The same, for a file written a piece at a time (a table of many rows, without all of it in memory): the
-/// pieces go to a temporary file beside `path`, and commit() renames it into place. A writer destroyed
-/// without commit() removes its temporary. Throws std::runtime_error naming the path.
 /// Writes all of `data` to `fd`, retrying short writes and EINTR; std::runtime_error naming `path` otherwise.
 void write_all(int fd, std::string_view data, const std::string& path);
 
+/// The same, for a file written a piece at a time (a table of many rows, without all of it in memory): the
+/// pieces go to a temporary file beside `path`, and commit() renames it into place. A writer destroyed
+/// without commit() removes its temporary. Throws std::runtime_error naming the path.
 class AtomicFileWriter {
  public:
   explicit AtomicFileWriter(const std::string& path);
   ~AtomicFileWriter();
   AtomicFileWriter(const AtomicFileWriter&) = delete;
   AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
-  /// Buffers `text`, writing when a buffer of about a megabyte is full.
+  /// Buffers `text`, writing when a buffer of about a megabyte is full (a piece that large goes straight out).
   void append(std::string_view text);
   /// Writes what is buffered, fsyncs when `sync`, and renames the file into place.
   void commit(bool sync = true);
