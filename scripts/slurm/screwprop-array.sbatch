@@ -1,7 +1,10 @@
 #!/bin/bash
 # One shard of a screwprop batch per array task. Submit from the repository root after building:
 #   sbatch --array=1-16 scripts/slurm/screwprop-array.sbatch problems/maarco.batch.yaml results/batch-shards
-#   sbatch --dependency=afterok:<array job id> scripts/slurm/screwprop-merge.sbatch results/batch-shards results/batch
+#   sbatch --dependency=afterany:<array job id> scripts/slurm/screwprop-merge.sbatch results/batch-shards results/batch
+# afterany, not afterok: a shard whose cases all ran but one failed exits 3 (its failures are recorded rows), and
+# under afterok the merge would then wait for ever. The merge is the judge: it refuses, naming the shard, when a
+# shard is missing or incomplete (a cancelled or killed task), and exits 0 when every shard is whole.
 # A task that is preempted or killed loses no finished case: resubmitting the same array resumes each shard.
 # One task alone can be resubmitted too, given the shard count (task 3 of 16):
 #   sbatch --array=3 scripts/slurm/screwprop-array.sbatch problems/maarco.batch.yaml results/batch-shards 16

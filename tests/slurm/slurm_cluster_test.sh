@@ -6,7 +6,7 @@
 # Starts munged, slurmctld and slurmd in the foreground with all their state (configuration, spool, logs,
 # munge key and socket) in a temporary folder, and stops them by process id on exit. Then, from the
 # repository root:
-#   1. a quick manifest as a 4-task array plus the merge job (afterok): the merged results.csv must equal
+#   1. a quick manifest as a 4-task array plus the merge job (afterany, as scripts/slurm/ says): the merged results.csv must equal
 #      that of one unsharded run byte for byte;
 #   2. a slower manifest whose array task 2 is cancelled mid-run, then resubmitted alone (it resumes), then
 #      merged: the same byte equality.
@@ -203,7 +203,7 @@ t0=$SECONDS
 manifest=tests/slurm/data/quick.batch.yaml
 "$bin" batch "$manifest" -j 2 --quiet --out "$tmp/quick-reference" >/dev/null
 array=$(submit --array=1-4 --output="$tmp/out/quick-%A_%a.out" scripts/slurm/screwprop-array.sbatch "$manifest" "$tmp/quick-shards")
-merge=$(submit --dependency=afterok:"$array" --output="$tmp/out/quick-merge-%j.out" \
+merge=$(submit --dependency=afterany:"$array" --output="$tmp/out/quick-merge-%j.out" \
   scripts/slurm/screwprop-merge.sbatch "$tmp/quick-shards" "$tmp/quick-merged")
 expect_completed "$array" 60
 expect_completed "$merge" 60
@@ -231,7 +231,7 @@ done_before=$(records "$shards/shard-2")
 [ "$done_before" -lt $((total / 4)) ] || fail "array task 2 finished all its cases before it was cancelled"
 grep -q '"interrupted": true' "$shards/shard-2/summary.json" || fail "the cancelled task did not stop cleanly on SIGTERM"
 again=$(submit --array=2 --output="$tmp/out/slow-resubmitted-%A_%a.out" scripts/slurm/screwprop-array.sbatch "$manifest" "$shards" 4)
-merge=$(submit --dependency=afterok:"$again" --output="$tmp/out/slow-merge-%j.out" \
+merge=$(submit --dependency=afterany:"$again" --output="$tmp/out/slow-merge-%j.out" \
   scripts/slurm/screwprop-merge.sbatch "$shards" "$tmp/slow-merged")
 expect_completed "$again" 60
 expect_completed "$merge" 60
