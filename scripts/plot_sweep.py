@@ -2,7 +2,9 @@
 """Heatmaps of maximum payload from a `screwprop sweep` folder: one panel per substrate CSV.
 
 usage: /usr/bin/python3 scripts/plot_sweep.py SWEEP_DIR [--out FILE.png] [--title TEXT]
-Cells are labelled with the payload in kg; infeasible, unbounded and invalid designs are marked.
+Cells are labelled with the payload in kg; infeasible, unbounded and invalid designs are marked. A 1-D sweep
+(`sweep --x` alone: CSVs without a y column) is drawn as lines instead, one per substrate on one panel, with
+the points that carry no payload marked on the axis by their status.
 """
 import argparse
 import csv
@@ -46,13 +48,49 @@ def read_grid(path):
     return xkey, ykey, xf, yf, xs, ys, grid, status
 
 
+def is_line(path):
+    with open(path, newline="") as f:
+        return "y_factor" not in (csv.DictReader(f).fieldnames or [])
+
+
+def plot_lines(files, sweep_dir, out, title):
+    """A 1-D sweep: maximum payload against x, one line per substrate."""
+    fig, ax = plt.subplots(figsize=(7.5, 5))
+    xkey = None
+    for k, path in enumerate(files):
+        with open(path, newline="") as f:
+            rows = list(csv.DictReader(f))
+        xkey = list(rows[0].keys())[0]
+        scale = 1e3 if xkey.endswith("_m") else 1.0
+        ok = [(float(r[xkey]) * scale, float(r["max_payload_kg"])) for r in rows if r["status"] == "ok"]
+        name = os.path.basename(path)[:-4].replace("_", " ")
+        ax.plot([p[0] for p in ok], [p[1] for p in ok], "o-", color=f"C{k}", ms=4, label=name)
+        bad = [float(r[xkey]) * scale for r in rows if r["status"] != "ok"]
+        if bad:
+            ax.plot(bad, [0] * len(bad), "x", color=f"C{k}", ms=7, label=f"{name}: no payload ({len(bad)} points)")
+    unit = " [mm]" if xkey.endswith("_m") else " [deg]" if xkey.endswith("_deg") else " [kg]" if xkey.endswith("_kg") else ""
+    ax.set_xlabel(label(xkey) + unit)
+    ax.set_ylabel("maximum payload m_cc* [kg]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title or f"Maximum payload over {label(xkey)}", fontsize=10)
+    fig.tight_layout()
+    out = out or os.path.join(sweep_dir, "payload_lines.png")
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
 def plot(sweep_dir, out=None, title=None):
-    """Draws the heatmaps of `sweep_dir` into `out` (default SWEEP_DIR/payload_maps.png); returns the path."""
+    """Draws the heatmaps of `sweep_dir` into `out` (default SWEEP_DIR/payload_maps.png), or its lines for a 1-D
+    sweep (default SWEEP_DIR/payload_lines.png); returns the path."""
     files = sorted(glob.glob(os.path.join(sweep_dir, "*.csv")))
     order = ["dry_sand", "sandy_loam", "clayey_soil", "snow"]
     files.sort(key=lambda p: (order.index(os.path.basename(p)[:-4]) if os.path.basename(p)[:-4] in order else 99, p))
     if not files:
         raise SystemExit(f"plot_sweep: no CSV files in {sweep_dir}")
+    if all(is_line(p) for p in files):
+        return plot_lines(files, sweep_dir, out, title)
     n = len(files)
     cols = 2 if n > 1 else 1
     rows = math.ceil(n / cols)

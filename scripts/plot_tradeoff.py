@@ -2,10 +2,13 @@
 """Trade-off fronts from a `screwprop tradeoff --out DIR` folder: maximum payload against the varied key.
 
 usage: /usr/bin/python3 scripts/plot_tradeoff.py DIR [--out FILE.png] [--title TEXT]
-Reads DIR/tradeoff.csv; writes DIR/tradeoff.png unless --out says otherwise. One line per front (substrate or
-all-terrain); each point's marker says which limits bind there (the active inequality limits, `binding`), so
-the place where the motor stops setting the payload and the soil or the envelope takes over is visible.
-Points that did not converge are left out and counted in the title.
+Reads DIR/tradeoff.csv (a `--vary` front) and writes DIR/tradeoff.png; reads DIR/pareto.csv (an
+`--objectives` Pareto front) and writes DIR/pareto.png; both when both are there (--out: one of them only).
+One line per front (substrate or all-terrain); each point's marker says which limits bind there (the active
+inequality limits, `binding`), so the place where the motor stops setting the payload and the soil or the
+envelope takes over is visible. On a Pareto front the points where epsilon binds are filled, those where it
+does not (the payload optimum's end) hollow, and dominated points are crossed out in grey. Points that did
+not converge are left out and counted in the title.
 """
 import argparse
 import csv
@@ -50,6 +53,58 @@ def axis_label(folder, column):
         return column
 
 
+def read_pareto(path):
+    with open(path, newline="") as f:
+        reader = csv.DictReader(f)
+        cols = reader.fieldnames or []
+        if len(cols) < 8 or cols[0] != "front" or not cols[1].startswith("epsilon") or "dominated" not in cols:
+            raise SystemExit(f"plot_tradeoff: {path} is not a `screwprop tradeoff --objectives` CSV (columns {cols})")
+        objective = cols[4]
+        fronts, failed = {}, 0
+        for r in reader:
+            if r["status"] != "converged":
+                failed += 1
+                continue
+            binding = re.sub(r"substrate\.[A-Za-z0-9_]+", "soil", r["binding"])
+            binding = re.sub(r"(cost_of_transport|drive_mass)_max(\.[A-Za-z0-9_]+)?", "epsilon", binding)
+            fronts.setdefault(r["front"], []).append(
+                (float(r[objective]), float(r["max_payload_kg"]), binding, r["epsilon_binds"] == "true",
+                 r["dominated"] == "true"))
+    return objective, fronts, failed
+
+
+def plot_pareto(folder, out, title):
+    objective, fronts, failed = read_pareto(os.path.join(folder, "pareto.csv"))
+    bindings = sorted({b for pts in fronts.values() for p in pts for b in [p[2]]})
+    marker = {b: MARKERS[i % len(MARKERS)] for i, b in enumerate(bindings)}
+    fig, ax = plt.subplots(figsize=(7.5, 5))
+    for k, (name, pts) in enumerate(fronts.items()):
+        kept = [p for p in pts if not p[4]]
+        ax.plot([p[0] for p in kept], [p[1] for p in kept], color=f"C{k}", label=name, lw=1.5)
+        for x, y, b, binds, dominated in pts:
+            if dominated:
+                ax.plot(x, y, "x", color="0.5", ms=7)
+            else:
+                ax.plot(x, y, marker[b], color=f"C{k}", ms=6, mfc=f"C{k}" if binds else "white")
+    for b in bindings:
+        ax.plot([], [], marker[b], color="k", mfc="white", ls="none", label=f"binds: {b}")
+    if any(p[4] for pts in fronts.values() for p in pts):
+        ax.plot([], [], "x", color="0.5", ls="none", label="dominated")
+    label = {"cost_of_transport": "cost of transport [-]", "drive_mass_kg": "drive mass m_HD of one drive [kg]"}
+    ax.set_xlabel(label.get(objective, objective))
+    ax.set_ylabel("maximum payload [kg]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="best")
+    title = title or f"Pareto front: payload against {label.get(objective, objective)} (filled: epsilon binds)"
+    if failed:
+        title += f" ({failed} points did not converge)"
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    out = out or os.path.join(folder, "pareto.png")
+    fig.savefig(out, dpi=120)
+    print(f"plot_tradeoff: wrote {out}")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("dir")
@@ -57,8 +112,13 @@ def main():
     ap.add_argument("--title", default=None)
     args = ap.parse_args()
     path = os.path.join(args.dir, "tradeoff.csv")
-    if not os.path.exists(path):
+    pareto = os.path.exists(os.path.join(args.dir, "pareto.csv"))
+    if not os.path.exists(path) and not pareto:
         raise SystemExit(f"plot_tradeoff: {path}: no such file (run `screwprop tradeoff ... --out {args.dir}`)")
+    if pareto:
+        plot_pareto(args.dir, args.out, args.title)
+        if not os.path.exists(path) or args.out:
+            return
     axis, fronts, failed = read_fronts(path)
     bindings = sorted({b for pts in fronts.values() for _, _, b in pts})
     marker = {b: MARKERS[i % len(MARKERS)] for i, b in enumerate(bindings)}

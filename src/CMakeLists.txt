@@ -59,7 +59,7 @@ screwprop_area(simulate
 screwprop_area(config
   SOURCES config/errors.cpp config/quantity.cpp config/problem_file.cpp config/optimize_section.cpp
           config/replay_file.cpp config/manifest_file.cpp config/yaml_reading.cpp config/design_json.cpp
-          config/measurement_csv.cpp
+          config/measurement_csv.cpp config/numeric_keys.cpp
   PUBLIC screwprop_optimize screwprop_simulate
   PRIVATE fmt::fmt yaml-cpp)
 screwprop_area(io SOURCES io/atomic_file.cpp io/journal_file.cpp)

@@ -41,6 +41,7 @@
 #include "screwprop/optimize/design_optimizer.hpp"
 #include "screwprop/report/json.hpp"
 #include "screwprop/study/sweep.hpp"
+#include "screwprop/study/tradeoff.hpp"
 #include "screwprop/version.hpp"
 
 namespace screwprop {
@@ -62,7 +63,7 @@ extern "C" void on_stop_signal(int) {
   if (batch_stop_flag().exchange(true)) batch_abandon_flag().store(true);
 }
 
-const char* const kCsvFolders[] = {"sweeps", "replays", "uncertainty"};
+const char* const kCsvFolders[] = {"sweeps", "replays", "uncertainty", "tradeoffs"};
 // Payload cases of one problem, substrate and key set evaluated together through payload_batch.
 constexpr std::size_t kPayloadChunk = 512;
 
@@ -157,7 +158,8 @@ json run_case(const BatchCase& c, const fs::path& out, ProblemCache& cache, cons
     }
     case StudyKind::sweep: {
       const Problem p = cache.with(c);
-      const SweepAxis x = parse_axis(c.sweep_x(), p.vehicle, "x"), y = parse_axis(c.sweep_y(), p.vehicle, "y");
+      const SweepAxis x = parse_axis(c.sweep_x(), p.vehicle, "x");
+      const SweepAxis y = c.sweep_y().empty() ? SweepAxis{} : parse_axis(c.sweep_y(), p.vehicle, "y");  // none: 1-D
       const auto points = run_sweep(p.vehicle, one_substrate(p), x, y, &cancel);
       const std::string csv = write_csv("sweeps", sweep_csv(x, y, points, tier_on(p.vehicle)));
       double best = 0;
@@ -197,6 +199,52 @@ json run_case(const BatchCase& c, const fs::path& out, ProblemCache& cache, cons
       outputs = {{"replay", rf.name}, {"substrate", rf.input.substrate.name}, {"payload_kg", rf.input.vehicle.rover.payload},
                  {"verification", vj}, {"csv", csv}};
       status = v.passed ? "passed" : "not_passed";
+      break;
+    }
+    case StudyKind::tradeoff: {
+      // The front of `screwprop tradeoff` on the case's problem (its parameter set as --set), CSV per case.
+      const Problem p = cache.with(c);
+      const OptimizeSection sec = read_optimize_section(p);
+      TradeoffRequest req;
+      req.problem = c.file();
+      req.sets = c.overrides();
+      req.substrates = c.substrates();
+      req.all_terrain = c.all_terrain();
+      req.solver = c.solver();
+      req.options.starts = sec.starts.value_or(1);
+      req.options.seed = sec.seed.value_or(1u);
+      req.options.exact_hessian = sec.exact_hessian.value_or(true);
+      const TradeoffStudy& t = c.tradeoff();
+      const std::string label = c.all_terrain() ? "all_terrain" : c.substrates().at(0);
+      std::size_t points = 0, converged = 0;
+      double best = 0;
+      auto count = [&](const DesignResult& r) {
+        ++points;
+        if (r.solve.status != SolveStatus::converged) return;
+        ++converged;
+        best = std::max(best, r.max_payload);
+      };
+      std::string csv;
+      if (!t.vary.empty()) {
+        const TradeoffAxis axis = parse_tradeoff_axis(t.vary, p, "vary");
+        const auto fronts = run_tradeoff(req, axis);
+        for (const auto& pt : fronts.at(0).points) count(pt.result);
+        csv = write_csv("tradeoffs", tradeoff_csv(axis, fronts, sec.spec.variables));
+      } else {
+        const ParetoSpec spec = parse_pareto(t.objectives, t.eps, t.points, "objectives", "eps");
+        const auto fronts = run_pareto(req, spec);
+        std::size_t dominated = 0;
+        for (const auto& pt : fronts.at(0).points) count(pt.result), dominated += pt.dominated;
+        csv = write_csv("tradeoffs", pareto_csv(spec.objective, fronts, sec.spec.variables));
+        outputs["dominated"] = dominated;
+        outputs["objective"] = objective_name(spec.objective);
+      }
+      status = converged == points ? "converged" : converged ? "partly_converged" : "not_converged";
+      outputs["front"] = label;
+      outputs["points"] = points;
+      outputs["converged"] = converged;
+      outputs["best_max_payload_kg"] = best;
+      outputs["csv"] = csv;
       break;
     }
     case StudyKind::uncertainty: {
@@ -1024,7 +1072,9 @@ class Runner {
 // Ipopt cases need worker processes to run in parallel: Debian's Ipopt uses sequential MUMPS, whose global
 // Fortran state allows one solve at a time per process. A case that names no solver runs its file's
 // optimize.solver, unknown here: it goes to a process too, which suits any solver.
-bool needs_process(const BatchCase& c) { return c.kind() == StudyKind::optimize && c.solver().value_or(SolverKind::ipopt) == SolverKind::ipopt; }
+bool needs_process(const BatchCase& c) {
+  return (c.kind() == StudyKind::optimize || c.kind() == StudyKind::tradeoff) && c.solver().value_or(SolverKind::ipopt) == SolverKind::ipopt;
+}
 
 // Worker processes: SIGINT/SIGTERM stop taking cases (the parent forwards the first signal as SIGTERM),
 // SIGUSR1 (the parent's answer to a second signal) abandons the case in flight. A SIGTERM that reaches

@@ -242,8 +242,8 @@ CaseRecordCheck read_case_record(const std::string& line) {
     c.study_name = text(j, "study");
     const std::string kind = text(j, "kind");
     bool known = false;
-    for (StudyKind k : {StudyKind::check, StudyKind::payload, StudyKind::sweep, StudyKind::optimize, StudyKind::replay, StudyKind::uncertainty})
-      if (study_kind_name(k) == kind) c.kind_value = k, known = true;
+    for (const auto& choice : EnumTable<StudyKind>::choices)
+      if (choice.name == kind) c.kind_value = choice.value, known = true;
     if (!known) throw Invalid{fmt::format("'kind' {} is not a study kind", kind)};
     c.file_name = text(j, "file");
     for (const auto& s : member(j, "substrates", json::value_t::array)) {

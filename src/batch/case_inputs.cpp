@@ -121,6 +121,7 @@ void address_cases(Manifest& m) {
     p.before = fnv1a_extend(kFnv1aOffset, text);
     p.after = "|" + g.sweep_x + "|" + g.sweep_y;
     if (g.kind == StudyKind::uncertainty) p.after += "|" + uncertainty_text(g.uncertainty);
+    if (g.kind == StudyKind::tradeoff) p.after += "|" + g.tradeoff.text();
     parts.emplace(&g, std::move(p));
   }
   const CaseGroup* last = nullptr;

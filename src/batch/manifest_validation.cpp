@@ -12,6 +12,7 @@
 
 #include "screwprop/batch/limits.hpp"
 #include "screwprop/batch/manifest.hpp"
+#include "screwprop/config/numeric_keys.hpp"
 #include "screwprop/config/errors.hpp"
 #include "screwprop/config/optimize_section.hpp"
 #include "screwprop/config/problem_file.hpp"
@@ -19,6 +20,7 @@
 #include "screwprop/config/replay_file.hpp"
 #include "screwprop/model/options.hpp"
 #include "screwprop/study/sweep.hpp"
+#include "screwprop/study/tradeoff.hpp"
 
 namespace screwprop {
 
@@ -45,6 +47,18 @@ void check_problem_parameter(const std::string& manifest, const std::string& whe
   bool ok = false;
   if (const auto names = option_choices(key, value, ok)) {
     if (!ok) throw ConfigError(origin, key, 0, fmt::format("'{}' is not one of {}", value, *names));
+    return;
+  }
+  if (const auto nk = numeric_key(key); nk && key.rfind("substrate.", 0) != 0) {
+    // NAME.KEY of a named substrate, or a numeric optimize limit: the value reads in its dimension here; that
+    // the problem has the substrate NAME, or the limit's section, is checked with the problem (check_overrides).
+    double v = 0;
+    try {
+      v = parse_quantity(value, nk->dimension);
+    } catch (const std::exception& e) {
+      throw ConfigError(origin, key, 0, e.what());
+    }
+    if (!std::isfinite(v)) throw ConfigError(origin, key, 0, fmt::format("'{}' is not finite", value));
     return;
   }
   if (key.rfind("substrate.", 0) == 0) {
@@ -155,6 +169,21 @@ void validate_manifest(const Manifest& m, const ManifestLimits& limits) {
     if (same_group) continue;  // the rest is the same for every case of a group
     const std::string where = "studies." + study;
     const Problem& p = problem(c);
+    // NAME.KEY and the optimize limits need the problem: its substrate NAME, its optimize: section (the group's
+    // first case stands for the rest: the same keys, values already read above).
+    bool named = false, limits = false;
+    for (const auto& k : t.keys) {
+      named = named || (numeric_key(k) && !find_problem_key(k) && k.rfind("substrate.", 0) != 0 && k.rfind("optimize.", 0) != 0);
+      limits = limits || k.rfind("optimize.", 0) == 0;
+    }
+    if (named || limits) {
+      try {
+        const Problem q = load_problem(file, c.overrides());
+        if (limits) (void)read_optimize_section(q);
+      } catch (const ConfigError& e) {
+        throw ConfigError(m.path, where + ".parameters", 0, e.what());
+      }
+    }
     for (const auto& s : c.substrates()) {
       if (!first(fmt::format("{}|{}|substrate {}", study, file, s))) continue;
       try {
@@ -176,13 +205,30 @@ void validate_manifest(const Manifest& m, const ManifestLimits& limits) {
     }
     if (c.kind() == StudyKind::sweep) {
       try {
-        const SweepAxis x = parse_axis(c.sweep_x(), p.vehicle, where + ".x"), y = parse_axis(c.sweep_y(), p.vehicle, where + ".y");
-        const std::size_t points = x.values.size() * y.values.size();
+        const SweepAxis x = parse_axis(c.sweep_x(), p.vehicle, where + ".x");
+        const SweepAxis y = c.sweep_y().empty() ? SweepAxis{} : parse_axis(c.sweep_y(), p.vehicle, where + ".y");
+        if (x.key == y.key) throw ConfigError(m.path, where + ".y", 0, fmt::format("{} is the x axis too", y.key));
+        const std::size_t points = x.values.size() * (y.key.empty() ? 1 : y.values.size());
         if (points > kMaxSweepPoints)
           throw ConfigError(m.path, where, 0, fmt::format("a sweep of {} points, more than the limit of {}", points, kMaxSweepPoints));
       } catch (const ConfigError& e) {
         if (e.file() == m.path) throw;
         throw ConfigError(m.path, where, 0, e.what());
+      }
+    }
+    if (c.kind() == StudyKind::tradeoff) {
+      // The front's spec against the problem: the axis key and range, or the objectives and eps; and the
+      // optimize: section it re-solves.
+      const TradeoffStudy& t = c.tradeoff();
+      try {
+        const OptimizeSection sec = read_optimize_section(p);
+        if (sec.starts && *sec.starts > kMaxStarts)
+          throw ConfigError(file, "optimize.starts", 0, fmt::format("{} is more than the limit of {}", *sec.starts, kMaxStarts));
+        if (!t.vary.empty()) (void)parse_tradeoff_axis(t.vary, p, where + ".vary");
+        else (void)parse_pareto(t.objectives, t.eps, t.points, where + ".objectives", where + ".eps");
+      } catch (const ConfigError& e) {
+        if (e.file() == m.path) throw;
+        throw ConfigError(m.path, e.file().rfind("studies.", 0) == 0 ? e.file() : where + ".problems", 0, e.what());
       }
     }
     if (c.kind() == StudyKind::uncertainty) {

@@ -17,12 +17,13 @@ int run_sweep(const CommonArgs& args, const SweepArgs& sweep) {
   const Problem p = load_problem(args.problem, args.sets);
   const auto subs = select_substrates(p, args.substrates);
   const SweepAxis x = parse_axis(sweep.x, p.vehicle, "--x");
-  const SweepAxis y = parse_axis(sweep.y, p.vehicle, "--y");
+  // Without --y the sweep is 1-D: a line of payloads over x (scripts/plot_sweep.py draws it as one).
+  const SweepAxis y = sweep.y.empty() ? SweepAxis{} : parse_axis(sweep.y, p.vehicle, "--y");
   if (x.key == y.key) throw ConfigError("--y", y.key, 0, "sweeps the same key as --x");
 
   auto out = envelope("sweep", p, p.vehicle, args.sets);
   out["x"] = {{"key", x.key}, {"values_si", x.values}};
-  out["y"] = {{"key", y.key}, {"values_si", y.values}};
+  out["y"] = y.key.empty() ? nlohmann::json() : nlohmann::json{{"key", y.key}, {"values_si", y.values}};
   const bool tier = tier_on(p.vehicle);
   std::vector<std::string> header{"substrate", "points", "ok", "infeasible", "unbounded", "invalid"};
   if (tier) header.insert(header.end(), {"buried", "immobile"});
@@ -61,7 +62,9 @@ int run_sweep(const CommonArgs& args, const SweepArgs& sweep) {
   if (args.json)
     std::cout << out.dump(2) << "\n";
   else
-    std::cout << fmt::format("{}: sweep of {} x {}\n", p.name, x.key, y.key) << t.str();
+    std::cout << (y.key.empty() ? fmt::format("{}: sweep of {}\n", p.name, x.key)
+                                : fmt::format("{}: sweep of {} x {}\n", p.name, x.key, y.key))
+              << t.str();
   return kExitOk;
 }
 

@@ -3,7 +3,6 @@
 
 #include <unistd.h>
 
-#include <cctype>
 #include <filesystem>
 #include <iostream>
 
@@ -18,55 +17,79 @@ namespace screwprop::cli {
 
 namespace {
 
-// A variable's value in the unit its column names: mm for lengths, deg for angles.
-double shown(const std::string& key, double si) {
-  const KeySpec* k = find_problem_key(key);
-  return k && k->dimension == dim::angle ? si * kDegreesPerRadian : si;
-}
-std::string column_unit(const std::string& key) {
-  const KeySpec* k = find_problem_key(key);
-  if (!k) return "";
-  if (k->dimension == dim::angle) return "_deg";
-  if (k->dimension == dim::length) return "_m";
-  if (k->dimension == dim::mass) return "_kg";
-  return "";
-}
-std::string axis_column(const TradeoffAxis& a) {
-  if (a.unit == "x") return a.key + "_factor";
-  if (a.unit == "-") return a.key;
-  std::string u;  // "N m" -> nm, "kg/m^3" -> kg_m3, "m/s" -> m_s: the JSON fields' spelling
-  for (char c : a.unit)
-    if (c == '/') u += '_';
-    else if (std::isalnum(static_cast<unsigned char>(c))) u += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return a.key + "_" + u;
-}
-
-std::string front_csv(const TradeoffAxis& axis, const std::vector<TradeoffFront>& fronts,
-                      const std::vector<DesignVariable>& variables) {
-  std::string out = fmt::format("front,{},status,max_payload_kg", axis_column(axis));
-  for (const auto& v : variables) out += "," + v.key + column_unit(v.key);
-  out += ",motor_torque_nm,drive_mass_kg,binding,active,warm_start,iterations\n";
+int run_pareto_front(const CommonArgs& args, const TradeoffArgs& t) {
+  const Problem p = load_problem(args.problem, args.sets);
+  const OptimizeSection section = read_optimize_section(p);
+  const ParetoSpec spec = parse_pareto(t.objectives, t.eps, t.points, "--objectives", "--eps");
+  TradeoffRequest req;
+  req.problem = args.problem;
+  req.sets = args.sets;
+  req.substrates = args.substrates;
+  req.all_terrain = t.optimize.all_terrain;
+  req.solver = chosen_solver(section, t.optimize);
+  req.options = chosen_solve_options(section, t.optimize);
+  (void)select_substrates(p, args.substrates);
+  const auto fronts = run_pareto(req, spec, [&](std::size_t done, std::size_t total) {
+    if (!args.json && (isatty(2) ? true : done == total || done % 10 == 0))
+      std::cerr << fmt::format("{}tradeoff: {} of {} optima", isatty(2) ? "\r" : "", done, total)
+                << (done == total || !isatty(2) ? "\n" : "");
+  });
+  const std::string name = objective_name(spec.objective), unit = objective_unit(spec.objective);
+  nlohmann::json out = envelope("tradeoff", p, p.vehicle, args.sets);
+  out["objectives"] = {"payload", name};
+  out["objective"] = {{"name", name}, {"unit", unit}, {"sense", "minimise"}, {"epsilon_row", name + "_max"}};
+  out["solver"] = std::string(solver_info(*req.solver).name);
+  out["all_terrain"] = req.all_terrain;
+  bool all_converged = true;
   for (const auto& f : fronts) {
-    for (const auto& pt : f.points) {
-      const DesignResult& r = pt.result;
-      const bool ok = r.solve.status == SolveStatus::converged;
-      out += fmt::format("{},{:.17g},{},{}", f.label, pt.value, status_name(r.solve.status),
-                         ok ? fmt::format("{:.17g}", r.max_payload) : "");
-      for (const auto& v : variables)
-        out += ok ? fmt::format(",{:.17g}", shown(v.key, get_value(r.design, v.key))) : std::string(",");
-      std::string active;
-      for (const auto& a : r.active) active += (active.empty() ? "" : ";") + a.name;
-      out += fmt::format(",{},{},{},{},{},{}\n", ok ? fmt::format("{:.17g}", r.motor_torque) : "",
-                         ok ? fmt::format("{:.17g}", r.drive_mass) : "", ok ? binding_constraint(r) : "", active,
-                         pt.warm ? "true" : "false", r.solve.iterations);
+    nlohmann::json jf{{"label", f.label}};
+    if (f.payload_optimum) {
+      jf["payload_optimum"] = {{"max_payload_kg", f.payload_optimum->max_payload},
+                               {name, objective_value(*f.payload_optimum, spec.objective)}};
+      jf["objective_minimum"] = {{"max_payload_kg", f.objective_optimum->max_payload},
+                                 {name, objective_value(*f.objective_optimum, spec.objective)}};
     }
+    for (const auto& pt : f.points) {
+      const bool ok = pt.result.solve.status == SolveStatus::converged;
+      nlohmann::json j = to_json(pt.result, f.label);
+      j["epsilon"] = pt.epsilon;
+      j[name] = ok ? nlohmann::json(pt.objective) : nlohmann::json();
+      j["dominated"] = pt.dominated;
+      j["warm_start"] = pt.warm;
+      j["binding"] = ok ? binding_constraint(pt.result) : "";
+      jf["points"].push_back(j);
+      all_converged = all_converged && ok;
+    }
+    out["fronts"].push_back(jf);
   }
-  return out;
+  if (!t.optimize.out.empty()) {
+    const std::filesystem::path dir(t.optimize.out);
+    write_file_atomic((dir / "pareto.csv").string(), pareto_csv(spec.objective, fronts, section.spec.variables));
+    write_file_atomic((dir / "pareto.json").string(), out.dump(2) + "\n");
+  }
+  if (args.json) {
+    std::cout << out.dump(2) << "\n";
+    return all_converged ? kExitOk : kExitNotConverged;
+  }
+  const std::string u = unit == "-" ? "" : " [" + unit + "]";
+  Table tab({"front", "epsilon" + u, "status", "payload [kg]", name + u, "binding", "dominated", "warm"});
+  for (const auto& f : fronts)
+    for (const auto& pt : f.points) {
+      const bool ok = pt.result.solve.status == SolveStatus::converged;
+      tab.add({f.label, num(pt.epsilon, 6), std::string(status_name(pt.result.solve.status)), ok ? num(pt.result.max_payload, 7) : "-",
+               ok ? num(pt.objective, 6) : "-", ok ? binding_constraint(pt.result) : "-", ok && pt.dominated ? "yes" : "no",
+               pt.warm ? "yes" : "no"});
+    }
+  std::cout << fmt::format("{}: Pareto front of payload and {} ({})\n", p.name, name, solver_info(*req.solver).name) << tab.str();
+  return all_converged ? kExitOk : kExitNotConverged;
 }
 
 }  // namespace
 
 int run_tradeoff(const CommonArgs& args, const TradeoffArgs& t) {
+  if (t.vary.empty() == t.objectives.empty())
+    throw ConfigError("--vary", t.vary, 0, "tradeoff takes one of --vary KEY=LO:HI:N and --objectives payload,NAME");
+  if (!t.objectives.empty()) return run_pareto_front(args, t);
   const Problem p = load_problem(args.problem, args.sets);
   const OptimizeSection section = read_optimize_section(p);
   const TradeoffAxis axis = parse_tradeoff_axis(t.vary, p, "--vary");
@@ -103,7 +126,7 @@ int run_tradeoff(const CommonArgs& args, const TradeoffArgs& t) {
   }
   if (!t.optimize.out.empty()) {
     const std::filesystem::path dir(t.optimize.out);
-    write_file_atomic((dir / "tradeoff.csv").string(), front_csv(axis, fronts, section.spec.variables));
+    write_file_atomic((dir / "tradeoff.csv").string(), tradeoff_csv(axis, fronts, section.spec.variables));
     write_file_atomic((dir / "tradeoff.json").string(), out.dump(2) + "\n");
   }
   if (args.json) {

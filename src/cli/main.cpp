@@ -29,10 +29,10 @@ int main(int argc, char** argv) {
   add_common_options(*check, check_args);
   auto* payload = app.add_subcommand("payload", "maximum payload per substrate (ok | infeasible | unbounded)");
   add_common_options(*payload, payload_args);
-  auto* sw = app.add_subcommand("sweep", "CSV grid of maximum payload over two keys, per substrate");
+  auto* sw = app.add_subcommand("sweep", "CSV grid of maximum payload over one or two keys, per substrate");
   add_common_options(*sw, sweep_args);
   sw->add_option("--x", sweep.x, "KEY=LO:HI:N; LO/HI with units or as factors of the file's value (0.5x)")->required();
-  sw->add_option("--y", sweep.y, "KEY=LO:HI:N")->required();
+  sw->add_option("--y", sweep.y, "KEY=LO:HI:N; without it the sweep is 1-D over --x");
   sw->add_option("--out", sweep.out, "output folder (one CSV per substrate and sweep.json)")->required()->check(non_empty);
   sw->add_option("-j,--threads", sweep.threads, "worker threads (0: one per core; the CSV is the same)")
       ->check(CLI::Range(0, 1024));
@@ -59,12 +59,23 @@ int main(int argc, char** argv) {
 
   CommonArgs tradeoff_args;
   TradeoffArgs tradeoff;
-  auto* tro = app.add_subcommand("tradeoff", "trade-off front: the optimum re-found for each value of one key");
+  auto* tro = app.add_subcommand("tradeoff", "trade-off front: the optimum re-found for each value of one key, "
+                                              "or a two-objective Pareto front (--objectives)");
   add_common_options(*tro, tradeoff_args);
-  tro->add_option("--vary", tradeoff.vary,
-                  "KEY=LO:HI:N: a problem key, substrate.KEY / NAME.KEY, or an optimize limit "
-                  "(optimize.motor_torque_max=2:6:9); LO, HI with units or as factors (0.8x)")
-      ->required();
+  auto* vary = tro->add_option("--vary", tradeoff.vary,
+                               "KEY=LO:HI:N: a problem key, substrate.KEY / NAME.KEY, or an optimize limit "
+                               "(optimize.motor_torque_max=2:6:9); LO, HI with units or as factors (0.8x)");
+  auto* objectives = tro->add_option("--objectives", tradeoff.objectives,
+                                     "payload,drive_mass | payload,cost_of_transport: a Pareto front by the epsilon-"
+                                     "constraint method, the payload maximised with the second objective <= epsilon");
+  tro->add_option("--eps", tradeoff.eps,
+                  "LO:HI:N: epsilon's values (kg for drive_mass, bare for cost_of_transport); default: N = --points from "
+                  "the second objective's own minimum to its value at the payload optimum")
+      ->needs(objectives);
+  tro->add_option("--points", tradeoff.points, "epsilon values of the default range (default 9)")
+      ->check(CLI::Range(2, 10000))
+      ->needs(objectives);
+  vary->excludes(objectives);
   tro->add_option("--solver", tradeoff.optimize.solver, "as for optimize");
   tro->add_flag("--all-terrain", tradeoff.optimize.all_terrain, "one front for a design holding on every substrate");
   tro->add_option("--out", tradeoff.optimize.out, "folder for tradeoff.csv and tradeoff.json")->check(non_empty);

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "screwprop/config/errors.hpp"
+#include "screwprop/config/numeric_keys.hpp"
 #include "screwprop/config/problem_file.hpp"
 #include "screwprop/config/quantity.hpp"
 #include "screwprop/optimize/solver.hpp"
@@ -29,6 +30,10 @@ std::uint32_t ParameterTable::add_value(std::string_view text) {
   arena += text;
   ends.push_back(static_cast<std::uint32_t>(arena.size()));
   return static_cast<std::uint32_t>(ends.size() - 1);
+}
+
+std::string TradeoffStudy::text() const {
+  return fmt::format("vary={}|objectives={}|eps={}|points={}", vary, objectives, eps, points);
 }
 
 std::string BatchCase::slot() const { return fmt::format("{:06d}-{:016x}", index, slot_hash); }
@@ -75,15 +80,17 @@ namespace {
 using namespace config_detail;
 
 const std::vector<std::string> kStudyKeys{"name", "kind", "problems", "replays", "substrates", "solvers", "all_terrain",
-                                          "parameters", "samples", "x", "y", "uncertainty"};
+                                          "parameters", "samples", "x", "y", "uncertainty", "vary", "objectives",
+                                          "eps", "points"};
 const std::vector<std::string> kUncertainKeys{"cohesion", "friction_angle", "density", "mu_drive", "mu_substrate"};
 constexpr std::uint64_t kMaxCount = 1000000;  // a cap on every count of a manifest (ranges, samples)
 constexpr std::uint64_t kMaxUncertaintyDraws = 10'000'000;  // what an int holds comfortably; batch limits the rest
 
 // A value of a parameter as --set text (angles in radians, so that the text needs no unit guessing).
-std::string set_text(const KeySpec& spec, double v) {
-  return spec.dimension == dim::angle ? fmt::format("{:.17g} rad", v) : fmt::format("{:.17g}", v);
+std::string set_text(const Dimension& d, double v) {
+  return d == dim::angle ? fmt::format("{:.17g} rad", v) : fmt::format("{:.17g}", v);
 }
+std::string set_text(const KeySpec& spec, double v) { return set_text(spec.dimension, v); }
 
 // One study as read, before it is expanded into cases.
 struct Study {
@@ -94,6 +101,7 @@ struct Study {
   std::shared_ptr<ParameterTable> sets = std::make_shared<ParameterTable>();  // one empty set to start
   UncertaintySpec uncertainty;
   std::string sweep_x, sweep_y;
+  TradeoffStudy tradeoff;
   std::size_t max_cases = 0;  // ManifestLimits::max_cases, for the expansion checks
 };
 
@@ -104,18 +112,22 @@ void check_count(const Study& s, std::size_t count, const std::string& key, cons
            fmt::format("expands to {} cases, more than the limit of {} (--max-cases)", count, s.max_cases));
 }
 
-// {range: [lo, hi, n]}: n values from lo to hi.
-std::vector<std::string> range_values(const KeySpec* spec, const YAML::Node& n, const std::string& where,
+// {range: [lo, hi, n]}: n values from lo to hi, for any numeric key: a problem key, a substrate key
+// (substrate.KEY, NAME.KEY) or a numeric optimize limit (config/numeric_keys.hpp).
+std::vector<std::string> range_values(const std::string& key, const YAML::Node& n, const std::string& where,
                                       const Origin& o) {
   const YAML::Node r = n["range"];
-  if (!spec) o.fail(where, n, "a range needs a numeric problem key");
+  const auto spec = numeric_key(key);
+  if (!spec)
+    o.fail(where, n, fmt::format("a range needs a numeric key (a problem key, substrate.KEY or NAME.KEY, or a numeric "
+                                 "optimize limit); '{}' is none", key));
   if (!r.IsSequence() || r.size() != 3) o.fail(where, r, "range is [lo, hi, n]");
   const double lo = read_value(spec->dimension, r[0], o, where), hi = read_value(spec->dimension, r[1], o, where);
   const auto count = static_cast<int>(read_unsigned(r[2], o, where, 1, kMaxCount));
   if ((count == 1 && lo != hi) || !(lo <= hi))
     o.fail(where, r, fmt::format("bad range [{}, {}, {}]: need lo <= hi and n >= 1", lo, hi, r[2].Scalar()));
   std::vector<std::string> out;
-  for (int i = 0; i < count; ++i) out.push_back(set_text(*spec, count == 1 ? lo : lo + (hi - lo) * i / (count - 1)));
+  for (int i = 0; i < count; ++i) out.push_back(set_text(spec->dimension, count == 1 ? lo : lo + (hi - lo) * i / (count - 1)));
   return out;
 }
 
@@ -127,7 +139,7 @@ std::vector<std::string> axis_values(const std::string& key, const YAML::Node& n
     for (const auto& v : n.IsSequence() ? n : n["list"]) out.push_back(read_text(v, o, where));
     return out;
   }
-  if (n.IsMap() && n["range"]) return range_values(find_problem_key(key), n, where, o);
+  if (n.IsMap() && n["range"]) return range_values(key, n, where, o);
   if (n.IsScalar()) return {n.Scalar()};
   o.fail(where, n, "must be a value, a list, {list: [...]} or {range: [lo, hi, n]}");
 }
@@ -274,6 +286,20 @@ void read_uncertainty(const YAML::Node& st, Study& s, const Origin& o) {
   }
 }
 
+// vary, or objectives with eps and points: one front per case (checked against the problem by the batch layer).
+void read_tradeoff(const YAML::Node& st, Study& s, const Origin& o) {
+  TradeoffStudy& t = s.tradeoff;
+  if (st["vary"]) t.vary = read_text(st["vary"], o, s.where + ".vary");
+  if (st["objectives"]) t.objectives = read_text(st["objectives"], o, s.where + ".objectives");
+  if (t.vary.empty() == t.objectives.empty())
+    o.fail(s.where + (st["vary"] ? ".objectives" : ".vary"), st,
+           "a tradeoff study takes one of vary (KEY=LO:HI:N) and objectives (payload,drive_mass | payload,cost_of_transport)");
+  for (const char* k : {"eps", "points"})
+    if (st[k] && t.objectives.empty()) o.fail(s.where + "." + k, st[k], "goes with objectives (a Pareto front)");
+  if (st["eps"]) t.eps = read_text(st["eps"], o, s.where + ".eps");
+  if (st["points"]) t.points = static_cast<int>(read_unsigned(st["points"], o, s.where + ".points", 2, 10000));
+}
+
 Study read_study(const YAML::Node& st, std::set<std::string>& names, std::set<std::string>& inputs,
                  const ManifestLimits& limits, const Origin& o) {
   Study s;
@@ -284,10 +310,11 @@ Study read_study(const YAML::Node& st, std::set<std::string>& names, std::set<st
   read_samples(st, s, o);
   if (s.kind == StudyKind::uncertainty) read_uncertainty(st, s, o);
   if (s.kind == StudyKind::sweep) {
-    if (!st["x"] || !st["y"]) o.fail(s.where + (st["x"] ? ".y" : ".x"), st, "missing key: KEY=LO:HI:N");
+    if (!st["x"]) o.fail(s.where + ".x", st, "missing key: KEY=LO:HI:N");
     s.sweep_x = read_text(st["x"], o, s.where + ".x");
-    s.sweep_y = read_text(st["y"], o, s.where + ".y");
+    if (st["y"]) s.sweep_y = read_text(st["y"], o, s.where + ".y");  // none: a 1-D sweep over x
   }
+  if (s.kind == StudyKind::tradeoff) read_tradeoff(st, s, o);
   return s;
 }
 
@@ -304,7 +331,7 @@ std::vector<std::vector<std::string>> case_substrates(const Study& s, const std:
     }
   }
   if (s.kind == StudyKind::replay) return {{}};
-  if (s.kind == StudyKind::optimize && s.all_terrain) return {subs};
+  if ((s.kind == StudyKind::optimize || s.kind == StudyKind::tradeoff) && s.all_terrain) return {subs};
   std::vector<std::vector<std::string>> lists;
   for (const auto& sub : subs) lists.push_back({sub});
   return lists;
@@ -337,6 +364,7 @@ void expand(Study&& s, const YAML::Node& st, const Origin& o, Manifest& m) {
         g->sweep_x = s.sweep_x;
         g->sweep_y = s.sweep_y;
         g->uncertainty = s.uncertainty;
+        g->tradeoff = s.tradeoff;
         g->parameters = table;
         m.groups.push_back(g);
         // The slot hashes "name|kind|file name|substrates|solver|all_terrain|k=v;k=v|x|y", piece by piece.
@@ -344,7 +372,8 @@ void expand(Study&& s, const YAML::Node& st, const Origin& o, Manifest& m) {
         for (std::size_t k = 0; k < subs.size(); ++k) (canon += k ? "+" : "") += subs[k];
         ((canon += '|') += solver) += s.all_terrain ? "|true|" : "|false|";
         const std::uint64_t before = fnv1a_extend(kFnv1aOffset, canon);
-        const std::string after = "|" + s.sweep_x + "|" + s.sweep_y;
+        std::string after = "|" + s.sweep_x + "|" + s.sweep_y;
+        if (s.kind == StudyKind::tradeoff) after += "|" + s.tradeoff.text();  // other kinds' ids as before
         const std::size_t width = table->keys.size();
         for (std::size_t r = 0; r < table->rows; ++r) {
           BatchCase c;

@@ -70,6 +70,8 @@ void read_limits(const YAML::Node& sec, OptimizeSpec& s, const Origin& o) {
   s.flotation_reserve = read_optional(sec, "flotation_reserve", dim::none, Range::positive, o);
   if (auto v = read_optional(sec, "water_density", dim::density, Range::positive, o)) s.water_density = *v;
   s.envelope_max = read_optional(sec, "envelope_max", dim::length, Range::positive, o);
+  s.cost_of_transport_max = read_optional(sec, "cost_of_transport_max", dim::none, Range::positive, o);
+  s.drive_mass_max = read_optional(sec, "drive_mass_max", dim::mass, Range::positive, o);
 }
 
 // The file's defaults of the command-line options: solver, starts, seed, hessian.
@@ -139,6 +141,8 @@ const std::vector<SectionKeyDoc>& optimize_section_keys() {
         {"optimize.flotation_reserve", "-", "none", "k: the ballasts' displaced water 2 rho_w pi R_b^2 L >= k x the rover's mass"},
         {"optimize.water_density", "kg/m^3", fmt::format("{:g}", d.water_density), "rho_w of the flotation limit"},
         {"optimize.envelope_max", "m", "none", "outer diameter D + 2h <= this"},
+        {"optimize.cost_of_transport_max", "-", "none", "cost of transport 4 pi tau / (m g (1 - i0) P) <= this (a Pareto front's epsilon)"},
+        {"optimize.drive_mass_max", "kg", "none", "drive mass m_HD of one drive <= this (a Pareto front's epsilon)"},
         {"optimize.solver", "choice", std::string(solver_info(kDefaultSolver).name), std::string(solver_names())},
         {"optimize.starts", "count", "1", "multi-start: the file's design, then seeded points in the bounds"},
         {"optimize.seed", "count", "1", "seed of the multi-start points"},
@@ -153,7 +157,8 @@ std::optional<Dimension> optimize_limit_dimension(const std::string& key) {
       {"optimize.safety_factor", dim::none},       {"optimize.motor_torque_max", dim::torque},
       {"optimize.motor_power_max", dim::power},    {"optimize.target_speed", dim::speed},
       {"optimize.flotation_reserve", dim::none},   {"optimize.water_density", dim::density},
-      {"optimize.envelope_max", dim::length}};
+      {"optimize.envelope_max", dim::length},      {"optimize.cost_of_transport_max", dim::none},
+      {"optimize.drive_mass_max", dim::mass}};
   for (const auto& [k, d] : limits)
     if (k == key) return d;
   return std::nullopt;

@@ -92,6 +92,10 @@ std::vector<Sensitivity> limit_sensitivities(const Vehicle& base, const DesignPr
       {"optimize.flotation_reserve", "-", [](OptimizeSpec& x) { return x.flotation_reserve ? &*x.flotation_reserve : nullptr; }},
       {"optimize.water_density", "kg/m^3", [](OptimizeSpec& x) { return x.flotation_reserve ? &x.water_density : nullptr; }},
       {"optimize.envelope_max", "m", [](OptimizeSpec& x) { return x.envelope_max ? &*x.envelope_max : nullptr; }},
+      // A Pareto front's epsilon: d m*/d epsilon is the front's slope there.
+      {"optimize.cost_of_transport_max", "-",
+       [](OptimizeSpec& x) { return x.cost_of_transport_max ? &*x.cost_of_transport_max : nullptr; }},
+      {"optimize.drive_mass_max", "kg", [](OptimizeSpec& x) { return x.drive_mass_max ? &*x.drive_mass_max : nullptr; }},
   };
   auto physical_rows = [&](const OptimizeSpec& spec) {
     // The same base as `problem`, so the same variable scaling: z is the optimum there too.
@@ -220,6 +224,8 @@ std::vector<VerifiedRow> verify_design(const DesignProblem& problem, const Desig
         const double omega = 2 * std::numbers::pi * spec.target_speed / ((1 - t.slip) * g.pitch_length);
         add("motor_power_max." + name, c.steady.motor_torque * omega, -inf, *spec.motor_power_max, "W");
       }
+      if (spec.cost_of_transport_max)
+        add("cost_of_transport_max." + name, c.steady.cost_of_transport, -inf, *spec.cost_of_transport_max, "-");
     }
   } else {
     if (r.formulation == Formulation::simultaneous) {
@@ -231,7 +237,9 @@ std::vector<VerifiedRow> verify_design(const DesignProblem& problem, const Desig
       const double omega = 2 * std::numbers::pi * spec.target_speed / g.pitch_length;  // v = P omega / 2 pi
       add("motor_power_max", steady.motor_torque * omega, -inf, *spec.motor_power_max, "W");
     }
+    if (spec.cost_of_transport_max) add("cost_of_transport_max", steady.cost_of_transport, -inf, *spec.cost_of_transport_max, "-");
   }
+  if (spec.drive_mass_max) add("drive_mass_max", r.drive_mass, -inf, *spec.drive_mass_max, "kg");
   if (spec.flotation_reserve) {
     const double displaced = displaced_water_mass(g, v.drive.length, spec.water_density);
     add("flotation", *spec.flotation_reserve * steady.rover_mass, -inf, displaced, "kg");
@@ -269,6 +277,10 @@ const DroppableLimit kDroppable[] = {
      [](OptimizeSpec& s) { s.flotation_reserve.reset(); }},
     {"optimize.envelope_max", [](const OptimizeSpec& s) { return s.envelope_max.has_value(); },
      [](OptimizeSpec& s) { s.envelope_max.reset(); }},
+    {"optimize.cost_of_transport_max", [](const OptimizeSpec& s) { return s.cost_of_transport_max.has_value(); },
+     [](OptimizeSpec& s) { s.cost_of_transport_max.reset(); }},
+    {"optimize.drive_mass_max", [](const OptimizeSpec& s) { return s.drive_mass_max.has_value(); },
+     [](OptimizeSpec& s) { s.drive_mass_max.reset(); }},
     {"optimize.payload (lower bound)", [](const OptimizeSpec& s) { return s.payload_lower > 0; },
      [](OptimizeSpec& s) { s.payload_lower = 0; }},
 };
@@ -359,6 +371,7 @@ DesignResult optimize_design(const Vehicle& base, const std::vector<Substrate>& 
     return r;
   }
   const Eigen::VectorXd d = payload_parameter_derivatives(problem, z, &r.active);
+  if (spec.objective != DesignObjective::payload) return r;  // the sensitivities are the payload's
   const auto& params = problem.parameters();
   const bool sinkage_is_variable = std::any_of(spec.variables.begin(), spec.variables.end(),
                                                [](const DesignVariable& v) { return v.key == "drive.sinkage"; });

@@ -45,6 +45,13 @@ DesignProblem::DesignProblem(const Vehicle& base, std::vector<Substrate> substra
   if (spec_.formulation == Formulation::simultaneous) tier() ? add_tier_columns(s) : add_force_columns(s);
   add_rows(s);
   start_ = feasible_start(s);
+  if (spec_.objective != DesignObjective::payload) {
+    // A Pareto front's second objective, minimised, scaled by its value at the start.
+    if (spec_.objective == DesignObjective::cost_of_transport && tier() && substrates_.size() > 1)
+      throw DesignError("optimize.objective", "the cost of transport of several substrates under the terramechanics tier "
+                                              "is a maximum over them, not smooth: give the front's range (--eps LO:HI:N)");
+    objective_reference_ = std::max(std::abs(evaluate<double>(start_, values_)[0]), 1e-12);
+  }
 }
 
 // Every parameter a sensitivity is reported for, with its value; all must be finite.
@@ -265,10 +272,13 @@ void DesignProblem::add_rows(const StartDesign& s) {
         rows_.push_back({ConstraintKind::motor_torque_max, sub, "motor_torque_max." + name, *spec_.motor_torque_max});
       if (spec_.motor_power_max)
         rows_.push_back({ConstraintKind::motor_power_max, sub, "motor_power_max." + name, *spec_.motor_power_max});
+      if (spec_.cost_of_transport_max)
+        rows_.push_back({ConstraintKind::cost_of_transport_max, sub, "cost_of_transport_max." + name, *spec_.cost_of_transport_max});
     }
     if (spec_.flotation_reserve)
       rows_.push_back({ConstraintKind::flotation, -1, "flotation", *spec_.flotation_reserve * (payload_reference_ + 2 * s.drive_mass)});
     if (spec_.envelope_max) rows_.push_back({ConstraintKind::envelope_max, -1, "envelope_max", *spec_.envelope_max});
+    if (spec_.drive_mass_max) rows_.push_back({ConstraintKind::drive_mass_max, -1, "drive_mass_max", *spec_.drive_mass_max});
     return;
   }
   if (spec_.formulation == Formulation::simultaneous) {
@@ -280,6 +290,9 @@ void DesignProblem::add_rows(const StartDesign& s) {
   if (spec_.flotation_reserve)
     rows_.push_back({ConstraintKind::flotation, -1, "flotation", *spec_.flotation_reserve * (payload_reference_ + 2 * s.drive_mass)});
   if (spec_.envelope_max) rows_.push_back({ConstraintKind::envelope_max, -1, "envelope_max", *spec_.envelope_max});
+  if (spec_.cost_of_transport_max)
+    rows_.push_back({ConstraintKind::cost_of_transport_max, -1, "cost_of_transport_max", *spec_.cost_of_transport_max});
+  if (spec_.drive_mass_max) rows_.push_back({ConstraintKind::drive_mass_max, -1, "drive_mass_max", *spec_.drive_mass_max});
 }
 
 // A feasible start helps every solver (MMA above all): at the start geometry, the largest payload that
@@ -460,10 +473,17 @@ Eigen::Matrix<T, Eigen::Dynamic, 1> DesignProblem::evaluate_tier(const Eigen::Ma
       case ConstraintKind::flotation: return *spec_.flotation_reserve * mass - displaced_water_mass(g0, L, spec_.water_density);
       case ConstraintKind::envelope_max:
         return outer_diameter(shape.ballast_diameter, shape.blade_height) - *spec_.envelope_max;
+      case ConstraintKind::cost_of_transport_max:
+        return cost_of_transport(st[k].tau, mass, st[k].g.pitch_length, st[k].slip) - *spec_.cost_of_transport_max;
+      case ConstraintKind::drive_mass_max: return m_hd - *spec_.drive_mass_max;
     }
     throw std::logic_error("DesignProblem: a constraint row of no known kind");
   };
   for (int j = 0; j < num_constraints(); ++j) out[j + 1] = residual(rows_[j]) / rows_[j].scale;
+  // A second objective (minimised): the drive mass, or the cost of transport of the one substrate.
+  if (spec_.objective == DesignObjective::drive_mass) out[0] = m_hd / objective_reference_;
+  if (spec_.objective == DesignObjective::cost_of_transport)
+    out[0] = cost_of_transport(st[0].tau, mass, st[0].g.pitch_length, st[0].slip) / objective_reference_;
   return out;
 }
 
@@ -510,18 +530,35 @@ Eigen::Matrix<T, Eigen::Dynamic, 1> DesignProblem::evaluate(const Eigen::Matrix<
         return *spec_.flotation_reserve * mass - displaced_water_mass(g, shape.length, spec_.water_density);
       case ConstraintKind::envelope_max:
         return outer_diameter(shape.ballast_diameter, shape.blade_height) - *spec_.envelope_max;
+      case ConstraintKind::cost_of_transport_max:  // 2 tau omega / (m g v), no slip
+        return cost_of_transport(tau, mass, g.pitch_length, T(0.0 * mass)) - *spec_.cost_of_transport_max;
+      case ConstraintKind::drive_mass_max: return m_hd - *spec_.drive_mass_max;
       default: break;  // the tier's rows: evaluate_tier
     }
     throw std::logic_error("DesignProblem: a constraint row of no known kind");
   };
   for (int j = 0; j < num_constraints(); ++j) out[j + 1] = residual(rows_[j]) / rows_[j].scale;
+  if (spec_.objective == DesignObjective::drive_mass) out[0] = m_hd / objective_reference_;
+  if (spec_.objective == DesignObjective::cost_of_transport)
+    out[0] = cost_of_transport(tau, mass, g.pitch_length, T(0.0 * mass)) / objective_reference_;
   return out;
 }
 
-double DesignProblem::objective(const Eigen::VectorXd& z) const { return -z[payload_index_]; }
+double DesignProblem::objective(const Eigen::VectorXd& z) const {
+  if (spec_.objective != DesignObjective::payload) return evaluate<double>(z, values_)[0];
+  return -z[payload_index_];
+}
 
 Eigen::VectorXd DesignProblem::objective_gradient(const Eigen::VectorXd& z) const {
   Eigen::VectorXd g = Eigen::VectorXd::Zero(z.size());
+  if (spec_.objective != DesignObjective::payload) {  // a second objective: one forward AutoDiff pass
+    const int n = num_variables();
+    Eigen::Matrix<AutoDiff, Eigen::Dynamic, 1> za(n);
+    for (int i = 0; i < n; ++i) za[i] = ad_variable(z[i], n, i);
+    const auto d = evaluate<AutoDiff>(za, lifted_parameters<AutoDiff>([&](double v, int) { return ad_constant(v, n); }))[0].derivatives();
+    if (d.size() == n) g = d;
+    return g;
+  }
   g[payload_index_] = -1;
   return g;
 }
@@ -548,13 +585,18 @@ Eigen::MatrixXd DesignProblem::constraint_derivatives(const Eigen::VectorXd& z, 
 
 Eigen::MatrixXd DesignProblem::jacobian(const Eigen::VectorXd& z) const { return constraint_derivatives(z, false); }
 
-Eigen::MatrixXd DesignProblem::lagrangian_hessian(const Eigen::VectorXd& z, double, const Eigen::VectorXd& lambda) const {
+Eigen::MatrixXd DesignProblem::lagrangian_hessian(const Eigen::VectorXd& z, double sigma, const Eigen::VectorXd& lambda) const {
   const int n = num_variables();
   Eigen::Matrix<AutoDiff2, Eigen::Dynamic, 1> za(n);
   for (int i = 0; i < n; ++i) za[i] = ad2_variable(z[i], n, i);
   const auto params = lifted_parameters<AutoDiff2>([&](double v, int) { return ad2_constant(v, n); });
   const auto out = evaluate<AutoDiff2>(za, params);
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+  if (spec_.objective != DesignObjective::payload) {  // the payload objective is linear; a second one is not
+    const auto& d = out[0].derivatives();
+    for (int a = 0; a < d.size() && a < n; ++a)
+      if (d[a].derivatives().size() == n) H.row(a) += sigma * d[a].derivatives().transpose();
+  }
   for (int j = 0; j < num_constraints(); ++j) {
     const auto& d = out[j + 1].derivatives();
     for (int a = 0; a < d.size() && a < n; ++a)
@@ -571,8 +613,8 @@ std::vector<std::pair<int, int>> DesignProblem::jacobian_structure() const {
     if (c.substrate >= 0 && r.substrate != c.substrate) return false;
     if (c.kind == VariableKind::motor_torque)
       return r.kind == ConstraintKind::torque_balance || r.kind == ConstraintKind::motor_torque_max ||
-             r.kind == ConstraintKind::motor_power_max;
-    if (r.kind == ConstraintKind::envelope_max) return c.kind == VariableKind::geometry;
+             r.kind == ConstraintKind::motor_power_max || r.kind == ConstraintKind::cost_of_transport_max;
+    if (r.kind == ConstraintKind::envelope_max || r.kind == ConstraintKind::drive_mass_max) return c.kind == VariableKind::geometry;
     return true;
   };
   std::vector<std::pair<int, int>> s;

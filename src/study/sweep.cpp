@@ -111,10 +111,13 @@ void SweepSummary::add(const SweepPoint& p) {
 SweepSummary stream_sweep(const Vehicle& base, const Substrate& sub, const SweepAxis& x, const SweepAxis& y,
                           const std::function<void(const SweepPoint&)>& row, int threads,
                           const std::atomic<bool>* cancel) {
-  const std::size_t nx = x.values.size(), n = nx * y.values.size();
-  const std::optional<BatchKey> kx = batch_key(x.key), ky = batch_key(y.key);
+  // A 1-D sweep (no y axis: an empty key) is one row of the grid, with x alone in the batch.
+  const bool one_d = y.key.empty();
+  const std::size_t nx = x.values.size(), n = nx * (one_d ? 1 : y.values.size());
+  const std::optional<BatchKey> kx = batch_key(x.key), ky = one_d ? kx : batch_key(y.key);
   if (!kx || !ky) throw std::logic_error("run_sweep: an axis is not a numeric key");  // parse_axis checked them
   const BatchKey keys[] = {*kx, *ky};
+  const std::size_t key_count = one_d ? 1 : 2;
   // The grid's values a slice at a time: a slice is one round of chunks of every worker.
   const std::size_t workers = threads > 0 ? static_cast<std::size_t>(threads)
                                           : std::max(1u, std::thread::hardware_concurrency());
@@ -127,10 +130,10 @@ SweepSummary stream_sweep(const Vehicle& base, const Substrate& sub, const Sweep
     for (std::size_t k = 0; k < count; ++k) {
       const std::size_t i = first + k;
       xs[k] = x.values[i % nx];
-      ys[k] = y.values[i / nx];
+      ys[k] = one_d ? std::nan("") : y.values[i / nx];
     }
     const double* values[] = {xs.data(), ys.data()};
-    const DesignBatch batch{&base, &sub, keys, values, count};
+    const DesignBatch batch{&base, &sub, std::span(keys, key_count), std::span(values, key_count), count};
     for_each_payload_chunk(
         batch, threads,
         [&](std::size_t chunk_first, std::span<const PayloadPoint> pts) {
@@ -139,7 +142,7 @@ SweepSummary stream_sweep(const Vehicle& base, const Substrate& sub, const Sweep
             point.x = xs[local];
             point.y = ys[local];
             point.x_factor = x.factors[i % nx];
-            point.y_factor = y.factors[i / nx];
+            point.y_factor = one_d ? std::nan("") : y.factors[i / nx];
             point.status = point_status(pts[k]);
             point.payload = pts[k].payload;
             point.message = pts[k].message;
@@ -155,15 +158,17 @@ SweepSummary stream_sweep(const Vehicle& base, const Substrate& sub, const Sweep
 std::vector<SweepPoint> run_sweep(const Vehicle& base, const Substrate& sub, const SweepAxis& x, const SweepAxis& y,
                                   const std::atomic<bool>* cancel) {
   std::vector<SweepPoint> out;
-  out.reserve(x.values.size() * y.values.size());
+  out.reserve(x.values.size() * (y.key.empty() ? 1 : y.values.size()));
   stream_sweep(base, sub, x, y, [&](const SweepPoint& p) { out.push_back(p); }, 1, cancel);
   return out;
 }
 
 std::string sweep_csv_header(const SweepAxis& x, const SweepAxis& y, bool tier_columns) {
+  const std::string tier = tier_columns ? ",limit,sinkage_m,slip,bearing_utilization" : "";
+  if (y.key.empty())  // a 1-D sweep: no y columns
+    return fmt::format("{}{},x_factor,max_payload_kg,status,utilization_at_max,message{}\n", x.key, unit_suffix(x.key), tier);
   return fmt::format("{}{},{}{},x_factor,y_factor,max_payload_kg,status,utilization_at_max,message{}\n", x.key,
-                     unit_suffix(x.key), y.key, unit_suffix(y.key),
-                     tier_columns ? ",limit,sinkage_m,slip,bearing_utilization" : "");
+                     unit_suffix(x.key), y.key, unit_suffix(y.key), tier);
 }
 
 void append_sweep_csv_row(std::string& out, const SweepAxis& x, const SweepAxis& y, const SweepPoint& p,
@@ -173,8 +178,10 @@ void append_sweep_csv_row(std::string& out, const SweepAxis& x, const SweepAxis&
   for (auto& ch : msg)
     if (ch == ',' || ch == '\n') ch = ';';
   auto it = std::back_inserter(out);
-  fmt::format_to(it, "{:.17g},{:.17g},{:.6g},{:.6g},", display(x.key, p.x), display(y.key, p.y), p.x_factor,
-                 p.y_factor);
+  if (y.key.empty())
+    fmt::format_to(it, "{:.17g},{:.6g},", display(x.key, p.x), p.x_factor);
+  else
+    fmt::format_to(it, "{:.17g},{:.17g},{:.6g},{:.6g},", display(x.key, p.x), display(y.key, p.y), p.x_factor, p.y_factor);
   if (ok) fmt::format_to(it, "{:.17g}", p.payload.max_payload);
   fmt::format_to(it, ",{},", sweep_status_name(p.status));
   if (ok) fmt::format_to(it, "{:.17g}", p.payload.utilization_at_max);

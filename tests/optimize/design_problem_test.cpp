@@ -786,3 +786,115 @@ TEST(DesignOptimizer, InfeasibleProblemsNameTheLimitsThatConflict) {
   EXPECT_TRUE(c.conflicting_limits.empty());
   EXPECT_NE(c.solve.message.find("no limit of the optimize: section is to blame"), std::string::npos) << c.solve.message;
 }
+
+// The epsilon rows of a Pareto front (docs/optimize.md#pareto-fronts): cost of transport <= eps and drive
+// mass <= eps, in every formulation, with and without the tier, and the second objectives minimised.
+namespace {
+OptimizeSpec with_eps(OptimizeSpec s, DesignObjective objective = DesignObjective::payload) {
+  s.cost_of_transport_max = 0.37;
+  s.drive_mass_max = 2.1;
+  s.objective = objective;
+  return s;
+}
+}  // namespace
+
+TEST(DesignProblemPareto, EpsilonRowsAgreeWithTheModel) {
+  // The rows are (value - eps) / eps, the value from the model's own check at the point (its steady state,
+  // 2 tau omega / (m g v)) and the drive mass of the mass model: an independent computation.
+  for (const char* file : {"maarco_design.yaml", kTier}) {
+    const Loaded l = load(file);
+    const DesignProblem p(l.problem.vehicle, l.problem.substrates, with_eps(l.spec));
+    const Eigen::VectorXd z = p.start(), g = p.constraints(z);
+    const Vehicle v = p.vehicle_at(z);
+    const Geometry geo = compute_geometry(v.drive, v.options);
+    const double m_hd = drive_mass(geo, v.drive.length, v.drive);
+    EXPECT_NEAR(g[p.row("drive_mass_max")], (m_hd - 2.1) / 2.1, 1e-12) << file;
+    for (const auto& s : l.problem.substrates) {
+      const CheckResult c = check_design(v, s);
+      const int row = p.row(p.tier() ? "cost_of_transport_max." + s.name : "cost_of_transport_max");
+      ASSERT_GE(row, 0) << file << " " << s.name;
+      EXPECT_NEAR(g[row], (c.steady.cost_of_transport - 0.37) / 0.37, 1e-8) << file << " " << s.name;
+      // And the closed form of docs/optimize.md: 4 pi tau / (m g (1 - i0) P).
+      const double slip = c.tier ? c.tier->slip : 0.0;
+      EXPECT_NEAR(c.steady.cost_of_transport,
+                  4 * std::numbers::pi * c.steady.motor_torque / (c.steady.rover_mass * 9.81 * (1 - slip) * geo.pitch_length),
+                  1e-12 * c.steady.cost_of_transport);
+    }
+    EXPECT_FALSE(p.rows()[p.row("drive_mass_max")].equality());
+  }
+}
+
+TEST(DesignProblemPareto, ExactGradientsOfTheEpsilonRowsAndObjectivesMatchCentralDifferences) {
+  for (const char* file : {"paper_maarco.yaml", "maarco_design.yaml", kTier}) {
+    const Loaded l = load(file);
+    for (auto objective : {DesignObjective::payload, DesignObjective::cost_of_transport, DesignObjective::drive_mass}) {
+      for (auto form : {Formulation::simultaneous, Formulation::reduced}) {
+        OptimizeSpec spec = with_eps(l.spec, objective);
+        spec.formulation = form;
+        const bool tier = std::string(file) == kTier;
+        if (tier && form == Formulation::reduced) continue;  // the tier's Bekker sinkage needs the simultaneous form
+        // One substrate: the cost of transport of several tier substrates is a maximum (not an objective).
+        const DesignProblem p(l.problem.vehicle, {l.problem.substrates.front()}, spec);
+        Eigen::VectorXd lo, hi;
+        p.bounds(lo, hi);
+        Eigen::VectorXd z = p.start();
+        for (int i = 0; i < z.size(); ++i)
+          if (p.columns()[i].kind == VariableKind::geometry || p.columns()[i].kind == VariableKind::payload)
+            z[i] = lo[i] + 0.37 * (hi[i] - lo[i]);
+        const std::string what = std::string(file) + " objective " + std::to_string(static_cast<int>(objective));
+        const fixtures::DerivativeCheck inside = fixtures::check_gradient(p, z), at_start = fixtures::check_gradient(p, p.start());
+        EXPECT_LT(inside.error, 1e-6) << what << ": " << inside;
+        EXPECT_LT(at_start.error, 1e-6) << what << ": " << at_start;
+        // A 1 % error in each epsilon row's largest derivative is caught and named. (Without the tier and in
+        // the reduced form the cost of transport is mu1 / ((cos phi - mu1 sin phi) tan phi): the helix angle's
+        // alone; the drive mass is the geometry's.)
+        const Eigen::MatrixXd J = p.jacobian(z);
+        for (const std::string row : {p.tier() ? "cost_of_transport_max." + p.substrates()[0].name : std::string("cost_of_transport_max"),
+                                      std::string("drive_mass_max")}) {
+          int col = 0;
+          J.row(p.row(row)).cwiseAbs().maxCoeff(&col);
+          // paper_maarco has neither: a fixed drive mass, and D and h as its only variables.
+          if (std::string(file) == "paper_maarco.yaml") continue;
+          EXPECT_GT(std::abs(J(p.row(row), col)), 1e-3) << what << " " << row;
+          const fixtures::WrongJacobian wrong(p, p.row(row), col, 0.01);
+          const fixtures::DerivativeCheck caught = fixtures::check_gradient(wrong, z);
+          EXPECT_GT(caught.error, 1e-3) << what << " " << row;
+          EXPECT_EQ(caught.row_name, row) << caught;
+        }
+        const bool constant = std::string(file) == "paper_maarco.yaml" && objective == DesignObjective::drive_mass;  // fixed mass
+        if (objective != DesignObjective::payload && !constant) EXPECT_GT(p.objective_gradient(z).norm(), 0.0) << what;
+        if (!p.has_exact_hessian()) continue;
+        Eigen::VectorXd lambda(p.num_constraints());
+        for (int j = 0; j < lambda.size(); ++j) lambda[j] = 0.3 + 0.17 * j;
+        const fixtures::DerivativeCheck h = fixtures::check_hessian(p, z, 0.8, lambda);
+        EXPECT_LT(h.error, 1e-5) << what << ": " << h;
+      }
+    }
+  }
+}
+
+TEST(DesignOptimizerPareto, TheSecondObjectiveMinimisedIsNoMoreThanAtThePayloadOptimum) {
+  // Minimising m_HD (or the cost of transport) gives at most the value of the payload optimum's design, and
+  // with eps at the minimum the payload is at most the payload optimum's.
+  const Loaded l = load("maarco_design.yaml");
+  const Substrate snow = select_substrates(l.problem, {"snow"}).front();
+  const DesignResult best = optimize_design(l.problem.vehicle, {snow}, l.spec, SolverKind::ipopt);
+  ASSERT_EQ(best.solve.status, SolveStatus::converged) << best.solve.message;
+  OptimizeSpec own = l.spec;
+  own.objective = DesignObjective::drive_mass;
+  const DesignResult light = optimize_design(l.problem.vehicle, {snow}, own, SolverKind::ipopt);
+  ASSERT_EQ(light.solve.status, SolveStatus::converged) << light.solve.message;
+  EXPECT_LT(light.drive_mass, best.drive_mass * (1 - 1e-3));
+  OptimizeSpec eps = l.spec;
+  eps.drive_mass_max = 0.5 * (light.drive_mass + best.drive_mass);
+  const DesignResult mid = optimize_design(l.problem.vehicle, {snow}, eps, SolverKind::ipopt);
+  ASSERT_EQ(mid.solve.status, SolveStatus::converged) << mid.solve.message;
+  EXPECT_LE(mid.drive_mass, *eps.drive_mass_max * (1 + 1e-6));
+  EXPECT_LT(mid.max_payload, best.max_payload);
+  // The bound binds, and its sensitivity is the front's slope: positive kg of payload per kg of drive.
+  bool binds = false;
+  for (const auto& a : mid.active) binds = binds || a.name == "drive_mass_max";
+  EXPECT_TRUE(binds);
+  for (const auto& s : mid.sensitivities)
+    if (s.parameter == "optimize.drive_mass_max") EXPECT_GT(s.derivative, 0) << s.derivative;
+}

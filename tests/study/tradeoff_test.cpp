@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 using namespace screwprop;
@@ -78,4 +79,97 @@ TEST(Tradeoff, BadAxesNameTheKey) {
   EXPECT_EQ(error_key("drive.length=1 kg:2 kg:3"), "drive.length");
   EXPECT_EQ(error_key("drive.length=0.5x:2x:1"), "drive.length");
   EXPECT_EQ(error_key("drive.length"), "drive.length");
+}
+
+// A Pareto front by the epsilon-constraint method: payload non-decreasing in epsilon, each point the optimum
+// a fresh run finds with that bound (to 1e-6), objective2 <= epsilon, no point dominated, and the ends the two
+// single-objective optima.
+TEST(Pareto, FrontsAreMonotoneFreshOptimaAndNonDominated) {
+  const Problem p = load_problem(kDesign);
+  const OptimizeSection section = read_optimize_section(p);
+  for (const DesignObjective objective : {DesignObjective::drive_mass, DesignObjective::cost_of_transport}) {
+    TradeoffRequest req;
+    req.problem = kDesign;
+    req.substrates = {"snow"};
+    ParetoSpec spec;
+    spec.objective = objective;
+    spec.points = 6;
+    const auto fronts = run_pareto(req, spec);
+    ASSERT_EQ(fronts.size(), 1u);
+    const ParetoFront& f = fronts[0];
+    ASSERT_TRUE(f.payload_optimum && f.objective_optimum);
+    const double hi = objective_value(*f.payload_optimum, objective), lo = objective_value(*f.objective_optimum, objective);
+    ASSERT_LT(lo, hi * (1 - 1e-3)) << objective_name(objective) << ": no trade-off to draw";
+    ASSERT_EQ(f.points.size(), 6u);
+    EXPECT_DOUBLE_EQ(f.points.front().epsilon, lo + kParetoEndOffset * (hi - lo));
+    EXPECT_DOUBLE_EQ(f.points.back().epsilon, hi + kParetoEndOffset * (hi - lo));
+    double previous = 0;
+    for (const auto& pt : f.points) {
+      const std::string at = objective_name(objective) + " eps " + std::to_string(pt.epsilon);
+      ASSERT_EQ(pt.result.solve.status, SolveStatus::converged) << at << ": " << pt.result.solve.message;
+      EXPECT_LE(pt.objective, pt.epsilon * (1 + 1e-6)) << at;
+      EXPECT_GE(pt.result.max_payload, previous * (1 - 1e-7)) << at;
+      previous = pt.result.max_payload;
+      EXPECT_FALSE(pt.dominated) << at;
+      OptimizeSpec bounded = section.spec;
+      (objective == DesignObjective::drive_mass ? bounded.drive_mass_max : bounded.cost_of_transport_max) = pt.epsilon;
+      const DesignResult fresh = optimize_design(p.vehicle, select_substrates(p, {"snow"}), bounded, SolverKind::slsqp);
+      ASSERT_EQ(fresh.solve.status, SolveStatus::converged) << at;
+      // To 1e-6 of the payload, and of 1 kg at the low end, where the payload is near 0.
+      EXPECT_NEAR(pt.result.max_payload, fresh.max_payload, 1e-6 * std::max(1.0, fresh.max_payload)) << at;
+    }
+    // The top end is the payload optimum; the front falls from it towards objective2's own minimum.
+    EXPECT_NEAR(f.points.back().result.max_payload, f.payload_optimum->max_payload, 1e-6 * f.payload_optimum->max_payload);
+    EXPECT_LT(f.points.front().result.max_payload, f.points.back().result.max_payload);
+    // Where epsilon is below the payload optimum's value, the epsilon row binds.
+    EXPECT_NE(binding_constraint(f.points[1].result).find(objective_name(objective) + "_max"), std::string::npos)
+        << binding_constraint(f.points[1].result);
+    // The CSV has a row per point, flags and the epsilon column.
+    const std::string csv = pareto_csv(objective, fronts, section.spec.variables);
+    EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 7);
+    EXPECT_EQ(csv.rfind("front,epsilon", 0), 0u) << csv.substr(0, 80);
+  }
+}
+
+// A user range: with epsilon beyond the payload optimum's value every point is the
+// same optimum (none dominated: equal in both objectives), and a user range below objective2's minimum is
+// infeasible and says so.
+TEST(Pareto, UserRangesAndBadObjectives) {
+  TradeoffRequest req;
+  req.problem = kDesign;
+  req.substrates = {"snow"};
+  ParetoSpec spec;
+  spec.objective = DesignObjective::drive_mass;
+  spec.eps = std::pair{100.0, 200.0};
+  spec.points = 3;
+  const auto flat = run_pareto(req, spec);
+  ASSERT_EQ(flat[0].points.size(), 3u);
+  EXPECT_FALSE(flat[0].payload_optimum);
+  for (const auto& pt : flat[0].points) {
+    EXPECT_EQ(pt.result.solve.status, SolveStatus::converged);
+    EXPECT_NEAR(pt.result.max_payload, flat[0].points[0].result.max_payload, 1e-6 * pt.result.max_payload);
+    EXPECT_FALSE(pt.dominated);
+    EXPECT_EQ(binding_constraint(pt.result).find("drive_mass_max"), std::string::npos);
+  }
+  spec.eps = std::pair{1e-3, 2e-3};
+  spec.points = 2;
+  const auto below = run_pareto(req, spec);
+  for (const auto& pt : below[0].points) {
+    EXPECT_EQ(pt.result.solve.status, SolveStatus::infeasible);
+    // The deletion filter names the bound as the limit that cannot hold.
+    EXPECT_EQ(pt.result.conflicting_limits, std::vector<std::string>{"optimize.drive_mass_max"});
+  }
+  EXPECT_EQ(parse_objectives("payload,drive_mass", "--objectives"), DesignObjective::drive_mass);
+  EXPECT_EQ(parse_objectives("payload,cost_of_transport", "--objectives"), DesignObjective::cost_of_transport);
+  EXPECT_THROW(parse_objectives("payload,mass", "--objectives"), ConfigError);
+  EXPECT_THROW(parse_objectives("drive_mass,payload", "--objectives"), ConfigError);
+  // paper_maarco's drive mass is fixed (drive.mass_model: fixed): no front, and the message says why.
+  req.problem = std::string(SCREWPROP_SOURCE_DIR) + "/problems/paper_maarco.yaml";
+  spec.eps.reset();
+  try {
+    run_pareto(req, spec);
+    ADD_FAILURE() << "a fixed drive mass gave a front";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("no front to draw"), std::string::npos) << e.what();
+  }
 }

@@ -76,6 +76,9 @@ SolveOptions chosen_solve_options(const OptimizeSection& section, const Optimize
 struct TradeoffArgs {
   OptimizeArgs optimize;  ///< --solver, --all-terrain, --out, --starts, --seed, --hessian as for optimize
   std::string vary;       ///< KEY=LO:HI:N
+  std::string objectives; ///< payload,NAME: a Pareto front (instead of --vary)
+  std::string eps;        ///< LO:HI:N of epsilon; empty: the default range
+  int points = 9;         ///< epsilon values of the default range
 };
 /// The optimum re-found along one key (docs/optimize.md#trade-off-fronts); exit 3 when a point did not converge.
 int run_tradeoff(const CommonArgs& args, const TradeoffArgs& t);

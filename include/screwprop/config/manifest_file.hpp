@@ -17,21 +17,31 @@
 
 namespace screwprop {
 
-enum class StudyKind { check, payload, sweep, optimize, replay, uncertainty };
+enum class StudyKind { check, payload, sweep, optimize, replay, uncertainty, tradeoff };
 std::string_view study_kind_name(StudyKind k);
 
 /// No default: a study must say its kind.
 template <>
 struct EnumTable<StudyKind> {
   static constexpr std::string_view key = "kind";
-  static constexpr std::array<EnumChoice<StudyKind>, 6> choices{{
+  static constexpr std::array<EnumChoice<StudyKind>, 7> choices{{
       {StudyKind::check, "check", "stresses and U at each case's payload"},
       {StudyKind::payload, "payload", "maximum payload per case"},
-      {StudyKind::sweep, "sweep", "a payload map over two keys (x, y)"},
+      {StudyKind::sweep, "sweep", "a payload map over two keys (x, y), or a line over one (x)"},
       {StudyKind::optimize, "optimize", "the optimum design per case (solvers, all_terrain)"},
       {StudyKind::replay, "replay", "a transient replay and its verification (replays)"},
       {StudyKind::uncertainty, "uncertainty", "reliability of a design under uncertain properties"},
+      {StudyKind::tradeoff, "tradeoff", "a trade-off front (vary) or Pareto front (objectives, eps, points) per case"},
   }};
+};
+
+/// A tradeoff study's front: `vary` (KEY=LO:HI:N, as `tradeoff --vary`), or `objectives` (payload,NAME) with
+/// `eps` (LO:HI:N, or empty) and `points`, as `tradeoff --objectives --eps --points`.
+struct TradeoffStudy {
+  std::string vary, objectives, eps;
+  int points = 9;
+  /// "vary=...|objectives=...|eps=...|points=N": what the case ids hash.
+  std::string text() const;
 };
 
 struct UncertaintySpec {
@@ -67,7 +77,8 @@ struct CaseGroup {
   std::vector<std::string> substrates;  ///< one, or all of them for all-terrain; empty for replays (the file's)
   std::optional<SolverKind> solver;     ///< optimize only
   bool all_terrain = false;
-  std::string sweep_x, sweep_y;         ///< sweep only
+  std::string sweep_x, sweep_y;         ///< sweep only (sweep_y empty: a 1-D sweep)
+  TradeoffStudy tradeoff;               ///< tradeoff only
   UncertaintySpec uncertainty;          ///< uncertainty only
   std::shared_ptr<const ParameterTable> parameters;
   /// Every file the cases read, with its fnv1a (hex). Null until the batch layer's address_cases().
@@ -99,6 +110,7 @@ struct BatchCase {
   const std::string& sweep_x() const { return group->sweep_x; }
   const std::string& sweep_y() const { return group->sweep_y; }
   const UncertaintySpec& uncertainty() const { return group->uncertainty; }
+  const TradeoffStudy& tradeoff() const { return group->tradeoff; }
   const std::shared_ptr<const std::vector<std::pair<std::string, std::string>>>& input_files() const { return group->input_files; }
   /// The parameter set: set_count() pairs of key(k) = value(k), as --set text.
   std::size_t set_count() const { return group->parameters->keys.size(); }

@@ -3,6 +3,7 @@
 // failure check on every substrate of the set, with eq 50-51 as equality constraints on N and tau.
 // What the solvers see is named: a table of variable columns, a table of constraint rows (Drake's typed
 // bindings) and a table of sensitivity parameters; all three drive bounds, sparsity, reports and tests.
+#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,6 +24,19 @@ inline const std::vector<std::string> kDesignVariableKeys{"drive.ballast_diamete
 /// constraints; `reduced` eliminates them with the closed forms (for solvers without equality constraints).
 enum class Formulation { simultaneous, reduced };
 
+/// What the NLP optimises: the payload (maximised, the default), or a second objective of a Pareto front
+/// (minimised; docs/optimize.md#pareto-fronts): the cost of transport, the largest over the substrates'
+/// rows, or the drive mass m_HD of one drive.
+enum class DesignObjective { payload, cost_of_transport, drive_mass };
+
+/// The cost of transport: the power of both motors over m g v, with v = (1 - i0) P omega / 2 pi, so that
+/// 2 tau omega / (m g v) = 4 pi tau / (m g (1 - i0) P) [-]: tau per drive [N m], m the rover's total mass
+/// (eq 12) [kg], P the pitch [m], i0 the slip (0 without the terramechanics tier).
+template <class T>
+T cost_of_transport(const T& motor_torque, const T& mass, const T& pitch_length, const T& slip) {
+  return 4.0 * std::numbers::pi * motor_torque / (mass * kGravity * (1.0 - slip) * pitch_length);
+}
+
 struct DesignVariable {
   std::string key;  ///< one of kDesignVariableKeys
   double lower = 0, upper = 0;  ///< SI
@@ -41,6 +55,9 @@ struct OptimizeSpec {
   std::optional<double> flotation_reserve;  ///< k in 2 rho_w pi R_b^2 L >= k m
   double water_density = 1000;              ///< rho_w [kg/m^3]
   std::optional<double> envelope_max;       ///< D + 2h <= this [m]
+  std::optional<double> cost_of_transport_max;  ///< epsilon of a Pareto front: cost of transport <= this [-]
+  std::optional<double> drive_mass_max;         ///< epsilon of a Pareto front: m_HD <= this [kg]
+  DesignObjective objective = DesignObjective::payload;
 };
 
 /// What one column of the NLP is. With the terramechanics tier (docs/model.md §9.6) the state columns
@@ -65,7 +82,7 @@ struct VariableColumn {
 /// buried (z - 2R <= 0, §9.1).
 enum class ConstraintKind {
   substrate, thrust_balance, torque_balance, motor_torque_max, motor_power_max, flotation, envelope_max,
-  bekker_balance, janosi_balance, bearing, max_slip, buried
+  bekker_balance, janosi_balance, bearing, max_slip, buried, cost_of_transport_max, drive_mass_max
 };
 
 /// One constraint as the solvers see it: g = residual / scale, with g = 0 for the eq 50-51 balances and g <= 0
@@ -253,6 +270,7 @@ class DesignProblem : public NlpProblem {
   };
   std::vector<StateColumns> state_;
   double payload_reference_ = 1;  // [kg] scale of the payload column and the flotation row
+  double objective_reference_ = 1;  // the second objective's value at the start (its scale)
   Eigen::VectorXd start_;
 };
 

@@ -12,7 +12,8 @@
 
 namespace screwprop {
 
-/// One axis "KEY=LO:HI:N"; LO and HI take units ("24 mm") or a factor of the file's value ("0.5x").
+/// One axis "KEY=LO:HI:N"; LO and HI take units ("24 mm") or a factor of the file's value ("0.5x"). A y axis
+/// with an empty key is none: the sweep is 1-D over x (its CSV has no y columns).
 struct SweepAxis {
   std::string key;
   std::vector<double> values;   ///< SI
