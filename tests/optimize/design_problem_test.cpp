@@ -819,6 +819,12 @@ TEST(DesignProblemPareto, EpsilonRowsAgreeWithTheModel) {
       EXPECT_NEAR(c.steady.cost_of_transport,
                   4 * std::numbers::pi * c.steady.motor_torque / (c.steady.rover_mass * 9.81 * (1 - slip) * geo.pitch_length),
                   1e-12 * c.steady.cost_of_transport);
+      // Without the tier, eq 50-51 make tau proportional to m and P = 2 pi r tan(phi): the cost of transport
+      // is mu1 / ((cos phi - mu1 sin phi) tan phi), the helix angle's and mu1's alone.
+      const double mu = v.contact.mu_drive, phi = geo.pitch_angle;
+      if (!p.tier())
+        EXPECT_NEAR(c.steady.cost_of_transport, mu / ((std::cos(phi) - mu * std::sin(phi)) * std::tan(phi)),
+                    1e-12 * c.steady.cost_of_transport);
     }
     EXPECT_FALSE(p.rows()[p.row("drive_mass_max")].equality());
   }
