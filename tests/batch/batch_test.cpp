@@ -743,3 +743,77 @@ TEST(Manifest, CaseIdsAreTheHashesOfTheirDocumentedText) {
   }
   EXPECT_EQ(m.cases[i].study(), "options");
 }
+
+// ---- Study kind tradeoff, 1-D sweeps and ranges on any numeric key (issue 14 items 2 and 5) ----
+
+TEST(Manifest, TradeoffStudiesOneAxisSweepsAndRangesOnAnyNumericKey) {
+  const fs::path dir = scratch("tradeoff");
+  const std::string design = std::string(SCREWPROP_SOURCE_DIR) + "/problems/maarco_design.yaml";
+  const std::string paper = std::string(SCREWPROP_SOURCE_DIR) + "/problems/paper_maarco.yaml";
+  const fs::path m = dir / "m.yaml", out = dir / "out", log = dir / "log";
+  write(m, "name: t\nstudies:\n"
+           "  - {name: pareto, kind: tradeoff, problems: [" + design + "], substrates: [snow], objectives: 'payload,drive_mass',"
+           " points: 3, parameters: {optimize.envelope_max: {range: [175 mm, 185 mm, 2]}}}\n"
+           "  - {name: torque, kind: tradeoff, problems: [" + design + "], substrates: [snow],"
+           " vary: optimize.motor_torque_max=2:6:3}\n"
+           "  - {name: line, kind: sweep, problems: [" + paper + "], substrates: [snow], x: drive.blade_height=0.5x:3x:4}\n"
+           "  - {name: soils, kind: payload, problems: [" + paper + "], substrates: [snow],"
+           " parameters: {snow.cohesion: {range: [0.5 kPa, 1.5 kPa, 3]}}}\n");
+  ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--quiet"}, log), 0) << read(log);
+  const auto records = case_files(out);
+  ASSERT_EQ(records.size(), 2u + 1u + 1u + 3u) << read(log);
+  int fronts = 0, lines = 0;
+  std::vector<std::string> payloads;
+  for (const auto& [id, line] : records) {
+    const auto csv_at = line.find("\"csv\":\"");
+    const std::string csv = csv_at == std::string::npos ? "" : line.substr(csv_at + 7, line.find('"', csv_at + 7) - csv_at - 7);
+    if (line.find("\"kind\":\"tradeoff\"") != std::string::npos) {
+      ++fronts;
+      EXPECT_NE(line.find("\"status\":\"converged\""), std::string::npos) << line;
+      ASSERT_EQ(csv.rfind("tradeoffs/", 0), 0u) << line;
+      const std::string text = read(out / csv);
+      EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 4) << csv;  // header and three points
+      const bool pareto = line.find("\"study\":\"pareto\"") != std::string::npos;
+      EXPECT_EQ(text.rfind(pareto ? "front,epsilon_kg," : "front,optimize.motor_torque_max_nm,", 0), 0u) << text.substr(0, 60);
+      if (pareto) EXPECT_NE(line.find("\"dominated\":0"), std::string::npos) << line;
+    }
+    if (line.find("\"kind\":\"sweep\"") != std::string::npos) {
+      ++lines;
+      const std::string text = read(out / csv);
+      EXPECT_EQ(text.rfind("drive.blade_height_m,x_factor,max_payload_kg,", 0), 0u) << text.substr(0, 60);
+      EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 5);
+    }
+    if (line.find("\"study\":\"soils\"") != std::string::npos) {
+      const auto at = line.find("\"max_payload_kg\":");
+      ASSERT_NE(at, std::string::npos) << line;
+      payloads.push_back(line.substr(at, line.find_first_of(",}", at) - at));
+    }
+  }
+  EXPECT_EQ(fronts, 3);
+  EXPECT_EQ(lines, 1);
+  // The cohesion range reached the substrate: three different payloads.
+  std::sort(payloads.begin(), payloads.end());
+  EXPECT_EQ(std::unique(payloads.begin(), payloads.end()) - payloads.begin(), 3) << payloads.size();
+
+  // Mistakes name the file and the key.
+  const std::string head = "studies: [{name: a, kind: ";
+  const std::vector<std::pair<std::string, std::string>> bad{
+      {head + "payload, problems: [" + paper + "], parameters: {sno.cohesion: {range: [1 kPa, 2 kPa, 2]}}}]", "sno"},
+      {head + "optimize, problems: [" + design + "], parameters: {optimize.motor_torqe_max: {range: [2, 3, 2]}}}]",
+       "optimize.motor_torqe_max"},
+      {head + "tradeoff, problems: [" + design + "], vary: optimize.motor_torque_max=2:6:3, objectives: 'payload,drive_mass'}]",
+       "studies.a.objectives"},
+      {head + "tradeoff, problems: [" + design + "]}]", "studies.a.vary"},
+      {head + "tradeoff, problems: [" + design + "], objectives: 'payload,mass'}]", "studies.a.objectives"},
+      {head + "tradeoff, problems: [" + design + "], vary: drive.lenght=0.8x:1.2x:3}]", "drive.lenght"},
+      {head + "tradeoff, problems: [" + design + "], vary: drive.length=0.8x:1.2x:3, points: 4}]", "studies.a.points"},
+  };
+  for (const auto& [text, expected] : bad) {
+    fs::remove_all(out);
+    write(m, text + "\n");
+    EXPECT_EQ(run({"batch", m.string(), "--out", out.string(), "--quiet"}, log), 2) << text;
+    EXPECT_NE(read(log).find(expected), std::string::npos) << read(log);
+    EXPECT_NE(read(log).find(m.string()), std::string::npos) << read(log);  // names the manifest
+  }
+  fs::remove_all(dir);
+}
