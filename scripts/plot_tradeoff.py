@@ -24,21 +24,30 @@ import matplotlib.pyplot as plt  # noqa: E402
 MARKERS = "osD^v<>ph*"
 
 
-def read_fronts(path):
+def read_converged(path, is_ours, what):
+    """The CSV's columns, its converged rows, and how many did not converge; SystemExit when `is_ours(cols)`
+    says it is not the `what` CSV."""
     with open(path, newline="") as f:
         reader = csv.DictReader(f)
         cols = reader.fieldnames or []
-        if len(cols) < 4 or cols[0] != "front" or cols[2] != "status" or "binding" not in cols:
-            raise SystemExit(f"plot_tradeoff: {path} is not a `screwprop tradeoff` CSV (columns {cols})")
-        axis = cols[1]
-        fronts, failed = {}, 0
-        for r in reader:
-            if r["status"] != "converged":
-                failed += 1
-                continue
-            # substrate.NAME is the soil limit of that front's substrate: one name for all fronts.
-            binding = re.sub(r"substrate\.[A-Za-z0-9_]+", "soil", r["binding"])
-            fronts.setdefault(r["front"], []).append((float(r[axis]), float(r["max_payload_kg"]), binding))
+        if len(cols) < 4 or cols[0] != "front" or cols[2] != "status" or not is_ours(cols):
+            raise SystemExit(f"plot_tradeoff: {path} is not a `{what}` CSV (columns {cols})")
+        rows = list(reader)
+    ok = [r for r in rows if r["status"] == "converged"]
+    return cols, ok, len(rows) - len(ok)
+
+
+def soil(binding):
+    """substrate.NAME is the soil limit of that front's substrate: one name for all fronts."""
+    return re.sub(r"substrate\.[A-Za-z0-9_]+", "soil", binding)
+
+
+def read_fronts(path):
+    cols, rows, failed = read_converged(path, lambda c: "binding" in c, "screwprop tradeoff")
+    axis = cols[1]
+    fronts = {}
+    for r in rows:
+        fronts.setdefault(r["front"], []).append((float(r[axis]), float(r["max_payload_kg"]), soil(r["binding"])))
     return axis, fronts, failed
 
 
@@ -54,22 +63,15 @@ def axis_label(folder, column):
 
 
 def read_pareto(path):
-    with open(path, newline="") as f:
-        reader = csv.DictReader(f)
-        cols = reader.fieldnames or []
-        if len(cols) < 8 or cols[0] != "front" or not cols[1].startswith("epsilon") or "dominated" not in cols:
-            raise SystemExit(f"plot_tradeoff: {path} is not a `screwprop tradeoff --objectives` CSV (columns {cols})")
-        objective = cols[4]
-        fronts, failed = {}, 0
-        for r in reader:
-            if r["status"] != "converged":
-                failed += 1
-                continue
-            binding = re.sub(r"substrate\.[A-Za-z0-9_]+", "soil", r["binding"])
-            binding = re.sub(r"(cost_of_transport|drive_mass)_max(\.[A-Za-z0-9_]+)?", "epsilon", binding)
-            fronts.setdefault(r["front"], []).append(
-                (float(r[objective]), float(r["max_payload_kg"]), binding, r["epsilon_binds"] == "true",
-                 r["dominated"] == "true"))
+    cols, rows, failed = read_converged(path, lambda c: c[1].startswith("epsilon") and "dominated" in c,
+                                        "screwprop tradeoff --objectives")
+    objective = cols[4]
+    fronts = {}
+    for r in rows:
+        binding = re.sub(r"(cost_of_transport|drive_mass)_max(\.[A-Za-z0-9_]+)?", "epsilon", soil(r["binding"]))
+        fronts.setdefault(r["front"], []).append(
+            (float(r[objective]), float(r["max_payload_kg"]), binding, r["epsilon_binds"] == "true",
+             r["dominated"] == "true"))
     return objective, fronts, failed
 
 

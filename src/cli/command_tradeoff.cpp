@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <functional>
 #include <iostream>
 
 #include "screwprop/cli/commands.hpp"
@@ -17,10 +18,8 @@ namespace screwprop::cli {
 
 namespace {
 
-int run_pareto_front(const CommonArgs& args, const TradeoffArgs& t) {
-  const Problem p = load_problem(args.problem, args.sets);
-  const OptimizeSection section = read_optimize_section(p);
-  const ParetoSpec spec = parse_pareto(t.objectives, t.eps, t.points, "--objectives", "--eps");
+// The request of the command line: its problem, overrides, substrates, solver and options.
+TradeoffRequest request_of(const CommonArgs& args, const TradeoffArgs& t, const Problem& p, const OptimizeSection& section) {
   TradeoffRequest req;
   req.problem = args.problem;
   req.sets = args.sets;
@@ -28,12 +27,25 @@ int run_pareto_front(const CommonArgs& args, const TradeoffArgs& t) {
   req.all_terrain = t.optimize.all_terrain;
   req.solver = chosen_solver(section, t.optimize);
   req.options = chosen_solve_options(section, t.optimize);
-  (void)select_substrates(p, args.substrates);
-  const auto fronts = run_pareto(req, spec, [&](std::size_t done, std::size_t total) {
+  (void)select_substrates(p, args.substrates);  // an unknown --substrate fails before any solve
+  return req;
+}
+
+// Progress on stderr: a line rewritten in place on a terminal, every tenth point otherwise.
+std::function<void(std::size_t, std::size_t)> progress_of(const CommonArgs& args) {
+  return [&args](std::size_t done, std::size_t total) {
     if (!args.json && (isatty(2) ? true : done == total || done % 10 == 0))
       std::cerr << fmt::format("{}tradeoff: {} of {} optima", isatty(2) ? "\r" : "", done, total)
                 << (done == total || !isatty(2) ? "\n" : "");
-  });
+  };
+}
+
+int run_pareto_front(const CommonArgs& args, const TradeoffArgs& t) {
+  const Problem p = load_problem(args.problem, args.sets);
+  const OptimizeSection section = read_optimize_section(p);
+  const ParetoSpec spec = parse_pareto(t.objectives, t.eps, t.points, "--objectives", "--eps");
+  const TradeoffRequest req = request_of(args, t, p, section);
+  const auto fronts = run_pareto(req, spec, progress_of(args));
   const std::string name = objective_name(spec.objective), unit = objective_unit(spec.objective);
   nlohmann::json out = envelope("tradeoff", p, p.vehicle, args.sets);
   out["objectives"] = {"payload", name};
@@ -93,19 +105,8 @@ int run_tradeoff(const CommonArgs& args, const TradeoffArgs& t) {
   const Problem p = load_problem(args.problem, args.sets);
   const OptimizeSection section = read_optimize_section(p);
   const TradeoffAxis axis = parse_tradeoff_axis(t.vary, p, "--vary");
-  TradeoffRequest req;
-  req.problem = args.problem;
-  req.sets = args.sets;
-  req.substrates = args.substrates;
-  req.all_terrain = t.optimize.all_terrain;
-  req.solver = chosen_solver(section, t.optimize);
-  req.options = chosen_solve_options(section, t.optimize);
-  (void)select_substrates(p, args.substrates);  // an unknown --substrate fails before any solve
-  const auto fronts = run_tradeoff(req, axis, [&](std::size_t done, std::size_t total) {
-    if (!args.json && (isatty(2) ? true : done == total || done % 10 == 0))
-      std::cerr << fmt::format("{}tradeoff: {} of {} optima", isatty(2) ? "\r" : "", done, total)
-                << (done == total || !isatty(2) ? "\n" : "");
-  });
+  const TradeoffRequest req = request_of(args, t, p, section);
+  const auto fronts = run_tradeoff(req, axis, progress_of(args));
 
   nlohmann::json out = envelope("tradeoff", p, p.vehicle, args.sets);
   out["axis"] = {{"key", axis.key}, {"unit", axis.unit}, {"values", axis.values}};

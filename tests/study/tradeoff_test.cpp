@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "screwprop/model/check.hpp"
+
 using namespace screwprop;
 
 namespace {
@@ -171,5 +173,44 @@ TEST(Pareto, UserRangesAndBadObjectives) {
     ADD_FAILURE() << "a fixed drive mass gave a front";
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("no front to draw"), std::string::npos) << e.what();
+  }
+}
+
+// Under the terramechanics tier the cost of transport has the slip in it and is bounded on every substrate:
+// an all-terrain front with a given range holds the bound on each, by the tier's own check, and a
+// one-substrate front is monotone and equals fresh optima.
+TEST(Pareto, TierFrontsBoundTheCostOfTransportOnEverySubstrate) {
+  const std::string tier = std::string(SCREWPROP_SOURCE_DIR) + "/problems/maarco_terramechanics.yaml";
+  const Problem p = load_problem(tier);
+  TradeoffRequest req;
+  req.problem = tier;
+  req.substrates = {"snow"};
+  ParetoSpec spec;
+  spec.objective = DesignObjective::cost_of_transport;
+  spec.points = 4;
+  const auto one = run_pareto(req, spec);
+  double previous = 0;
+  for (const auto& pt : one[0].points) {
+    ASSERT_EQ(pt.result.solve.status, SolveStatus::converged) << pt.epsilon << ": " << pt.result.solve.message;
+    EXPECT_GE(pt.result.max_payload, previous * (1 - 1e-7));
+    previous = pt.result.max_payload;
+    OptimizeSpec bounded = read_optimize_section(p).spec;
+    bounded.cost_of_transport_max = pt.epsilon;
+    const DesignResult fresh = optimize_design(p.vehicle, select_substrates(p, {"snow"}), bounded, SolverKind::slsqp);
+    ASSERT_EQ(fresh.solve.status, SolveStatus::converged);
+    EXPECT_NEAR(pt.result.max_payload, fresh.max_payload, 1e-6 * std::max(1.0, fresh.max_payload)) << pt.epsilon;
+    EXPECT_FALSE(pt.dominated);
+  }
+  req.substrates = {};
+  req.all_terrain = true;
+  spec.eps = std::pair{2.0, 3.0};
+  spec.points = 2;
+  const auto all = run_pareto(req, spec);
+  for (const auto& pt : all[0].points) {
+    ASSERT_EQ(pt.result.solve.status, SolveStatus::converged) << pt.epsilon << ": " << pt.result.solve.message;
+    double most = 0;
+    for (const auto& s : p.substrates) most = std::max(most, check_design(pt.result.design, s).steady.cost_of_transport);
+    EXPECT_LE(most, pt.epsilon * (1 + 1e-6));
+    EXPECT_NEAR(pt.objective, most, 1e-9 * most);
   }
 }
