@@ -901,6 +901,21 @@ TEST(DesignOptimizerPareto, TheSecondObjectiveMinimisedIsNoMoreThanAtThePayloadO
   bool binds = false;
   for (const auto& a : mid.active) binds = binds || a.name == "drive_mass_max";
   EXPECT_TRUE(binds);
+  // ... and equals the central difference of re-optimised payloads (the envelope theorem on the new row).
+  SolveOptions tight;
+  tight.tolerance = 1e-12;
+  auto payload_at = [&](double eps_kg) {
+    OptimizeSpec e = l.spec;
+    e.drive_mass_max = eps_kg;
+    return optimize_design(l.problem.vehicle, {snow}, e, SolverKind::ipopt, tight).max_payload;
+  };
+  const double h = 1e-4, slope = (payload_at(*eps.drive_mass_max + h) - payload_at(*eps.drive_mass_max - h)) / (2 * h);
+  int found = 0;
   for (const auto& s : mid.sensitivities)
-    if (s.parameter == "optimize.drive_mass_max") EXPECT_GT(s.derivative, 0) << s.derivative;
+    if (s.parameter == "optimize.drive_mass_max") {
+      ++found;
+      EXPECT_GT(s.derivative, 0) << s.derivative;
+      EXPECT_NEAR(s.derivative, slope, 1e-4 * std::abs(slope)) << s.derivative << " vs " << slope;
+    }
+  EXPECT_EQ(found, 1);
 }
