@@ -78,7 +78,9 @@ int main(int argc, char** argv) {
   vary->excludes(objectives);
   tro->add_option("--solver", tradeoff.optimize.solver, "as for optimize");
   tro->add_flag("--all-terrain", tradeoff.optimize.all_terrain, "one front for a design holding on every substrate");
-  tro->add_option("--out", tradeoff.optimize.out, "folder for tradeoff.csv and tradeoff.json")->check(non_empty);
+  tro->add_option("--out", tradeoff.optimize.out,
+                  "folder for tradeoff.csv and tradeoff.json (pareto.csv and pareto.json with --objectives)")
+      ->check(non_empty);
   tro->add_option("--starts", tradeoff.optimize.starts, "multi-start at every point")->check(CLI::Range(1, 100000));
   tro->add_option("--seed", tradeoff.optimize.seed, "seed of the multi-start points")->check(CLI::Range(0LL, 4294967295LL));
   tro->add_option("--hessian", tradeoff.optimize.hessian, "Ipopt: exact | lbfgs");
