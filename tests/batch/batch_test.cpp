@@ -817,3 +817,25 @@ TEST(Manifest, TradeoffStudiesOneAxisSweepsAndRangesOnAnyNumericKey) {
   }
   fs::remove_all(dir);
 }
+
+TEST(Manifest, TradeoffCaseIdsHashTheirFront) {
+  using namespace screwprop;
+  const fs::path dir = scratch("tradeoff_ids");
+  const std::string problem = std::string(SCREWPROP_SOURCE_DIR) + "/problems/maarco_design.yaml";
+  const fs::path m = dir / "m.yaml";
+  write(m, "studies: [{name: f, kind: tradeoff, problems: [" + problem + "], substrates: [snow],"
+           " objectives: 'payload,cost_of_transport', points: 4}]\n");
+  const Manifest a = prepare_manifest(m.string());
+  ASSERT_EQ(a.cases.size(), 1u);
+  char b[17];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(
+      fnv1a("f|tradeoff|maarco_design.yaml|snow||false|||" "|vary=|objectives=payload,cost_of_transport|eps=|points=4")));
+  EXPECT_EQ(a.cases[0].slot(), "000000-" + std::string(b));
+  // Another front is another case: its slot and its id change.
+  write(m, "studies: [{name: f, kind: tradeoff, problems: [" + problem + "], substrates: [snow],"
+           " objectives: 'payload,cost_of_transport', points: 5}]\n");
+  const Manifest c = prepare_manifest(m.string());
+  EXPECT_NE(c.cases[0].slot(), a.cases[0].slot());
+  EXPECT_NE(c.cases[0].id(), a.cases[0].id());
+  fs::remove_all(dir);
+}
