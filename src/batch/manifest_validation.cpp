@@ -171,15 +171,15 @@ void validate_manifest(const Manifest& m, const ManifestLimits& limits) {
     const Problem& p = problem(c);
     // NAME.KEY and the optimize limits need the problem: its substrate NAME, its optimize: section (the group's
     // first case stands for the rest: the same keys, values already read above).
-    bool named = false, limits = false;
+    bool named = false, optimize_limits = false;
     for (const auto& k : t.keys) {
       named = named || (numeric_key(k) && !find_problem_key(k) && k.rfind("substrate.", 0) != 0 && k.rfind("optimize.", 0) != 0);
-      limits = limits || k.rfind("optimize.", 0) == 0;
+      optimize_limits = optimize_limits || k.rfind("optimize.", 0) == 0;
     }
-    if (named || limits) {
+    if (named || optimize_limits) {
       try {
         const Problem q = load_problem(file, c.overrides());
-        if (limits) (void)read_optimize_section(q);
+        if (optimize_limits) (void)read_optimize_section(q);
       } catch (const ConfigError& e) {
         throw ConfigError(m.path, where + ".parameters", 0, e.what());
       }
@@ -219,13 +219,13 @@ void validate_manifest(const Manifest& m, const ManifestLimits& limits) {
     if (c.kind() == StudyKind::tradeoff) {
       // The front's spec against the problem: the axis key and range, or the objectives and eps; and the
       // optimize: section it re-solves.
-      const TradeoffStudy& t = c.tradeoff();
+      const TradeoffStudy& front = c.tradeoff();
       try {
         const OptimizeSection sec = read_optimize_section(p);
         if (sec.starts && *sec.starts > kMaxStarts)
           throw ConfigError(file, "optimize.starts", 0, fmt::format("{} is more than the limit of {}", *sec.starts, kMaxStarts));
-        if (!t.vary.empty()) (void)parse_tradeoff_axis(t.vary, p, where + ".vary");
-        else (void)parse_pareto(t.objectives, t.eps, t.points, where + ".objectives", where + ".eps");
+        if (!front.vary.empty()) (void)parse_tradeoff_axis(front.vary, p, where + ".vary");
+        else (void)parse_pareto(front.objectives, front.eps, front.points, where + ".objectives", where + ".eps");
       } catch (const ConfigError& e) {
         if (e.file() == m.path) throw;
         throw ConfigError(m.path, e.file().rfind("studies.", 0) == 0 ? e.file() : where + ".problems", 0, e.what());
