@@ -30,6 +30,7 @@
 #include "screwprop/model/keys.hpp"
 #include "screwprop/model/payload.hpp"
 #include "screwprop/model/traction_curve.hpp"
+#include "screwprop/optimize/constraint_report.hpp"
 #include "screwprop/optimize/design_optimizer.hpp"
 #include "screwprop/optimize/design_problem.hpp"
 #include "screwprop/report/json.hpp"
@@ -459,6 +460,112 @@ py::object optimize(const PyProblem& p, const std::optional<std::string>& solver
   return to_python(out);
 }
 
+// ------------------------------------------------------------------------------- constraint values
+// The optimiser's inequality rows at a design in physical units, and the largest payload they allow together
+// (optimize/constraint_report.hpp): what binds where, for scripts/plot_optimum.py.
+
+ConstraintReport constraint_report(const Problem& pr, const py::object& substrates) {
+  return ConstraintReport(pr.vehicle, substrates_of(pr, substrates), read_optimize_section(pr).spec);
+}
+
+DesignValues design_values(const py::object& design) {
+  DesignValues d;
+  if (design.is_none()) return d;
+  for (const auto& [k, v] : design.cast<py::dict>()) d.emplace_back(k.cast<std::string>(), v.cast<double>());
+  return d;
+}
+
+py::list constraints_py(const PyProblem& p, const py::object& design, std::optional<double> payload, const py::object& substrates) {
+  const Problem& pr = *p.problem;
+  const ConstraintReport report = constraint_report(pr, substrates);
+  const auto& subs = report.problem().substrates();
+  py::list out;
+  for (const auto& c : report.at(design_values(design), payload.value_or(pr.vehicle.rover.payload))) {
+    py::dict d;
+    d["name"] = c.name;
+    d["substrate"] = c.substrate >= 0 ? py::object(py::str(subs[c.substrate].name)) : py::object(py::none());
+    d["value"] = c.value;
+    d["limit"] = c.limit;
+    d["unit"] = c.unit;
+    d["residual"] = c.residual;
+    d["holds"] = c.holds;
+    out.append(d);
+  }
+  return out;
+}
+
+py::dict constraint_grid(const PyProblem& p, const py::dict& axes, const py::object& design, std::optional<double> payload,
+                         const py::object& substrates, int threads) {
+  if (axes.size() != 2) throw py::value_error("constraint_grid takes two axes: {key_x: values, key_y: values}");
+  const Problem& pr = *p.problem;
+  const ConstraintReport report = constraint_report(pr, substrates);
+  const DesignValues base = design_values(design);
+  std::vector<std::string> keys;
+  std::vector<std::vector<double>> axis;
+  for (const auto& [k, v] : axes) keys.push_back(k.cast<std::string>()), axis.push_back(as_vector(v));
+  if (keys[0] == keys[1]) throw ConfigError("constraint_grid", keys[1], 0, "is the same key as the first axis");
+  const std::size_t nx = axis[0].size(), ny = axis[1].size(), n = nx * ny, nr = report.rows().size();
+  auto design_at = [&](std::size_t idx) {
+    DesignValues d;
+    for (const auto& kv : base)
+      if (kv.first != keys[0] && kv.first != keys[1]) d.push_back(kv);
+    d.emplace_back(keys[0], axis[0][idx % nx]);
+    d.emplace_back(keys[1], axis[1][idx / nx]);
+    return d;
+  };
+  if (n) report.at(design_at(0), 0.0);  // a key that is no variable raises here, with the GIL held
+  const double m = payload.value_or(std::numeric_limits<double>::quiet_NaN());
+  std::vector<double> value(nr * n), limit(nr * n), residual(nr * n), best(n);
+  std::vector<int> binding(n);
+  std::exception_ptr failure;
+  {
+    py::gil_scoped_release release;
+    const unsigned workers = threads > 0 ? static_cast<unsigned>(threads) : std::max(1u, std::thread::hardware_concurrency());
+    std::atomic<std::size_t> next{0};
+    std::mutex lock;
+    auto work = [&] {
+      try {
+        for (std::size_t i; (i = next++) < n;) {
+          const DesignValues d = design_at(i);
+          const auto lim = report.max_payload(d);
+          best[i] = lim.payload, binding[i] = lim.binding;
+          if (!payload) continue;
+          const auto rows = report.at(d, m);
+          for (std::size_t r = 0; r < nr; ++r)
+            value[r * n + i] = rows[r].value, limit[r * n + i] = rows[r].limit, residual[r * n + i] = rows[r].residual;
+        }
+      } catch (...) {
+        std::lock_guard<std::mutex> g(lock);
+        if (!failure) failure = std::current_exception();
+        next = n;
+      }
+    };
+    std::vector<std::thread> pool;
+    for (unsigned t = 1; t < std::min<std::size_t>(workers, std::max<std::size_t>(n, 1)); ++t) pool.emplace_back(work);
+    work();
+    for (auto& t : pool) t.join();
+  }
+  if (failure) std::rethrow_exception(failure);
+  const auto sy = static_cast<py::ssize_t>(ny), sx = static_cast<py::ssize_t>(nx), sr = static_cast<py::ssize_t>(nr);
+  py::dict out;
+  py::list names, units;
+  for (const auto& row : report.rows()) names.append(row.name);
+  out["names"] = names;
+  out["max_payload_kg"] = py::array_t<double>({sy, sx}, best.data());
+  out["binding"] = py::array_t<int>({sy, sx}, binding.data());
+  if (payload) {
+    const auto rows = report.at(design_at(0), m);
+    for (const auto& c : rows) units.append(c.unit);
+    out["units"] = units;
+    out["value"] = py::array_t<double>({sr, sy, sx}, value.data());
+    out["limit"] = py::array_t<double>({sr, sy, sx}, limit.data());
+    out["residual"] = py::array_t<double>({sr, sy, sx}, residual.data());
+  }
+  out[py::str(keys[0])] = py::array_t<double>(sx, axis[0].data());
+  out[py::str(keys[1])] = py::array_t<double>(sy, axis[1].data());
+  return out;
+}
+
 // ------------------------------------------------------------------------------------------- traction
 
 py::object traction(const PyProblem& p, const py::object& substrate, int points) {
@@ -777,4 +884,17 @@ PYBIND11_MODULE(screwprop, m) {
         return out;
       },
       "Every numeric problem key with its meaning (as `screwprop keys`).");
+  // Constraint values (the block "constraint values" above).
+  m.def("constraints", &constraints_py, py::arg("p"), py::arg("design") = py::none(), py::arg("payload") = py::none(),
+        py::arg("substrates") = py::none(),
+        "Every inequality constraint of the optimiser at a design {variable key: SI value} (others: the problem's "
+        "values) carrying `payload` kg (default the file's): a list of dicts name, substrate, value, limit, unit, "
+        "residual (the optimiser's, <= 0 holds), holds. substrates: one name (a per-substrate run) or a list / None "
+        "(all: the all-terrain run).");
+  m.def("constraint_grid", &constraint_grid, py::arg("p"), py::arg("axes"), py::arg("design") = py::none(),
+        py::arg("payload") = py::none(), py::arg("substrates") = py::none(), py::arg("threads") = 0,
+        "The constraints on the grid of two design variables {key_x: xs, key_y: ys}, the rest at `design`: "
+        "max_payload_kg and binding (index into names, -1 the payload bound) of the largest payload every "
+        "constraint allows, shape (len(ys), len(xs)); with `payload`, value, limit and residual of every row "
+        "there, shape (len(names), len(ys), len(xs)), and units.");
 }

@@ -1,21 +1,30 @@
 #!/usr/bin/env python3
-"""Marks each optimum of a `screwprop optimize --out` result on its payload map.
+"""Draws what binds at each optimum of a `screwprop optimize --out` result over the design plane.
 
 usage: /usr/bin/python3 scripts/plot_optimum.py RESULT.json PROBLEM.yaml [RESULT.json PROBLEM.yaml ...]
                                                 [--out FILE.png]
 
-For every result (substrate or all-terrain set) it computes the payload map over ballast diameter and blade
-height within the optimiser's bounds (the Python module's payload_grid: the numbers of `screwprop sweep`),
-with the other design variables at their optimum, and draws the
-substrate-limited maximum payload (U = 1/SF is not applied: the map is the plain failure limit) with the
-optimum, its payload, and the envelope line D + 2h = E where the problem has one. Several pairs make one
-figure each (RESULT.png beside each RESULT.json), two at a time; --out only with one pair.
+For every result (substrate or all-terrain set) one panel over ballast diameter D and blade height h within the
+optimiser's bounds, the other design variables at their optimum (the Python module's constraint_grid: the
+optimiser's own constraint rows, docs/python.md):
+
+* colour: the largest payload that every constraint allows together at the problem's SF (the substrates'
+  U <= 1/SF, motor torque and power, flotation, envelope, the tier's limits); grey where no payload in the
+  bounds is feasible; a colour bar only when the panel has such a payload anywhere;
+* thin black outlines with a name: the regions where one constraint sets that payload ("binds");
+* coloured lines: each constraint's boundary at the optimum's payload m* (where that constraint alone allows
+  exactly m*); the active ones meet at the optimum;
+* the optimum (star) inside the axes (the limits reach past the bounds; outside the bounds is hatched), with
+  its payload and its active set (constraints and bounds) in the legend.
+
+Several pairs make one figure each (RESULT.png beside each RESULT.json), two at a time; --out only with one pair.
 """
 import argparse
 import json
 import math
 import os
 import sys
+import textwrap
 
 import matplotlib
 
@@ -31,6 +40,18 @@ import screwprop  # noqa: E402
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import workers  # noqa: E402 (scripts/workers.py)
 
+X, Y = "drive.ballast_diameter", "drive.blade_height"
+# The optimum's design (optimize --json "design") as the module's SI variable values.
+DESIGN_FIELDS = {"drive.ballast_diameter": ("ballast_diameter_m", 1.0), "drive.blade_height": ("blade_height_m", 1.0),
+                 "drive.pitch_angle": ("pitch_angle_deg", math.pi / 180), "drive.pitch_length": ("pitch_length_m", 1.0),
+                 "drive.length": ("length_m", 1.0), "drive.sinkage": ("sinkage_m", 1.0)}
+# Colours of the constraint kinds (the part of a row's name before the substrate).
+KIND_COLOURS = {"substrate": "tab:red", "motor_torque_max": "tab:orange", "motor_power_max": "tab:purple",
+                "flotation": "tab:cyan", "envelope_max": "white", "bearing": "tab:pink", "max_slip": "tab:olive",
+                "buried": "tab:brown"}
+SUBSTRATE_STYLES = ["-", "--", "-.", ":"]
+GRID = 41
+
 
 def quantity_mm(text):
     text = str(text).strip()
@@ -41,66 +62,115 @@ def quantity_mm(text):
     return float(text) * 1e3
 
 
-def sweep(problem, substrate, bounds, fixed, n=25):
-    """The payload map of `screwprop sweep PROBLEM --substrate S --x D=LO:HI:n --y h=LO:HI:n --set K=V ...`
-    (mm bounds), in one payload_grid call: the axes in mm and the payload grid [kg], NaN where not ok."""
-    p = screwprop.load(problem, [f"{k}={v}" for k, v in fixed.items()])
-    (dl, dh), (hl, hh) = bounds
-    _, xs = screwprop.axis(p, f"drive.ballast_diameter={dl}mm:{dh}mm:{n}")
-    _, ys = screwprop.axis(p, f"drive.blade_height={hl}mm:{hh}mm:{n}")
-    g = screwprop.payload_grid(p, substrate, {"drive.ballast_diameter": xs, "drive.blade_height": ys})
-    return xs * 1e3, ys * 1e3, g["max_payload_kg"]
+def short(name, sf):
+    """A constraint row's name as the figure says it."""
+    kind, _, sub = name.partition(".")
+    text = {"substrate": "U = 1/SF", "motor_torque_max": "torque limit", "motor_power_max": "power limit",
+            "flotation": "flotation", "envelope_max": "envelope", "bearing": "bearing U_b = 1/SF",
+            "max_slip": "slip limit", "buried": "buried"}.get(kind, kind)
+    return f"{sub} {text}" if sub else text
 
 
-def plot(result_path, problem, out=None):
-    """Draws the optima of `result_path` (an `optimize --out` JSON of `problem`) on their maps into `out`
-    (default RESULT.png); returns the path."""
+def active_names(r):
+    """The active set of a result without the eq 50-51 / tier balances (equalities, always active)."""
+    skip = ("eq50_", "eq51_", "bekker_balance", "janosi_thrust")
+    return [a["name"] for a in r["active_constraints"] if not a["name"].startswith(skip)]
+
+
+def panel(ax, fig, problem, spec, r, sf, threads):
+    var = spec["variables"]
+    (dl, dh), (hl, hh) = [[quantity_mm(v) for v in var[k]] for k in (X, Y)]
+    d = r["design"]
+    design = {k: d[f] * s for k, (f, s) in DESIGN_FIELDS.items() if k in var}
+    m_star = r["max_payload_kg"]
+    xs, ys = np.linspace(dl, dh, GRID), np.linspace(hl, hh, GRID)
+    g = screwprop.constraint_grid(problem, {X: xs * 1e-3, Y: ys * 1e-3}, design=design, payload=m_star,
+                                  substrates=r["substrates"], threads=threads)
+    names, best, binding = g["names"], g["max_payload_kg"], g["binding"]
+
+    # Infeasible at every payload: grey; the largest payload elsewhere: colour (a bar only when there is one).
+    ax.set_facecolor("0.82")
+    if np.isfinite(best).any():
+        im = ax.pcolormesh(xs, ys, best, shading="nearest", cmap="viridis")
+        fig.colorbar(im, ax=ax, label=f"largest payload all constraints allow at SF = {sf:g} [kg]")
+    else:
+        ax.text(0.5, 0.5, "no payload is feasible anywhere on this plane", transform=ax.transAxes, ha="center",
+                va="center", fontsize=9, bbox=dict(fc="white", alpha=0.85))
+
+    # The regions where one constraint sets that payload, outlined and named at their middle.
+    for b in np.unique(binding[np.isfinite(best)]):
+        mask = (binding == b) & np.isfinite(best)
+        if mask.sum() < 4:
+            continue
+        ax.contour(xs, ys, mask.astype(float), levels=[0.5], colors="black", linewidths=0.6)
+        j, i = np.argwhere(mask).mean(axis=0)
+        label = "payload bound" if b < 0 else short(names[b], sf)
+        ax.text(np.interp(i, np.arange(GRID), xs), np.interp(j, np.arange(GRID), ys), f"binds:\n{label}",
+                fontsize=7, ha="center", va="center", color="black", bbox=dict(fc="white", alpha=0.6, lw=0, pad=1))
+
+    # Each constraint's boundary at m*: residual = 0 (the residual is in the row's unit; its sign says which
+    # side holds).
+    subs = r["substrates"]
+    handles = []
+    for k, name in enumerate(names):
+        res = g["residual"][k]
+        if not np.isfinite(res).any() or not np.nanmin(res) < 0 < np.nanmax(res):
+            continue  # no boundary on this plane
+        kind, _, sub = name.partition(".")
+        style = SUBSTRATE_STYLES[subs.index(sub) % len(SUBSTRATE_STYLES)] if sub in subs else "-"
+        colour = KIND_COLOURS.get(kind, "tab:gray")
+        ax.contour(xs, ys, res, levels=[0.0], colors=[colour], linestyles=[style], linewidths=1.6)
+        handles.append(plt.Line2D([], [], color=colour if colour != "white" else "0.4", ls=style, lw=1.6,
+                                  label=f"{short(name, sf)} at m*"))
+
+    # The bounds of the variables, the optimum inside the axes.
+    px, py = 0.06 * (dh - dl), 0.06 * (hh - hl)
+    ax.set_xlim(dl - px, dh + px)
+    ax.set_ylim(hl - py, hh + py)
+    ax.add_patch(plt.Rectangle((dl, hl), dh - dl, hh - hl, fill=False, ec="black", lw=1.0, ls="-"))
+    for rect in [(dl - px, hl - py, px, hh - hl + 2 * py), (dh, hl - py, px, hh - hl + 2 * py),
+                 (dl, hl - py, dh - dl, py), (dl, hh, dh - dl, py)]:
+        ax.add_patch(plt.Rectangle(rect[:2], *rect[2:], fill=False, hatch="///", ec="0.55", lw=0))
+    active = active_names(r)
+    star = ax.plot(d["ballast_diameter_m"] * 1e3, d["blade_height_m"] * 1e3, marker="*", ms=17, color="red",
+                   mec="white", mew=1.2, ls="none", clip_on=False,
+                   label=f"optimum ({r['status']}): m* = {m_star:.2f} kg")[0]
+    act = plt.Line2D([], [], ls="none", label="\n".join(textwrap.wrap("active: " + ", ".join(active), 46)))
+    ax.legend(handles=[star, act] + handles, loc="upper center", bbox_to_anchor=(0.5, -0.13), fontsize=7,
+              ncol=2, framealpha=0.9)
+    ax.set_xlabel("ballast diameter D [mm]")
+    ax.set_ylabel("blade height h [mm]")
+    title = r["substrate"].replace("_", " ")
+    others = [f"{k.split('.', 1)[1].replace('_', ' ')} = {d[f]:.4g}{' deg' if f.endswith('deg') else ' m'}"
+              for k, (f, _) in DESIGN_FIELDS.items() if k in var and k not in (X, Y)]
+    if others:
+        title += " (" + ", ".join(others) + ")"
+    ax.set_title(title, fontsize=10)
+
+
+def plot(result_path, problem_path, out=None, threads=0):
+    """Draws the optima of `result_path` (an `optimize --out` JSON of `problem_path`) into `out` (default
+    RESULT.png); returns the path."""
     with open(result_path) as f:
         result = json.load(f)
-    with open(problem) as f:
+    with open(problem_path) as f:
         spec = yaml.safe_load(f)["optimize"]
-    var = spec["variables"]
-    bounds = [[quantity_mm(v) for v in var["drive.ballast_diameter"]], [quantity_mm(v) for v in var["drive.blade_height"]]]
-    envelope = quantity_mm(spec["envelope_max"]) if "envelope_max" in spec else None
+    problem = screwprop.load(problem_path, result.get("overrides") or None)
     res = result["results"]
     cols = min(2, len(res))
     rows = math.ceil(len(res) / cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(6.4 * cols, 5.0 * rows), squeeze=False)
+    fig, axes = plt.subplots(rows, cols, figsize=(6.6 * cols, 7.4 * rows), squeeze=False)
+    sf = result["safety_factor"]
     for ax, r in zip(axes.flat, res):
-        d = r["design"]
-        fixed = {"drive.pitch_angle": f"{d['pitch_angle_deg']!r} deg"} if "drive.pitch_angle" in var else {}
-        if "drive.length" in var:
-            fixed["drive.length"] = repr(d["length_m"])
-        # The map's substrate: the one whose constraint is active (all-terrain) or the run's own.
-        sub = r["substrate"]
-        if sub == "all_terrain":
-            active = [a["name"].split(".", 1)[1] for a in r["active_constraints"] if a["name"].startswith("substrate.")]
-            sub = active[0] if active else r["substrates"][0]
-        xs, ys, grid = sweep(problem, sub, bounds, fixed)
-        im = ax.pcolormesh(xs, ys, grid, shading="auto", cmap="viridis")
-        cs = ax.contour(xs, ys, grid, levels=8, colors="white", linewidths=0.6, alpha=0.7)
-        ax.clabel(cs, fontsize=7, fmt="%.0f")
-        fig.colorbar(im, ax=ax, label=f"substrate-limited max payload on {sub} [kg]")
-        if envelope:
-            dd = np.linspace(xs[0], xs[-1], 50)
-            ax.plot(dd, (envelope - dd) / 2, "w--", lw=1.2, label=f"envelope D + 2h = {envelope:g} mm")
-        ax.plot(d["ballast_diameter_m"] * 1e3, d["blade_height_m"] * 1e3, marker="*", ms=16, color="red",
-                mec="white", label=f"optimum ({r['status']}): {r['max_payload_kg']:.2f} kg")
-        ax.set_xlim(xs[0], xs[-1])
-        ax.set_ylim(ys[0], ys[-1])
-        ax.set_xlabel("ballast diameter D [mm]")
-        ax.set_ylabel("blade height h [mm]")
-        title = r["substrate"].replace("_", " ")
-        if fixed:
-            title += f" (phi = {d['pitch_angle_deg']:.2f} deg)"
-        ax.set_title(title)
-        ax.legend(loc="upper left", fontsize=8, framealpha=0.85)
+        panel(ax, fig, problem, spec, r, sf, threads)
     for ax in list(axes.flat)[len(res):]:
         ax.axis("off")
-    fig.suptitle(f"{result['name']}: optima by {res[0]['solver']}, SF = {result['safety_factor']}")
+    fig.suptitle(f"{result['name']}: what binds at the optima ({res[0]['solver']}, SF = {sf:g}); colour: the payload "
+                 f"all constraints allow,\nlines: where each constraint alone allows the optimum's payload m*, "
+                 f"other variables at the optimum", fontsize=10)
     fig.tight_layout()
     out = out or os.path.splitext(result_path)[0] + ".png"
-    fig.savefig(out, dpi=110)
+    fig.savefig(out, dpi=100)
     plt.close(fig)
     return out
 
@@ -115,8 +185,10 @@ def main(argv=None):
     pairs = list(zip(args.pairs[::2], args.pairs[1::2]))
     if args.out and len(pairs) > 1:
         ap.error("--out needs a single RESULT.json PROBLEM.yaml pair")
-    # One figure per pair, two at a time on forked workers (scripts/workers.py).
-    for out in workers.map_ordered(plot_pair, [(result, problem, args.out) for result, problem in pairs]):
+    # One figure per pair, two at a time on forked workers (scripts/workers.py), the cores shared among them.
+    jobs = min(workers.default_jobs(), len(pairs))
+    threads = max(1, (os.cpu_count() or 1) // jobs)
+    for out in workers.map_ordered(plot_pair, [(result, problem, args.out, threads) for result, problem in pairs], jobs):
         print(f"plot_optimum: wrote {out}")
 
 
