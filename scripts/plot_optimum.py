@@ -27,6 +27,8 @@ import sys
 import textwrap
 
 import matplotlib
+import matplotlib.patches
+import matplotlib.ticker
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -50,7 +52,7 @@ KIND_COLOURS = {"substrate": "tab:red", "motor_torque_max": "tab:orange", "motor
                 "flotation": "tab:cyan", "envelope_max": "white", "bearing": "tab:pink", "max_slip": "tab:olive",
                 "buried": "tab:brown"}
 SUBSTRATE_STYLES = ["-", "--", "-.", ":"]
-GRID = 41
+GRID = 61
 
 
 def quantity_mm(text):
@@ -91,18 +93,25 @@ def panel(ax, fig, problem, spec, r, sf, threads):
     # Infeasible at every payload: grey; the largest payload elsewhere: colour (a bar only when there is one).
     ax.set_facecolor("0.82")
     if np.isfinite(best).any():
-        im = ax.pcolormesh(xs, ys, best, shading="nearest", cmap="viridis")
+        lo, hi = np.nanmin(best), np.nanmax(best)
+        levels = matplotlib.ticker.MaxNLocator(12).tick_values(lo, hi) if hi > lo else [lo - 0.5, lo + 0.5]
+        im = ax.contourf(xs, ys, best, levels=levels, cmap="viridis")
         fig.colorbar(im, ax=ax, label=f"largest payload all constraints allow at SF = {sf:g} [kg]")
     else:
         ax.text(0.5, 0.5, "no payload is feasible anywhere on this plane", transform=ax.transAxes, ha="center",
                 va="center", fontsize=9, bbox=dict(fc="white", alpha=0.85))
 
-    # The regions where one constraint sets that payload, outlined and named at their middle.
-    for b in np.unique(binding[np.isfinite(best)]):
-        mask = (binding == b) & np.isfinite(best)
+    # The regions where one constraint sets that payload, named at their middle, with the lines between them
+    # (not the edge of the feasible region: the field is NaN outside it).
+    feasible = np.isfinite(best)
+    regions = np.unique(binding[feasible])
+    for b in regions:
+        mask = (binding == b) & feasible
         if mask.sum() < 4:
             continue
-        ax.contour(xs, ys, mask.astype(float), levels=[0.5], colors="black", linewidths=0.6)
+        if len(regions) > 1:
+            ax.contour(xs, ys, np.where(feasible, mask.astype(float), np.nan), levels=[0.5], colors="black",
+                       linewidths=0.8)
         j, i = np.argwhere(mask).mean(axis=0)
         label = "payload bound" if b < 0 else short(names[b], sf)
         ax.text(np.interp(i, np.arange(GRID), xs), np.interp(j, np.arange(GRID), ys), f"binds:\n{label}",
@@ -120,8 +129,9 @@ def panel(ax, fig, problem, spec, r, sf, threads):
         style = SUBSTRATE_STYLES[subs.index(sub) % len(SUBSTRATE_STYLES)] if sub in subs else "-"
         colour = KIND_COLOURS.get(kind, "tab:gray")
         ax.contour(xs, ys, res, levels=[0.0], colors=[colour], linestyles=[style], linewidths=1.6)
-        handles.append(plt.Line2D([], [], color=colour if colour != "white" else "0.4", ls=style, lw=1.6,
-                                  label=f"{short(name, sf)} at m*"))
+        label = f"{short(name, sf)} at m*" if kind != "envelope_max" else \
+            f"envelope D + 2h = {g['limit'][k].flat[0] * 1e3:g} mm"
+        handles.append(plt.Line2D([], [], color=colour if colour != "white" else "0.4", ls=style, lw=1.6, label=label))
 
     # The bounds of the variables, the optimum inside the axes.
     px, py = 0.06 * (dh - dl), 0.06 * (hh - hl)
@@ -136,7 +146,9 @@ def panel(ax, fig, problem, spec, r, sf, threads):
                    mec="white", mew=1.2, ls="none", clip_on=False,
                    label=f"optimum ({r['status']}): m* = {m_star:.2f} kg")[0]
     act = plt.Line2D([], [], ls="none", label="\n".join(textwrap.wrap("active: " + ", ".join(active), 46)))
-    ax.legend(handles=[star, act] + handles, loc="upper center", bbox_to_anchor=(0.5, -0.13), fontsize=7,
+    grey = matplotlib.patches.Patch(fc="0.82", ec="0.6", label="no feasible payload")
+    out = matplotlib.patches.Patch(fc="white", ec="0.55", hatch="///", label="outside the variable bounds")
+    ax.legend(handles=[star, act] + handles + [grey, out], loc="upper center", bbox_to_anchor=(0.5, -0.13), fontsize=7,
               ncol=2, framealpha=0.9)
     ax.set_xlabel("ballast diameter D [mm]")
     ax.set_ylabel("blade height h [mm]")
@@ -165,9 +177,10 @@ def plot(result_path, problem_path, out=None, threads=0):
         panel(ax, fig, problem, spec, r, sf, threads)
     for ax in list(axes.flat)[len(res):]:
         ax.axis("off")
-    fig.suptitle(f"{result['name']}: what binds at the optima ({res[0]['solver']}, SF = {sf:g}); colour: the payload "
-                 f"all constraints allow,\nlines: where each constraint alone allows the optimum's payload m*, "
-                 f"other variables at the optimum", fontsize=10)
+    caption = (f"{result['name']}: what binds at the optima ({res[0]['solver']}, SF = {sf:g}). Colour: the largest "
+               f"payload all constraints allow together; lines: where each constraint alone allows the optimum's "
+               f"payload m*; the other design variables at the optimum.")
+    fig.suptitle("\n".join(textwrap.wrap(caption, 75 * cols)), fontsize=10)
     fig.tight_layout()
     out = out or os.path.splitext(result_path)[0] + ".png"
     fig.savefig(out, dpi=100)
