@@ -1,0 +1,63 @@
+"""scripts/plot_optimum.py on one problem into a temporary folder, and the plane it draws against the optimiser:
+no design of the plane carries more than the optimum (the plane passes through it, the other variables at the
+optimum), and the active rows meet at the optimum."""
+import json
+import math
+import sys
+
+import numpy as np
+import pytest
+
+import screwprop
+from conftest import DESIGN, SOURCE
+
+sys.path.insert(0, str(SOURCE / "scripts"))
+import plot_optimum  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def snow_optimum(tmp_path_factory):
+    p = screwprop.load(DESIGN)
+    o = screwprop.optimize(p, substrates=["snow"])
+    path = tmp_path_factory.mktemp("optimize") / "optimize.json"
+    path.write_text(json.dumps(o))
+    return p, o, path
+
+
+def test_plot_optimum_writes_its_figure(snow_optimum, tmp_path):
+    _, _, result = snow_optimum
+    out = tmp_path / "snow.png"
+    plot_optimum.main([str(result), DESIGN, "--out", str(out)])
+    assert out.stat().st_size > 10_000
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # Without --out: RESULT.png beside RESULT.json.
+    plot_optimum.main([str(result), DESIGN])
+    assert result.with_suffix(".png").stat().st_size > 10_000
+
+
+def test_the_plane_agrees_with_the_optimiser(snow_optimum):
+    p, o, _ = snow_optimum
+    r = o["results"][0]
+    assert r["status"] == "converged"
+    d = r["design"]
+    design = {"drive.ballast_diameter": d["ballast_diameter_m"], "drive.blade_height": d["blade_height_m"],
+              "drive.pitch_angle": math.radians(d["pitch_angle_deg"])}
+    m_star = r["max_payload_kg"]
+    xs, ys = np.linspace(0.04, 0.25, 31), np.linspace(0.005, 0.04, 31)
+    g = screwprop.constraint_grid(p, {"drive.ballast_diameter": xs, "drive.blade_height": ys}, design=design,
+                                  payload=m_star, substrates=["snow"])
+    best = g["max_payload_kg"]
+    assert np.nanmax(best) <= m_star * (1 + 1e-6)  # the optimum is the best design of its plane
+    assert np.nanmax(best) >= 0.9 * m_star          # and the grid comes near it
+    # The rows at m* and the payload limits tell the same story: where a row fails at m* the design carries at
+    # most m*, where every row holds it carries at least m*.
+    violated = (g["residual"] > 0).any(axis=0)
+    finite = np.isfinite(best)
+    assert (best[violated & finite] <= m_star * (1 + 1e-9)).all()
+    assert (best[~violated & finite] >= m_star * (1 - 1e-6)).all()
+    # Each row active at the optimum changes sign on the plane (its boundary at m* is drawn).
+    active = {a["name"] for a in r["active_constraints"]}
+    for k, name in enumerate(g["names"]):
+        if name in active:
+            res = g["residual"][k]
+            assert np.nanmin(res) < 0 < np.nanmax(res), name
