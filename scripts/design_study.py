@@ -1,0 +1,273 @@
+#!/usr/bin/env python3
+"""The snow designer's questions answered end to end (docs/design-study.md): every number and figure the page
+quotes, into results/design_study/.
+
+usage: /usr/bin/python3 scripts/design_study.py [--out DIR] [--no-doc]
+
+Runs, on problems/snow_designer.yaml (0.3 m drives, a 3 N m motor, snow, SF 1.2):
+  1. `screwprop optimize` -> DIR/optimize/optimize.json, and what binds at the optimum over the design plane
+     (scripts/plot_optimum.py) -> DIR/optimum.png, with the constraint values there (the Python module's
+     `constraints`);
+  2. `screwprop tradeoff` over the motor torque limit and over the envelope -> DIR/tradeoff_torque/,
+     DIR/tradeoff_envelope/ with their figures (scripts/plot_tradeoff.py);
+  3. an uncertainty study of the optimum design on snow (a batch manifest written to DIR/reliability.batch.yaml,
+     the scatter of problems/maarco.batch.yaml) -> DIR/batch/, DIR/reliability.png.
+Then writes DIR/summary.md (every number, each with where it comes from) and, unless --no-doc, the same
+answers into the generated block of docs/design-study.md (between its `design_study.py` markers).
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.append(os.path.join(ROOT, "build", "release", "python"))
+import screwprop  # noqa: E402
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import plot_optimum  # noqa: E402 (scripts/plot_optimum.py)
+
+PROBLEM = "problems/snow_designer.yaml"
+BIN = os.path.join("build", "release", "bin", "screwprop")
+DOC = os.path.join("docs", "design-study.md")
+BEGIN, END = "<!-- design_study.py: begin (generated, do not edit) -->", "<!-- design_study.py: end -->"
+TORQUE_AXIS = "optimize.motor_torque_max=1:5:17"        # N m, steps of 0.25
+ENVELOPE_AXIS = "optimize.envelope_max=150mm:250mm:21"  # steps of 5 mm
+# The scatter of the reliability study of problems/maarco.batch.yaml.
+UNCERTAINTY = """    uncertainty:
+      samples: 4000
+      seed: 2026
+      reliability: 0.95
+      distributions:
+        cohesion: {dist: lognormal, cv: 0.3}
+        friction_angle: {dist: normal, sd: 2 deg}
+        density: {dist: normal, cv: 0.1}
+        mu_drive: {dist: uniform, cv: 0.15}
+        mu_substrate: {dist: uniform, cv: 0.2}
+"""
+
+
+def run(*args):
+    print("design_study: " + " ".join(args), flush=True)
+    subprocess.run(args, check=True, cwd=ROOT, stdout=subprocess.DEVNULL)
+
+
+def fresh(path):
+    if os.path.isdir(path):
+        shutil.rmtree(path)
+    return path
+
+
+def read_front(folder):
+    with open(os.path.join(ROOT, folder, "tradeoff.csv"), newline="") as f:
+        rows = list(csv.DictReader(f))
+    axis = list(rows[0].keys())[1]
+    return axis, [r for r in rows if r["status"] == "converged"], len(rows)
+
+
+def at(front, axis, x):
+    """The front's point at axis value x (a point of the axis)."""
+    for r in front:
+        if math.isclose(float(r[axis]), x, rel_tol=1e-9):
+            return r
+    raise SystemExit(f"design_study: no converged front point at {axis} = {x}")
+
+
+def sensitivity(result, name):
+    return next(s for s in result["sensitivities"] if s["parameter"] == name)
+
+
+def reliability_plot(curve, rel, m_star, out):
+    m = np.array([float(p["payload_kg"]) for p in curve])
+    pf = np.array([float(p["probability_of_failure"]) for p in curve])
+    fig, ax = plt.subplots(figsize=(7.5, 4.6))
+    ax.plot(m, pf, color="C0", lw=1.6, label="probability that the snow fails under the drive")
+    ax.axvline(m_star, color="red", ls="--", lw=1.2,
+               label=f"the SF {rel['sf']:g} optimum's payload m* = {m_star:.2f} kg: P_f = {rel['pf_at_m_star']:.3f}")
+    ax.axvline(rel["reliable"], color="C2", ls=":", lw=1.5,
+               label=f"{rel['level']:.0%} reliable below {rel['reliable']:.2f} kg")
+    ax.axvline(rel["nominal"], color="0.4", ls="-.", lw=1.0,
+               label=f"nominal maximum payload (SF 1, nominal snow) {rel['nominal']:.2f} kg")
+    ax.axhline(1 - rel["level"], color="C2", lw=0.6, alpha=0.6)
+    ax.set_xlabel("payload [kg]")
+    ax.set_ylabel("probability of failure")
+    ax.set_xlim(0, max(m_star, rel["nominal"]) * 1.6)
+    ax.set_ylim(-0.02, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left")
+    ax.set_title(f"snow_designer optimum design on scattered snow ({rel['samples']:.0f} samples, seed 2026)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default=os.path.join("results", "design_study"))
+    ap.add_argument("--no-doc", action="store_true", help="do not rewrite the generated block of docs/design-study.md")
+    args = ap.parse_args()
+    out = args.out
+    os.makedirs(os.path.join(ROOT, out), exist_ok=True)
+
+    # 1. The optimum, and what binds there.
+    run(BIN, "optimize", PROBLEM, "--out", fresh(os.path.join(ROOT, out, "optimize")))
+    with open(os.path.join(ROOT, out, "optimize", "optimize.json")) as f:
+        opt = json.load(f)
+    r = opt["results"][0]
+    if r["status"] != "converged":
+        raise SystemExit(f"design_study: the optimum did not converge ({r['message']})")
+    plot_optimum.plot(os.path.join(ROOT, out, "optimize", "optimize.json"), os.path.join(ROOT, PROBLEM),
+                      out=os.path.join(ROOT, out, "optimum.png"))
+    d = r["design"]
+    design = {"drive.ballast_diameter": d["ballast_diameter_m"], "drive.blade_height": d["blade_height_m"],
+              "drive.pitch_angle": math.radians(d["pitch_angle_deg"])}
+    p = screwprop.load(os.path.join(ROOT, PROBLEM))
+    rows = screwprop.constraints(p, design, r["max_payload_kg"], substrates="snow")
+    m_star, sf = r["max_payload_kg"], opt["safety_factor"]
+    torque = next(c for c in rows if c["name"] == "motor_torque_max")
+    active = [a["name"] for a in r["active_constraints"] if not a["name"].startswith(("eq50_", "eq51_"))]
+
+    # 2. The trade-off fronts.
+    fronts = {}
+    for name, axis, title in (("tradeoff_torque", TORQUE_AXIS, "snow_designer: payload against the motor's torque limit"),
+                              ("tradeoff_envelope", ENVELOPE_AXIS, "snow_designer: payload against the envelope D + 2h")):
+        folder = os.path.join(out, name)
+        run(BIN, "tradeoff", PROBLEM, "--vary", axis, "--out", fresh(os.path.join(ROOT, folder)))
+        run(sys.executable, "scripts/plot_tradeoff.py", folder, "--title", title)
+        fronts[name] = read_front(folder)
+    t_axis, t_front, _ = fronts["tradeoff_torque"]
+    m_at = {x: float(at(t_front, t_axis, x)["max_payload_kg"]) for x in (2.0, 2.5, 3.0, 4.0)}
+    t_slope = (m_at[2.5] - m_at[2.0]) / 0.5  # kg per N m where the motor binds
+    e_axis, e_front, _ = fronts["tradeoff_envelope"]
+    # The first envelope at which the motor, not the envelope, sets the payload.
+    e_motor = [r_ for r_ in e_front if "motor_torque_max" in r_["binding"].split("+")]
+    e_kink = float(e_motor[0][e_axis]) * 1e3 if e_motor else float("nan")
+    e_lo, e_hi = e_front[0], e_front[-1]
+
+    # 3. Is the optimum reliable? The optimum design on scattered snow, as a batch uncertainty study.
+    manifest = os.path.join(ROOT, out, "reliability.batch.yaml")
+    with open(manifest, "w") as f:
+        f.write("# Written by scripts/design_study.py: the snow_designer optimum (optimize/optimize.json) on scattered\n"
+                "# snow, the scatter of problems/maarco.batch.yaml's reliability study.\n"
+                "name: snow_designer_reliability\nstudies:\n  - name: reliability\n    kind: uncertainty\n"
+                f"    problems: [{os.path.relpath(os.path.join(ROOT, PROBLEM), os.path.dirname(manifest))}]\n"
+                "    parameters:\n"
+                f"      drive.ballast_diameter: [{d['ballast_diameter_m']!r} m]\n"
+                f"      drive.blade_height: [{d['blade_height_m']!r} m]\n"
+                f"      drive.pitch_angle: [{d['pitch_angle_deg']!r} deg]\n" + UNCERTAINTY)
+    batch = fresh(os.path.join(ROOT, out, "batch"))
+    run(BIN, "batch", manifest, "-j", "2", "--quiet", "--out", batch)
+    with open(os.path.join(batch, "results.csv"), newline="") as f:
+        case = next(c for c in csv.DictReader(f) if c["kind"] == "uncertainty")
+    if case["status"] != "ok":
+        raise SystemExit(f"design_study: the uncertainty case failed: {case['error']}")
+    with open(os.path.join(batch, case["csv"]), newline="") as f:
+        curve = list(csv.DictReader(f))
+    cm = np.array([float(c["payload_kg"]) for c in curve])
+    cp = np.array([float(c["probability_of_failure"]) for c in curve])
+    rel = {"level": float(case["reliability"]), "reliable": float(case["reliable_payload_kg"]),
+           "nominal": float(case["nominal_payload_kg"]), "samples": float(case["samples"]),
+           "pf_nominal": float(case["probability_of_failure_at_nominal"]), "sf": sf,
+           "pf_at_m_star": float(np.interp(m_star, cm, cp))}
+    reliability_plot(curve, rel, m_star, os.path.join(ROOT, out, "reliability.png"))
+
+    # The answers, every number from the runs above.
+    s_torque = sensitivity(r, "optimize.motor_torque_max")
+    s_env = sensitivity(r, "optimize.envelope_max")
+    s_sf = sensitivity(r, "optimize.safety_factor")
+    s_c = sensitivity(r, "snow.cohesion")
+    # The page's block carries no build stamp (it would change the page at every revision); summary.md does.
+    lines = [
+        f"*Generated by `scripts/design_study.py` from `{PROBLEM}`; every figure and number below is in `{out}/`.*",
+        "",
+        "| quantity | value | from |",
+        "|---|---|---|",
+        f"| optimum payload m* (SF {sf:g}, snow) | {m_star:.2f} kg | `optimize/optimize.json` |",
+        f"| optimum design D, h, φ | {d['ballast_diameter_m'] * 1e3:.1f} mm, {d['blade_height_m'] * 1e3:.1f} mm, "
+        f"{d['pitch_angle_deg']:.2f}° (drive mass {d['drive_mass_kg']:.2f} kg) | `optimize/optimize.json` |",
+        f"| active at the optimum | {', '.join(active)} | `optimize/optimize.json` |",
+    ]
+    for c in rows:
+        unit = "" if c["unit"] == "-" else " " + c["unit"]
+        lines.append(f"| {c['name']} at the optimum | {c['value']:.4g}{unit} of {c['limit']:.4g}{unit} "
+                     f"({'active' if c['name'] in active else 'slack'}) | `screwprop.constraints` |")
+    lines += [
+        f"| d m*/d motor_torque_max at {s_torque['value']:g} N m | {s_torque['derivative_kg_per_unit']:.3g} kg per N m "
+        f"| `optimize/optimize.json` sensitivities |",
+        f"| d m*/d envelope_max at {s_env['value']:g} mm | {s_env['derivative_kg_per_unit']:.3g} kg per mm "
+        f"| `optimize/optimize.json` sensitivities |",
+        f"| d m*/d SF at {s_sf['value']:g} | {s_sf['derivative_kg_per_unit']:.3g} kg per unit of SF "
+        f"| `optimize/optimize.json` sensitivities |",
+        f"| d m*/d snow cohesion at {s_c['value']:g} Pa | {s_c['derivative_kg_per_unit'] * 100:.3g} kg per 100 Pa "
+        f"| `optimize/optimize.json` sensitivities |",
+        f"| m* with a 2, 2.5, 3, 4 N m motor | {m_at[2.0]:.2f}, {m_at[2.5]:.2f}, {m_at[3.0]:.2f}, {m_at[4.0]:.2f} kg "
+        f"| `tradeoff_torque/tradeoff.csv` |",
+        f"| torque the optimum needs | {torque['value']:.3f} N m | `screwprop.constraints` |",
+        f"| m* over the envelope {float(e_lo[e_axis]) * 1e3:g} to {float(e_hi[e_axis]) * 1e3:g} mm | "
+        f"{float(e_lo['max_payload_kg']):.2f} to {float(e_hi['max_payload_kg']):.2f} kg; the motor binds from "
+        f"{e_kink:g} mm | `tradeoff_envelope/tradeoff.csv` |",
+        f"| nominal maximum payload of the optimum design (SF 1, nominal snow) | {rel['nominal']:.2f} kg "
+        f"| `batch/results.csv` |",
+        f"| probability of soil failure at m* = {m_star:.2f} kg | {rel['pf_at_m_star']:.3f} "
+        f"| `batch/uncertainty/*.csv`, interpolated |",
+        f"| payload {rel['level']:.0%} reliable on scattered snow | {rel['reliable']:.2f} kg "
+        f"| `batch/results.csv` |",
+        f"| probability of failure at the nominal maximum | {rel['pf_nominal']:.3f} | `batch/results.csv` |",
+        "",
+    ]
+    table = "\n".join(lines)
+    answers = [
+        f"**What does 1 N m more motor buy?** Nothing at {torque['limit']:g} N m: the optimum needs {torque['value']:.2f} N m of the "
+        f"{torque['limit']:g} N m, the torque limit is slack and d m*/d τ_max = {s_torque['derivative_kg_per_unit']:g} "
+        f"kg per N m. A 4 N m motor carries {m_at[4.0]:.2f} kg, as the {torque['limit']:g} N m one does "
+        f"({m_at[3.0]:.2f} kg). Below "
+        f"{torque['value']:.2f} N m the motor binds and the front falls, by about {t_slope:.2f} kg per N m between 2 "
+        f"and 2.5 N m ({m_at[2.0]:.2f} kg at 2 N m): the {torque['limit']:g} N m motor has a margin of "
+        f"{torque['limit'] - torque['value']:.2f} N m, and a motor of {torque['value']:.2f} N m would do as well."
+        if "motor_torque_max" not in active else
+        f"**What does 1 N m more motor buy?** d m*/d τ_max = {s_torque['derivative_kg_per_unit']:.3g} kg per N m at "
+        f"{torque['limit']:g} N m; from the front, {m_at[4.0] - m_at[3.0]:.2f} kg for the step from 3 to 4 N m.",
+        f"**What sets the payload instead, and what does envelope buy?** The active set: {', '.join(active)}. Each "
+        f"mm of envelope is worth {s_env['derivative_kg_per_unit']:.3g} kg at {s_env['value']:g} mm, but only "
+        f"until the motor binds, at {e_kink:g} mm on the front (points 5 mm apart): from there the {torque['limit']:g} N m motor binds and the payload stays at "
+        f"{float(e_hi['max_payload_kg']):.2f} kg (front from {float(e_lo[e_axis]) * 1e3:g} to "
+        f"{float(e_hi[e_axis]) * 1e3:g} mm). The safety factor costs {-s_sf['derivative_kg_per_unit']:.3g} kg per "
+        f"unit of SF, and 100 Pa more snow cohesion would give {s_c['derivative_kg_per_unit'] * 100:.3g} kg.",
+        f"**Is the SF {sf:g} optimum reliable?** On snow scattered as in the batch study ({rel['samples']:.0f} "
+        f"samples), the soil under the optimum design fails at m* = {m_star:.2f} kg with probability "
+        f"{rel['pf_at_m_star']:.3f}; {rel['level']:.0%} reliability allows {rel['reliable']:.2f} kg "
+        f"({'more' if rel['reliable'] >= m_star else 'less'} than m*). "
+        + (f"SF {sf:g} covers this scatter." if rel["reliable"] >= m_star else
+           f"SF {sf:g} does not cover this scatter: for {rel['level']:.0%} reliability carry at most "
+           f"{rel['reliable']:.2f} kg, or raise the safety factor."),
+    ]
+    stamp = f"screwprop {opt['screwprop_version']}, revision {opt['git_revision']}"
+    summary = f"# snow_designer: the numbers of docs/design-study.md\n\n({stamp})\n\n" + table + "\n" + "\n\n".join(answers) + "\n"
+    with open(os.path.join(ROOT, out, "summary.md"), "w") as f:
+        f.write(summary)
+    print(f"design_study: wrote {out}/summary.md")
+    if not args.no_doc:
+        path = os.path.join(ROOT, DOC)
+        with open(path) as f:
+            doc = f.read()
+        block = f"{BEGIN}\n{table}\n" + "\n\n".join(answers) + f"\n{END}"
+        new, n = re.subn(re.escape(BEGIN) + ".*?" + re.escape(END), lambda _: block, doc, flags=re.S)
+        if n != 1:
+            raise SystemExit(f"design_study: {DOC} has no generated block ({BEGIN} ... {END})")
+        with open(path, "w") as f:
+            f.write(new)
+        print(f"design_study: updated the generated block of {DOC}")
+
+
+if __name__ == "__main__":
+    main()
