@@ -63,8 +63,10 @@ def run(*args):
 
 
 def fresh(path):
-    if os.path.isdir(path):
-        shutil.rmtree(path)
+    """`path` (relative to the repository, as the commands are given it: no machine's paths in their output),
+    emptied."""
+    if os.path.isdir(os.path.join(ROOT, path)):
+        shutil.rmtree(os.path.join(ROOT, path))
     return path
 
 
@@ -120,7 +122,7 @@ def main():
     os.makedirs(os.path.join(ROOT, out), exist_ok=True)
 
     # 1. The optimum, and what binds there.
-    run(BIN, "optimize", PROBLEM, "--out", fresh(os.path.join(ROOT, out, "optimize")))
+    run(BIN, "optimize", PROBLEM, "--out", fresh(os.path.join(out, "optimize")))
     with open(os.path.join(ROOT, out, "optimize", "optimize.json")) as f:
         opt = json.load(f)
     r = opt["results"][0]
@@ -142,7 +144,7 @@ def main():
     for name, axis, title in (("tradeoff_torque", TORQUE_AXIS, "snow_designer: payload against the motor's torque limit"),
                               ("tradeoff_envelope", ENVELOPE_AXIS, "snow_designer: payload against the envelope D + 2h")):
         folder = os.path.join(out, name)
-        run(BIN, "tradeoff", PROBLEM, "--vary", axis, "--out", fresh(os.path.join(ROOT, folder)))
+        run(BIN, "tradeoff", PROBLEM, "--vary", axis, "--out", fresh(folder))
         run(sys.executable, "scripts/plot_tradeoff.py", folder, "--title", title)
         fronts[name] = read_front(folder)
     t_axis, t_front, _ = fronts["tradeoff_torque"]
@@ -155,23 +157,23 @@ def main():
     e_lo, e_hi = e_front[0], e_front[-1]
 
     # 3. Is the optimum reliable? The optimum design on scattered snow, as a batch uncertainty study.
-    manifest = os.path.join(ROOT, out, "reliability.batch.yaml")
-    with open(manifest, "w") as f:
+    manifest = os.path.join(out, "reliability.batch.yaml")
+    with open(os.path.join(ROOT, manifest), "w") as f:
         f.write("# Written by scripts/design_study.py: the snow_designer optimum (optimize/optimize.json) on scattered\n"
                 "# snow, the scatter of problems/maarco.batch.yaml's reliability study.\n"
                 "name: snow_designer_reliability\nstudies:\n  - name: reliability\n    kind: uncertainty\n"
-                f"    problems: [{os.path.relpath(os.path.join(ROOT, PROBLEM), os.path.dirname(manifest))}]\n"
+                f"    problems: [{os.path.relpath(os.path.join(ROOT, PROBLEM), os.path.dirname(os.path.join(ROOT, manifest)))}]\n"
                 "    parameters:\n"
                 f"      drive.ballast_diameter: [{d['ballast_diameter_m']!r} m]\n"
                 f"      drive.blade_height: [{d['blade_height_m']!r} m]\n"
                 f"      drive.pitch_angle: [{d['pitch_angle_deg']!r} deg]\n" + UNCERTAINTY)
-    batch = fresh(os.path.join(ROOT, out, "batch"))
+    batch = fresh(os.path.join(out, "batch"))
     run(BIN, "batch", manifest, "-j", "2", "--quiet", "--out", batch)
-    with open(os.path.join(batch, "results.csv"), newline="") as f:
+    with open(os.path.join(ROOT, batch, "results.csv"), newline="") as f:
         case = next(c for c in csv.DictReader(f) if c["kind"] == "uncertainty")
     if case["status"] != "ok":
         raise SystemExit(f"design_study: the uncertainty case failed: {case['error']}")
-    with open(os.path.join(batch, case["csv"]), newline="") as f:
+    with open(os.path.join(ROOT, batch, case["csv"]), newline="") as f:
         curve = list(csv.DictReader(f))
     cm = np.array([float(c["payload_kg"]) for c in curve])
     cp = np.array([float(c["probability_of_failure"]) for c in curve])
