@@ -107,7 +107,8 @@ def reliability_plot(curve, rel, m_star, out):
     ax.set_ylim(-0.02, 1.02)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="upper left")
-    ax.set_title(f"snow_designer optimum design on scattered snow ({rel['samples']:.0f} samples, seed 2026)", fontsize=10)
+    ax.set_title(f"snow_designer optimum design on scattered snow ({rel['samples']:.0f} samples, seed 2026)",
+                 fontsize=10)
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     plt.close(fig)
@@ -141,8 +142,9 @@ def main():
 
     # 2. The trade-off fronts.
     fronts = {}
-    for name, axis, title in (("tradeoff_torque", TORQUE_AXIS, "snow_designer: payload against the motor's torque limit"),
-                              ("tradeoff_envelope", ENVELOPE_AXIS, "snow_designer: payload against the envelope D + 2h")):
+    for name, axis, title in (
+            ("tradeoff_torque", TORQUE_AXIS, "snow_designer: payload against the motor's torque limit"),
+            ("tradeoff_envelope", ENVELOPE_AXIS, "snow_designer: payload against the envelope D + 2h")):
         folder = os.path.join(out, name)
         run(BIN, "tradeoff", PROBLEM, "--vary", axis, "--out", fresh(folder))
         run(sys.executable, "scripts/plot_tradeoff.py", folder, "--title", title)
@@ -158,11 +160,12 @@ def main():
 
     # 3. Is the optimum reliable? The optimum design on scattered snow, as a batch uncertainty study.
     manifest = os.path.join(out, "reliability.batch.yaml")
+    problem_from_manifest = os.path.relpath(os.path.join(ROOT, PROBLEM), os.path.dirname(os.path.join(ROOT, manifest)))
     with open(os.path.join(ROOT, manifest), "w") as f:
-        f.write("# Written by scripts/design_study.py: the snow_designer optimum (optimize/optimize.json) on scattered\n"
-                "# snow, the scatter of problems/maarco.batch.yaml's reliability study.\n"
+        f.write("# Written by scripts/design_study.py: the snow_designer optimum (optimize/optimize.json) on\n"
+                "# scattered snow, the scatter of problems/maarco.batch.yaml's reliability study.\n"
                 "name: snow_designer_reliability\nstudies:\n  - name: reliability\n    kind: uncertainty\n"
-                f"    problems: [{os.path.relpath(os.path.join(ROOT, PROBLEM), os.path.dirname(os.path.join(ROOT, manifest)))}]\n"
+                f"    problems: [{problem_from_manifest}]\n"
                 "    parameters:\n"
                 f"      drive.ballast_diameter: [{d['ballast_diameter_m']!r} m]\n"
                 f"      drive.blade_height: [{d['blade_height_m']!r} m]\n"
@@ -229,19 +232,20 @@ def main():
     ]
     table = "\n".join(lines)
     answers = [
-        f"**What does 1 N m more motor buy?** Nothing at {torque['limit']:g} N m: the optimum needs {torque['value']:.2f} N m of the "
-        f"{torque['limit']:g} N m, the torque limit is slack and d m*/d τ_max = {s_torque['derivative_kg_per_unit']:g} "
-        f"kg per N m. A 4 N m motor carries {m_at[4.0]:.2f} kg, as the {torque['limit']:g} N m one does "
-        f"({m_at[3.0]:.2f} kg). Below "
-        f"{torque['value']:.2f} N m the motor binds and the front falls, by about {t_slope:.2f} kg per N m between 2 "
-        f"and 2.5 N m ({m_at[2.0]:.2f} kg at 2 N m): the {torque['limit']:g} N m motor has a margin of "
-        f"{torque['limit'] - torque['value']:.2f} N m, and a motor of {torque['value']:.2f} N m would do as well."
+        f"**What does 1 N m more motor buy?** Nothing at {torque['limit']:g} N m: the optimum needs "
+        f"{torque['value']:.2f} N m of the {torque['limit']:g} N m, the torque limit is slack and d m*/d τ_max = "
+        f"{s_torque['derivative_kg_per_unit']:g} kg per N m. A 4 N m motor carries {m_at[4.0]:.2f} kg, as the "
+        f"{torque['limit']:g} N m one does ({m_at[3.0]:.2f} kg). Below {torque['value']:.2f} N m the motor binds "
+        f"and the front falls, by about {t_slope:.2f} kg per N m between 2 and 2.5 N m ({m_at[2.0]:.2f} kg at 2 N m): "
+        f"the {torque['limit']:g} N m motor has a margin of {torque['limit'] - torque['value']:.2f} N m, and a motor "
+        f"of {torque['value']:.2f} N m would do as well."
         if "motor_torque_max" not in active else
         f"**What does 1 N m more motor buy?** d m*/d τ_max = {s_torque['derivative_kg_per_unit']:.3g} kg per N m at "
         f"{torque['limit']:g} N m; from the front, {m_at[4.0] - m_at[3.0]:.2f} kg for the step from 3 to 4 N m.",
         f"**What sets the payload instead, and what does envelope buy?** The active set: {', '.join(active)}. Each "
         f"mm of envelope is worth {s_env['derivative_kg_per_unit']:.3g} kg at {s_env['value']:g} mm, but only "
-        f"until the motor binds, at {e_kink:g} mm on the front (points 5 mm apart): from there the {torque['limit']:g} N m motor binds and the payload stays at "
+        f"until the motor binds, at {e_kink:g} mm on the front (points 5 mm apart): from there the "
+        f"{torque['limit']:g} N m motor binds and the payload stays at "
         f"{float(e_hi['max_payload_kg']):.2f} kg (front from {float(e_lo[e_axis]) * 1e3:g} to "
         f"{float(e_hi[e_axis]) * 1e3:g} mm). The safety factor costs {-s_sf['derivative_kg_per_unit']:.3g} kg per "
         f"unit of SF, and 100 Pa more snow cohesion would give {s_c['derivative_kg_per_unit'] * 100:.3g} kg.",
@@ -254,7 +258,8 @@ def main():
            f"{rel['reliable']:.2f} kg, or raise the safety factor."),
     ]
     stamp = f"screwprop {opt['screwprop_version']}, revision {opt['git_revision']}"
-    summary = f"# snow_designer: the numbers of docs/design-study.md\n\n({stamp})\n\n" + table + "\n" + "\n\n".join(answers) + "\n"
+    summary = (f"# snow_designer: the numbers of docs/design-study.md\n\n({stamp})\n\n" + table + "\n"
+               + "\n\n".join(answers) + "\n")
     with open(os.path.join(ROOT, out, "summary.md"), "w") as f:
         f.write(summary)
     print(f"design_study: wrote {out}/summary.md")

@@ -85,6 +85,8 @@ def panel(ax, fig, problem, spec, r, sf, threads):
     d = r["design"]
     design = {k: d[f] * s for k, (f, s) in DESIGN_FIELDS.items() if k in var}
     m_star = r["max_payload_kg"]
+    if m_star is None or not math.isfinite(m_star):  # a run without an optimum: no boundaries at m*
+        m_star = None
     xs, ys = np.linspace(dl, dh, GRID), np.linspace(hl, hh, GRID)
     g = screwprop.constraint_grid(problem, {X: xs * 1e-3, Y: ys * 1e-3}, design=design, payload=m_star,
                                   substrates=r["substrates"], threads=threads)
@@ -121,7 +123,7 @@ def panel(ax, fig, problem, spec, r, sf, threads):
     # side holds).
     subs = r["substrates"]
     handles = []
-    for k, name in enumerate(names):
+    for k, name in enumerate(names if m_star is not None else []):
         res = g["residual"][k]
         if not np.isfinite(res).any() or not np.nanmin(res) < 0 < np.nanmax(res):
             continue  # no boundary on this plane
@@ -144,7 +146,7 @@ def panel(ax, fig, problem, spec, r, sf, threads):
     active = active_names(r)
     star = ax.plot(d["ballast_diameter_m"] * 1e3, d["blade_height_m"] * 1e3, marker="*", ms=17, color="red",
                    mec="white", mew=1.2, ls="none", clip_on=False,
-                   label=f"optimum ({r['status']}): m* = {m_star:.2f} kg")[0]
+                   label=f"optimum ({r['status']}): m* = " + (f"{m_star:.2f} kg" if m_star is not None else "none"))[0]
     act = plt.Line2D([], [], ls="none", label="\n".join(textwrap.wrap("active: " + ", ".join(active), 46)))
     grey = matplotlib.patches.Patch(fc="0.82", ec="0.6", label="no feasible payload")
     out = matplotlib.patches.Patch(fc="white", ec="0.55", hatch="///", label="outside the variable bounds")
@@ -177,7 +179,8 @@ def plot(result_path, problem_path, out=None, threads=0):
         panel(ax, fig, problem, spec, r, sf, threads)
     for ax in list(axes.flat)[len(res):]:
         ax.axis("off")
-    caption = (f"{result['name']}: what binds at the optima ({res[0]['solver']}, SF = {sf:g}). Colour: the largest "
+    which = "optima" if len(res) > 1 else "optimum"
+    caption = (f"{result['name']}: what binds at the {which} ({res[0]['solver']}, SF = {sf:g}). Colour: the largest "
                f"payload all constraints allow together; lines: where each constraint alone allows the optimum's "
                f"payload m*; the other design variables at the optimum.")
     fig.suptitle("\n".join(textwrap.wrap(caption, 75 * cols)), fontsize=10)
@@ -201,7 +204,8 @@ def main(argv=None):
     # One figure per pair, two at a time on forked workers (scripts/workers.py), the cores shared among them.
     jobs = min(workers.default_jobs(), len(pairs))
     threads = max(1, (os.cpu_count() or 1) // jobs)
-    for out in workers.map_ordered(plot_pair, [(result, problem, args.out, threads) for result, problem in pairs], jobs):
+    tasks = [(result, problem, args.out, threads) for result, problem in pairs]
+    for out in workers.map_ordered(plot_pair, tasks, jobs):
         print(f"plot_optimum: wrote {out}")
 
 

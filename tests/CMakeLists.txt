@@ -23,7 +23,7 @@ screwprop_test(model_tests model/geometry_test.cpp model/steady_state_test.cpp m
                model/terramechanics_test.cpp model/traction_curve_test.cpp model/design_batch_test.cpp)
 target_link_libraries(model_tests PRIVATE hwy::hwy)  # pins the kernel's dispatch to each target (design_batch_test)
 screwprop_test(config_tests config/quantity_test.cpp config/problem_file_test.cpp)
-screwprop_test(optimize_tests optimize/solver_test.cpp optimize/design_problem_test.cpp)
+screwprop_test(optimize_tests optimize/solver_test.cpp optimize/design_problem_test.cpp optimize/constraint_report_test.cpp)
 screwprop_test(simulate_tests simulate/replay_test.cpp)
 screwprop_test(study_tests study/substrate_fit_test.cpp study/tradeoff_test.cpp study/sweep_stream_test.cpp)
 screwprop_test(batch_tests batch/batch_test.cpp RUNS_BINARY SERIAL)  # kills and interrupts its own batches

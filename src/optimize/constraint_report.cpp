@@ -174,7 +174,7 @@ ConstraintReport::PayloadLimit ConstraintReport::max_payload(const DesignValues&
     }
     a = m;
   }
-  while (b - a > 1e-9 * (hi - lo)) {
+  for (int it = 0; it < 200 && b - a > 1e-9 * (hi - lo); ++it) {  // 48 + 30 halvings reach it; the cap is a guard
     const double m = 0.5 * (a + b);
     (worst(m) >= 0 ? b : a) = m;
   }

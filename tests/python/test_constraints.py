@@ -60,7 +60,8 @@ def test_rows_at_the_optimum_agree_with_the_optimiser(sub):
     flot = next(c for c in rows if c["name"] == "flotation")
     d = r["design"]
     assert flot["value"] == pytest.approx(1.25 * (r["max_payload_kg"] + 2 * d["drive_mass_kg"]), rel=1e-12)
-    assert flot["limit"] == pytest.approx(2 * 1000 * math.pi * (d["ballast_diameter_m"] / 2) ** 2 * d["length_m"], rel=1e-12)
+    displaced = 2 * 1000 * math.pi * (d["ballast_diameter_m"] / 2) ** 2 * d["length_m"]
+    assert flot["limit"] == pytest.approx(displaced, rel=1e-12)
     env = next(c for c in rows if c["name"] == "envelope_max")
     assert env["value"] == pytest.approx(d["ballast_diameter_m"] + 2 * d["blade_height_m"], rel=1e-12)
     assert env["limit"] == pytest.approx(0.185, rel=1e-12)
