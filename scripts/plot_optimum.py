@@ -183,8 +183,9 @@ def plot(result_path, problem_path, out=None, threads=0):
     caption = (f"{result['name']}: what binds at the {which} ({res[0]['solver']}, SF = {sf:g}). Colour: the largest "
                f"payload all constraints allow together; lines: where each constraint alone allows the optimum's "
                f"payload m*; the other design variables at the optimum.")
-    fig.suptitle("\n".join(textwrap.wrap(caption, 75 * cols)), fontsize=10)
-    fig.tight_layout()
+    lines = textwrap.wrap(caption, 75 * cols)
+    fig.suptitle("\n".join(lines), fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 1 - (0.18 * len(lines) + 0.12) / fig.get_figheight()))  # room for the caption
     out = out or os.path.splitext(result_path)[0] + ".png"
     fig.savefig(out, dpi=100)
     plt.close(fig)

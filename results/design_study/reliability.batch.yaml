@@ -1,5 +1,5 @@
-# Written by scripts/design_study.py: the snow_designer optimum (optimize/optimize.json) on scattered
-# snow, the scatter of problems/maarco.batch.yaml's reliability study.
+# Written by scripts/design_study.py: the snow_designer optimum (optimize/optimize.json) on
+# scattered snow, the scatter of problems/maarco.batch.yaml's reliability study.
 name: snow_designer_reliability
 studies:
   - name: reliability
