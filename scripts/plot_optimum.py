@@ -64,7 +64,7 @@ def quantity_mm(text):
     return float(text) * 1e3
 
 
-def short(name, sf):
+def short(name):
     """A constraint row's name as the figure says it."""
     kind, _, sub = name.partition(".")
     text = {"substrate": "U = 1/SF", "motor_torque_max": "torque limit", "motor_power_max": "power limit",
@@ -115,7 +115,7 @@ def panel(ax, fig, problem, spec, r, sf, threads):
             ax.contour(xs, ys, np.where(feasible, mask.astype(float), np.nan), levels=[0.5], colors="black",
                        linewidths=0.8)
         j, i = np.argwhere(mask).mean(axis=0)
-        label = "payload bound" if b < 0 else short(names[b], sf)
+        label = "payload bound" if b < 0 else short(names[b])
         ax.text(np.interp(i, np.arange(GRID), xs), np.interp(j, np.arange(GRID), ys), f"binds:\n{label}",
                 fontsize=7, ha="center", va="center", color="black", bbox=dict(fc="white", alpha=0.6, lw=0, pad=1))
 
@@ -131,9 +131,10 @@ def panel(ax, fig, problem, spec, r, sf, threads):
         style = SUBSTRATE_STYLES[subs.index(sub) % len(SUBSTRATE_STYLES)] if sub in subs else "-"
         colour = KIND_COLOURS.get(kind, "tab:gray")
         ax.contour(xs, ys, res, levels=[0.0], colors=[colour], linestyles=[style], linewidths=1.6)
-        label = f"{short(name, sf)} at m*" if kind != "envelope_max" else \
+        label = f"{short(name)} at m*" if kind != "envelope_max" else \
             f"envelope D + 2h = {g['limit'][k].flat[0] * 1e3:g} mm"
-        handles.append(plt.Line2D([], [], color=colour if colour != "white" else "0.4", ls=style, lw=1.6, label=label))
+        handles.append(plt.Line2D([], [], color=colour if colour != "white" else "0.4", ls=style, lw=1.6,
+                                  label=label))
 
     # The bounds of the variables, the optimum inside the axes.
     px, py = 0.06 * (dh - dl), 0.06 * (hh - hl)
@@ -146,12 +147,12 @@ def panel(ax, fig, problem, spec, r, sf, threads):
     active = active_names(r)
     star = ax.plot(d["ballast_diameter_m"] * 1e3, d["blade_height_m"] * 1e3, marker="*", ms=17, color="red",
                    mec="white", mew=1.2, ls="none", clip_on=False,
-                   label=f"optimum ({r['status']}): m* = " + (f"{m_star:.2f} kg" if m_star is not None else "none"))[0]
+                   label=f"optimum ({r['status']}): m* = " + ("none" if m_star is None else f"{m_star:.2f} kg"))[0]
     act = plt.Line2D([], [], ls="none", label="\n".join(textwrap.wrap("active: " + ", ".join(active), 46)))
     grey = matplotlib.patches.Patch(fc="0.82", ec="0.6", label="no feasible payload")
     out = matplotlib.patches.Patch(fc="white", ec="0.55", hatch="///", label="outside the variable bounds")
-    ax.legend(handles=[star, act] + handles + [grey, out], loc="upper center", bbox_to_anchor=(0.5, -0.13), fontsize=7,
-              ncol=2, framealpha=0.9)
+    ax.legend(handles=[star, act] + handles + [grey, out], loc="upper center", bbox_to_anchor=(0.5, -0.13),
+              fontsize=7, ncol=2, framealpha=0.9)
     ax.set_xlabel("ballast diameter D [mm]")
     ax.set_ylabel("blade height h [mm]")
     title = r["substrate"].replace("_", " ")
