@@ -80,6 +80,7 @@ def active_names(r):
 
 
 def panel(ax, fig, problem, spec, r, sf, threads):
+    """Draws result `r` on `ax`; returns whether it drew a colour bar (only when some payload is feasible)."""
     var = spec["variables"]
     (dl, dh), (hl, hh) = [[quantity_mm(v) for v in var[k]] for k in (X, Y)]
     d = r["design"]
@@ -99,7 +100,9 @@ def panel(ax, fig, problem, spec, r, sf, threads):
         levels = matplotlib.ticker.MaxNLocator(12).tick_values(lo, hi) if hi > lo else [lo - 0.5, lo + 0.5]
         im = ax.contourf(xs, ys, best, levels=levels, cmap="viridis")
         fig.colorbar(im, ax=ax, label=f"largest payload all constraints allow at SF = {sf:g} [kg]")
+        has_bar = True
     else:
+        has_bar = False
         ax.text(0.5, 0.5, "no payload is feasible anywhere on this plane", transform=ax.transAxes, ha="center",
                 va="center", fontsize=9, bbox=dict(fc="white", alpha=0.85))
 
@@ -147,8 +150,12 @@ def panel(ax, fig, problem, spec, r, sf, threads):
     active = active_names(r)
     star = ax.plot(d["ballast_diameter_m"] * 1e3, d["blade_height_m"] * 1e3, marker="*", ms=17, color="red",
                    mec="white", mew=1.2, ls="none", clip_on=False,
-                   label=f"optimum ({r['status']}): m* = " + ("none" if m_star is None else f"{m_star:.2f} kg"))[0]
-    act = plt.Line2D([], [], ls="none", label="\n".join(textwrap.wrap("active: " + ", ".join(active), 46)))
+                   label=f"optimum ({r['status']}): m* = {m_star:.2f} kg" if m_star is not None else
+                   f"the solver's last point ({r['status']})")[0]
+    what = "active: " + (", ".join(active) or "none")
+    if r.get("conflicting_limits"):
+        what += "; conflicting: " + ", ".join(r["conflicting_limits"])
+    act = plt.Line2D([], [], ls="none", label="\n".join(textwrap.wrap(what, 46)))
     grey = matplotlib.patches.Patch(fc="0.82", ec="0.6", label="no feasible payload")
     out = matplotlib.patches.Patch(fc="white", ec="0.55", hatch="///", label="outside the variable bounds")
     ax.legend(handles=[star, act] + handles + [grey, out], loc="upper center", bbox_to_anchor=(0.5, -0.13),
@@ -161,6 +168,7 @@ def panel(ax, fig, problem, spec, r, sf, threads):
     if others:
         title += " (" + ", ".join(others) + ")"
     ax.set_title(title, fontsize=10)
+    return has_bar
 
 
 def plot(result_path, problem_path, out=None, threads=0):
@@ -186,7 +194,7 @@ def plot(result_path, problem_path, out=None, threads=0):
                f"payload m*; the other design variables at the optimum.")
     lines = textwrap.wrap(caption, 75 * cols)
     fig.suptitle("\n".join(lines), fontsize=10)
-    fig.tight_layout(rect=(0, 0, 1, 1 - (0.18 * len(lines) + 0.12) / fig.get_figheight()))  # room for the caption
+    fig.tight_layout(rect=(0, 0, 1, 1 - (0.17 * len(lines) + 0.1) / fig.get_figheight()))  # room for the caption
     out = out or os.path.splitext(result_path)[0] + ".png"
     fig.savefig(out, dpi=100)
     plt.close(fig)

@@ -61,3 +61,27 @@ def test_the_plane_agrees_with_the_optimiser(snow_optimum):
         if name in active:
             res = g["residual"][k]
             assert np.nanmin(res) < 0 < np.nanmax(res), name
+
+
+def test_an_infeasible_panel_has_no_colour_bar(tmp_path):
+    # Flotation for 100 times the rover's mass: no payload anywhere, so no colour bar (and no m* lines).
+    p = screwprop.load(DESIGN, ["optimize.flotation_reserve=100"])
+    o = screwprop.optimize(p, substrates=["snow"])
+    r = o["results"][0]
+    assert r["status"] == "infeasible" and r["max_payload_kg"] is None
+    with open(DESIGN) as f:
+        spec = plot_optimum.yaml.safe_load(f)["optimize"]
+    fig, ax = plot_optimum.plt.subplots()
+    assert not plot_optimum.panel(ax, fig, p, spec, r, o["safety_factor"], 1)
+    assert len(fig.axes) == 1  # no colour bar axes
+    # The feasible problem's panel has one.
+    q = screwprop.load(DESIGN)
+    o = screwprop.optimize(q, substrates=["snow"])
+    fig, ax = plot_optimum.plt.subplots()
+    assert plot_optimum.panel(ax, fig, q, spec, o["results"][0], o["safety_factor"], 1)
+    assert len(fig.axes) == 2
+    # The whole figure of the infeasible run is written too.
+    path = tmp_path / "infeasible.json"
+    path.write_text(json.dumps(screwprop.optimize(p, substrates=["snow"])))
+    plot_optimum.main([str(path), DESIGN, "--out", str(tmp_path / "infeasible.png")])
+    assert (tmp_path / "infeasible.png").stat().st_size > 10_000
