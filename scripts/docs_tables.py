@@ -14,6 +14,8 @@ import re
 import subprocess
 import sys
 
+from generated_blocks import update
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
@@ -47,26 +49,7 @@ def main():
     mode.add_argument("--check", action="store_true")
     ap.add_argument("--bin", default=os.path.join(ROOT, "build", "release", "bin", "screwprop"))
     args = ap.parse_args()
-    stale = []
-    for doc, name, make in BLOCKS:
-        path = os.path.join(ROOT, doc)
-        begin, end = f"<!-- {name}: begin -->", f"<!-- {name}: end -->"
-        with open(path) as f:
-            text = f.read()
-        if begin not in text or end not in text:
-            sys.exit(f"docs_tables: {doc} has no `{begin}` ... `{end}` block")
-        head, rest = text.split(begin, 1)
-        _, tail = rest.split(end, 1)
-        wanted = head + begin + "\n\n" + make(args.bin) + "\n" + end + tail
-        if args.write and wanted != text:
-            with open(path, "w") as f:
-                f.write(wanted)
-            print(f"docs_tables: wrote the `{name}` block of {doc}")
-        elif wanted != text:
-            stale.append(f"{doc} (`{name}`)")
-    if stale:
-        sys.exit("docs_tables: differs from the program: " + ", ".join(stale) +
-                 "; run /usr/bin/python3 scripts/docs_tables.py --write")
+    update([(doc, name, make(args.bin)) for doc, name, make in BLOCKS], args.write, "docs_tables")
 
 
 if __name__ == "__main__":

@@ -1,0 +1,234 @@
+#!/usr/bin/python3
+"""docs/benchmarks.md's tables, written from a stored benchmark run (results/benchmarks/), never typed.
+
+usage: /usr/bin/python3 scripts/benchmark_report.py --run [--repetitions 3] [--build build/release]
+           run every Google Benchmark program and the peers' comparison, store their JSON under
+           results/benchmarks/, then rewrite the tables (the one command to refresh the page; minutes)
+       /usr/bin/python3 scripts/benchmark_report.py --write    rewrite the tables from the stored JSON
+       /usr/bin/python3 scripts/benchmark_report.py --check    exit 1 when a table differs from the stored JSON (a test)
+
+Stored: results/benchmarks/NAME.json (`build/release/bin/NAME_benchmark --benchmark_format=json
+--benchmark_repetitions=R --benchmark_report_aggregates_only=true`, the single-thread programs pinned to one
+core with taskset), results/benchmarks/peers.json (benchmarks/peers/compare.py --json) and
+results/benchmarks/machine.json (lscpu's model, cores, memory, the compiler, the load average before and after
+the run, the date and the git revision). The solver survey's table is rendered from
+results/solver_survey/survey.json (scripts/solver_survey.py makes it).
+"""
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+
+from generated_blocks import ROOT, update
+
+STORE = os.path.join(ROOT, "results", "benchmarks")
+DOC = "docs/benchmarks.md"
+# (program, pinned to one core): the batch program runs -j 1 and -j 2 and takes both cores.
+PROGRAMS = [("model", True), ("optimize", True), ("replay", True), ("kernel", True), ("batch", False)]
+
+# What each benchmark does and the target it was given (None: no target). Keys are regular expressions on
+# the benchmark's name (without the aggregate suffix); the first that matches is used.
+WHAT = [
+    (r"BM_CheckDesign$", "one `check`: geometry, steady state, tensor, eigenvalues, strength", 200e-9),
+    (r"BM_MaxPayload$", "one maximum payload", 5e-6),
+    (r"BM_PaperStudy$", "the paper's 144-point study", 1e-3),
+    (r"BM_BladeForceWindow$", "both edges of N_fail(W)", None),
+    (r"BM_TierMaxPayload$", "one tier `payload` (docs/model.md §9.5): maarco_terramechanics.yaml, dry sand", 20e-6),
+    (r"BM_OptimizeTwoVariables/0/0$", "paper problem (D, h), dry sand, Ipopt L-BFGS", 20e-3),
+    (r"BM_OptimizeTwoVariables/0/1$", "the same, Ipopt exact Hessian (Ipopt's default)", 20e-3),
+    (r"BM_OptimizeTwoVariables/1/0$", "the same, SLSQP", 5e-3),
+    (r"BM_OptimizeTwoVariables/", "the same, MMA (inside AUGLAG)", None),
+    (r"BM_Hs071/", "HS071", None),
+    (r"BM_DesignJacobian$", "AutoDiff Jacobian of the design constraints", None),
+    (r"BM_DesignParameterJacobian$", "the same chain seeded with the parameters (sensitivities)", None),
+    (r"BM_DesignHessian$", "exact Hessian of the Lagrangian, nested AutoDiff", None),
+    (r"BM_OptimizeTier/0$", "maarco_terramechanics.yaml on dry sand, Ipopt (L-BFGS): construction, solve, "
+                            "verification, sensitivities", 30e-3),
+    (r"BM_OptimizeTier/", "the same with SLSQP", None),
+    (r"BM_TierDesignJacobian$", "the tier's AutoDiff Jacobian (Bekker integral and its partials)", None),
+    (r"BM_TierDesignConstraints$", "the tier's rows once (one Bekker quadrature)", None),
+    (r"BM_TierDesignProblemConstruction$", "the tier problem alone: start payload searches, feasible start", None),
+    (r"BM_Replay30sStraight$", "30 s straight under speed control", 50e-3),
+    (r"BM_Replay30sTurn$", "30 s turn", 200e-3),
+    (r"BM_Replay1000sStraightHeading$", "1 000 s straight at the snow optimum under heading control", None),
+    (r"BM_Replay30sStraightTerramechanics$", "30 s straight under the terramechanics tier (Janosi slip)", None),
+    (r"BM_Payload10000/", "a 10 000-case `payload` batch, every case file written", 1.0),
+    (r"BM_Sweep10000", "a 100 x 100 `sweep` study in a batch", None),
+    (r"BM_Payload100000/", "a 100 000-case `payload` batch", None),
+    (r"BM_Optimize1000/", "a 1 000-case `optimize` batch", 10.0),
+    (r"BM_PayloadBatch", "the batch kernel's maximum payloads (docs/performance.md)", None),
+    (r"BM_CheckBatch", "the batch kernel's checks", None),
+    (r"BM_PayloadColumns", "maximum payloads into columns", None),
+    (r"BM_CheckColumnsAll", "checks into every column", None),
+    (r"BM_CheckColumns", "checks into the utilisation column", None),
+]
+UNIT = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
+
+
+def run_program(build, name, pinned, repetitions):
+    exe = os.path.join(build, "bin", f"{name}_benchmark")
+    argv = [exe, "--benchmark_format=json", f"--benchmark_repetitions={repetitions}",
+            "--benchmark_report_aggregates_only=true"]
+    if pinned and shutil.which("taskset"):
+        argv = ["taskset", "-c", str(os.cpu_count() - 1)] + argv
+    print(f"benchmark_report: {' '.join(os.path.relpath(a, ROOT) if a == exe else a for a in argv)}", flush=True)
+    data = json.loads(subprocess.run(argv, check=True, capture_output=True, text=True).stdout)
+    data["context"]["executable"] = os.path.relpath(exe, ROOT)  # no machine's absolute path in results/
+    data["context"].pop("host_name", None)
+    data["context"]["pinned"] = pinned
+    return data
+
+
+def lscpu():
+    out = subprocess.run(["lscpu"], capture_output=True, text=True).stdout if shutil.which("lscpu") else ""
+    fields = dict(re.findall(r"^([^:\n]+):\s*(.*)$", out, re.M))
+    return {k: fields.get(k) for k in ["Model name", "CPU(s)", "Thread(s) per core", "Hypervisor vendor"]}
+
+
+def machine(build, load_before):
+    mem = 0
+    if os.path.exists("/proc/meminfo"):
+        mem = int(re.search(r"MemTotal:\s+(\d+)", open("/proc/meminfo").read()).group(1)) * 1024
+    cache = os.path.join(build, "CMakeCache.txt")
+    compiler = ""
+    if os.path.exists(cache):
+        m = re.search(r"^CMAKE_CXX_COMPILER:\w+=(.*)$", open(cache).read(), re.M)
+        if m:
+            compiler = subprocess.run([m.group(1), "--version"], capture_output=True, text=True).stdout.split("\n")[0]
+    revision = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True,
+                              text=True).stdout.strip()
+    os_name = ""
+    if os.path.exists("/etc/os-release"):
+        m = re.search(r'^PRETTY_NAME="?([^"\n]*)', open("/etc/os-release").read(), re.M)
+        os_name = m.group(1) if m else ""
+    return {"cpu": lscpu(), "cores": os.cpu_count(), "memory_gib": round(mem / 2 ** 30, 1), "os": os_name,
+            "compiler": compiler, "build_type": "Release (CMake preset release)", "revision": revision,
+            "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "load_average_before": load_before,
+            "load_average_after": list(os.getloadavg())}
+
+
+def run_all(build, repetitions):
+    os.makedirs(STORE, exist_ok=True)
+    load_before = list(os.getloadavg())
+    for name, pinned in PROGRAMS:
+        data = run_program(build, name, pinned, repetitions)
+        with open(os.path.join(STORE, f"{name}.json"), "w") as f:
+            json.dump(data, f, indent=1)
+    subprocess.run([sys.executable, os.path.join(ROOT, "benchmarks", "peers", "compare.py"), "--build", build,
+                    "--repeat", str(repetitions), "--json", os.path.join(STORE, "peers.json")], check=True,
+                   env=dict(os.environ, PYTHONPATH=os.path.join(build, "python"), PYTHONDONTWRITEBYTECODE="1"))
+    with open(os.path.join(STORE, "machine.json"), "w") as f:
+        json.dump(machine(build, load_before), f, indent=1)
+
+
+def load(name):
+    with open(os.path.join(STORE, f"{name}.json")) as f:
+        return json.load(f)
+
+
+def seconds(text):
+    """A time in seconds as text with three significant figures and its unit."""
+    for unit, scale in [("s", 1.0), ("ms", 1e-3), ("µs", 1e-6), ("ns", 1e-9)]:
+        if text >= scale:
+            return f"{text / scale:.3g} {unit}"
+    return f"{text / 1e-9:.3g} ns"
+
+
+def describe(name):
+    for pattern, what, target in WHAT:
+        if re.search(pattern, name):
+            return what, target
+    return "", None
+
+
+def benchmark_table(data):
+    """One row per benchmark: median CPU and wall time over the repetitions, and the target's verdict."""
+    rows, medians = [], {}
+    for b in data["benchmarks"]:
+        if b.get("aggregate_name", "median") == "median" and b.get("run_type", "aggregate") == "aggregate" \
+                or b.get("run_type") == "iteration" and data["context"].get("repetitions", 1) == 1:
+            medians.setdefault(b["run_name"], b)
+    for name, b in medians.items():
+        scale = UNIT[b.get("time_unit", "ns")]
+        cpu, wall = b["cpu_time"] * scale, b["real_time"] * scale
+        what, target = describe(name)
+        extra = [f"{k} {b[k]:.0f}" for k in ["evaluations", "steps", "rhs"] if k in b]
+        label = f"{b['label']}" if b.get("label") else ""
+        detail = "; ".join(filter(None, [what, label, ", ".join(extra)]))
+        verdict = "–" if target is None else f"≤ {seconds(target)}: " + ("met" if cpu <= target else "**missed**")
+        rows.append(f"| {name} | {detail} | {seconds(cpu)} | {seconds(wall)} | {verdict} |")
+    return ("| benchmark | what | CPU, median | wall, median | target (CPU) |\n|---|---|---|---|---|\n"
+            + "\n".join(rows))
+
+
+def machine_text():
+    m = load("machine")
+    cpu = m["cpu"]
+    reps = sorted({load(name)["context"].get("repetitions", 1) for name, _ in PROGRAMS})
+    before, after = m["load_average_before"], m["load_average_after"]
+    return (f"Run {m['date']} at revision {m['revision']}: {cpu.get('Model name')} "
+            f"({m['cores']} cores{', ' + cpu['Hypervisor vendor'] + ' guest' if cpu.get('Hypervisor vendor') else ''}), "
+            f"{m['memory_gib']} GiB, {m['os']}, {m['compiler']}, {m['build_type']}. "
+            f"Load average (1, 5, 15 min) {before[0]:.1f} {before[1]:.1f} {before[2]:.1f} before the run and "
+            f"{after[0]:.1f} {after[1]:.1f} {after[2]:.1f} after it. Medians of "
+            f"{'/'.join(map(str, reps))} repetitions; the single-thread programs pinned to one core (taskset).")
+
+
+def peers_table():
+    p = load("peers")
+    rows = []
+    for r in p["rows"]:
+        ip, wp = r["in_process"], r["whole_process"]
+        rows.append(f"| {r['designs']:,} | {ip['peer_ns_per_design']:.0f} ns | {ip['kernel_ns_per_design']:.0f} ns | "
+                    f"{ip['ratio_cpu']:.2f} | {ip['max_relative_difference']:.1e} | {wp['peer_script_cpu_s']:.3g} s | "
+                    f"{wp['sweep_cpu_s']:.3g} s | {wp['ratio_cpu']:.2f} | {wp['ratio_wall']:.2f} |")
+    load_avg = p["machine"]["load_average"]
+    return (f"`compare.py --repeat {p['repeat']}`, {p['date']}, load average {load_avg[0]:.1f} at its end; "
+            f"CPU per design, best of {p['repeat']}:\n\n"
+            "| n | in-process: peer | C++ via `payload_points` | ratio (target ≥ 10) | payloads differ by | "
+            "whole process: peer script | `sweep` | ratio CPU (target ≥ 10 at 10⁶) | ratio wall |\n"
+            "|---|---|---|---|---|---|---|---|---|\n" + "\n".join(rows))
+
+
+def survey_table():
+    with open(os.path.join(ROOT, "results", "solver_survey", "survey.json")) as f:
+        s = json.load(f)
+    rows = []
+    for name, v in s["summary"].items():
+        half = v["cases_single_start"]
+        med = seconds(v["median_seconds"]) if v["median_seconds"] is not None else "-"
+        mx = seconds(v["max_seconds"]) if v["max_seconds"] is not None else "-"
+        rows.append(f"| {name} | {v['successes']}/{v['cases']} | {v['successes_single_start']}/{half} | "
+                    f"{v['successes_multi_start']}/{v['cases'] - half} | {med} | {mx} |")
+    return (f"Run {s['date']}, load average {s['load_average'][0]:.1f}, best of {s['repeat']} runs per case:\n\n"
+            "| solver | success (of cases) | from the file's start | multi-start | CPU per optimisation, median | max |\n"
+            "|---|---|---|---|---|---|\n" + "\n".join(rows))
+
+
+def blocks():
+    out = [(DOC, "benchmark_report: machine", machine_text())]
+    out += [(DOC, f"benchmark_report: {name}", benchmark_table(load(name))) for name, _ in PROGRAMS]
+    out += [(DOC, "benchmark_report: peers", peers_table()), (DOC, "benchmark_report: solver survey", survey_table())]
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    mode = ap.add_mutually_exclusive_group(required=True)
+    mode.add_argument("--run", action="store_true")
+    mode.add_argument("--write", action="store_true")
+    mode.add_argument("--check", action="store_true")
+    ap.add_argument("--build", default=os.path.join(ROOT, "build", "release"))
+    ap.add_argument("--repetitions", type=int, default=3)
+    args = ap.parse_args()
+    if args.run:
+        run_all(os.path.abspath(args.build), args.repetitions)
+    update(blocks(), not args.check, "benchmark_report")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,151 @@
+#!/usr/bin/python3
+"""The figures of the docs that describe results, read from results/, never typed.
+
+usage: /usr/bin/python3 scripts/docs_numbers.py --write    # rewrite the figures and blocks from results/
+       /usr/bin/python3 scripts/docs_numbers.py --check    # exit 1 when one differs (a test)
+
+Two kinds of generated text (docs/testing-docs.md):
+  a block    `<!-- docs_numbers: NAME: begin -->` ... `<!-- docs_numbers: NAME: end -->` (BLOCKS below);
+  a figure   `<!-- fig NAME -->VALUE<!-- /fig -->` inside a sentence, VALUE rendered by FIGURES[NAME].
+Every figure is rendered from a results/ file that a study script writes (the paper study, the validation
+study, the traction curve of the main job); after a study changes, `--write` brings the docs along.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import re
+import sys
+
+from generated_blocks import ROOT, update
+
+sys.path.insert(0, os.path.join(ROOT, "tests", "reference"))
+sys.path.insert(0, os.path.join(ROOT, "benchmarks", "peers"))
+import peer_model  # noqa: E402  (reads a problem file with its units)
+import spec_reference as ref  # noqa: E402  (docs/model.md §2-4 in NumPy, independent of the C++)
+
+PAPER_DEFAULT = os.path.join(ROOT, "results", "paper", "fixed_angle-ballast-distributed-paper")
+FIGURE = re.compile(r"<!-- fig ([\w.-]+) -->(.*?)<!-- /fig -->", re.S)
+
+
+def read_json(*path):
+    with open(os.path.join(ROOT, "results", *path)) as f:
+        return json.load(f)
+
+
+def what_binds():
+    """Per substrate of the paper's map (default options): on which edge of the blade-force window
+    (docs/model.md §4) the steady blade force N sits at the maximum payload of results/paper/.
+
+    At m* the element is at its margin; at fixed drive load W, d(margin)/dN > 0 means more blade force would
+    fail it (the upper edge N_hi: the blade faces' thrust binds), < 0 that the weight's stresses under the
+    ballast bind and more blade force would help (the lower edge N_lo). The margin is recomputed with the
+    independent NumPy reference at the CSV's D, h and m*; the slope by a central difference in N.
+    """
+    p = peer_model.Problem(os.path.join(ROOT, "problems", "paper_maarco.yaml"))
+    d, o = p.design, p.options
+    rows, lower_points = [], []
+    totals = [0, 0, 0, 0]
+    for name, s in p.substrates.items():
+        with open(os.path.join(PAPER_DEFAULT, f"{name}.csv")) as f:
+            grid = list(csv.DictReader(f))
+        blade = weight = other = 0
+        for g in grid:
+            if g["status"] != "ok":
+                other += 1
+                continue
+            D, h, m = float(g["drive.ballast_diameter_m"]), float(g["drive.blade_height_m"]), float(g["max_payload_kg"])
+            geo = ref.geometry(D, h, d["drive.pitch_angle"], d["drive.length"], d["drive.sinkage"],
+                               o["pitch_mode"], o["sinkage_reference"], o["load_sharing"])
+            W = (m + 2 * d["drive.mass"]) * ref.G / 2
+            mu1, phi = d["contact.mu_drive"], geo["phi"]
+            N = mu1 * W * math.sin(phi) / (math.cos(phi) - mu1 * math.sin(phi))  # eq 51
+
+            def margin(n):
+                S, _, _ = ref.stress(geo, W, n, mu1, d["contact.mu_substrate"], s["substrate.density"])
+                _, tau, _, strength, _ = ref.failure(S, s["substrate.cohesion"], s["substrate.friction_angle"],
+                                                     o["failure_criterion"])
+                return tau - strength
+
+            slope = (margin(N * (1 + 1e-6)) - margin(N * (1 - 1e-6))) / (2e-6 * N)
+            if slope > 0:
+                blade += 1
+            else:
+                weight += 1
+                lower_points.append((name, g["x_factor"], g["y_factor"]))
+        rows.append(f"| {name} | {len(grid)} | {blade} | {weight} | {other} |")
+        for i, v in enumerate([len(grid), blade, weight, other]):
+            totals[i] += v
+    rows.append(f"| all | {totals[0]} | {totals[1]} | {totals[2]} | {totals[3]} |")
+    points = sorted({(x, y) for _, x, y in lower_points}, key=lambda t: (float(t[1]), float(t[0])))
+    where = "; ".join(f"({x} D, {y} h)" for x, y in points)
+    return ("| substrate | designs | blade faces bind (N on the upper edge N_hi) | weight under the ballast binds "
+            "(N on the lower edge N_lo) | not `ok` |\n|---|---|---|---|---|\n" + "\n".join(rows) +
+            f"\n\nThe weight binds only at these grid points (factors of the baseline D and h), on one substrate or more: "
+            f"{where}: small ballasts under tall blades.")
+
+
+def clayey_sinkage():
+    """The Bekker sinkage of the paper's rover (10 kg payload, two 2.25 kg drives) on clayey soil, from the
+    validation study's sinkage-against-mass curve (results/validation/data.json, interpolated in log mass)."""
+    data = read_json("validation", "data.json")
+    masses, z = data["masses_kg"], data["a"]["z"]["clayey_soil"]
+    p = peer_model.Problem(os.path.join(ROOT, "problems", "paper_maarco.yaml")).design
+    m = p["rover.payload"] + 2 * p["drive.mass"]
+    i = next(k for k in range(1, len(masses)) if masses[k] >= m)
+    t = (math.log(m) - math.log(masses[i - 1])) / (math.log(masses[i]) - math.log(masses[i - 1]))
+    return f"{1e3 * (z[i - 1] + t * (z[i] - z[i - 1])):.1f} mm"
+
+
+def traction_result(substrate):
+    return next(r for r in read_json("traction", "traction.json")["results"] if r["substrate"] == substrate)
+
+
+FIGURES = {
+    "model.clayey_sinkage": clayey_sinkage,
+    "model.sandy_loam_dp_per_weight": lambda: f"{traction_result('sandy_loam')['drawbar_pull_per_weight_at_reference_slip']:.1f}",
+}
+BLOCKS = [("docs/model.md", "docs_numbers: what binds", what_binds)]
+DOCS = ["README.md", "docs/model.md", "docs/optimize.md", "docs/traction.md", "docs/replay.md", "docs/batch.md"]
+
+
+def figures(write):
+    stale = []
+    for doc in DOCS:
+        path = os.path.join(ROOT, doc)
+        if not os.path.exists(path):
+            continue
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+
+        def render(m):
+            if m.group(1) not in FIGURES:
+                sys.exit(f"docs_numbers: {doc} names a figure `{m.group(1)}` that scripts/docs_numbers.py does not know")
+            return f"<!-- fig {m.group(1)} -->{FIGURES[m.group(1)]()}<!-- /fig -->"
+
+        new = FIGURE.sub(render, text)
+        if new != text:
+            stale.append(doc)
+            if write:
+                with open(path, "w", encoding="utf-8") as f:
+                    f.write(new)
+    return stale
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    mode = ap.add_mutually_exclusive_group(required=True)
+    mode.add_argument("--write", action="store_true")
+    mode.add_argument("--check", action="store_true")
+    args = ap.parse_args()
+    stale = figures(args.write)
+    if stale and args.check:
+        print("docs_numbers: figures differ from results/ in " + ", ".join(stale), file=sys.stderr)
+    update([(doc, name, make()) for doc, name, make in BLOCKS], args.write, "docs_numbers")
+    if stale and args.check:
+        sys.exit(1)
+
+
+if __name__ == "__main__":
+    main()
