@@ -49,6 +49,26 @@ if(DEBIAN_PYTHON)
   # (scripts/docs_tables.py --write regenerates them).
   add_test(NAME docs.tables_from_the_program
            COMMAND ${DEBIAN_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/docs_tables.py --check --bin $<TARGET_FILE:screwprop>)
+  # Figures of the docs that describe results are read from results/ (scripts/docs_numbers.py), and the
+  # tables of docs/benchmarks.md from the stored run in results/benchmarks/ (scripts/benchmark_report.py;
+  # neither reruns anything: they render the stored files and compare).
+  add_test(NAME docs.numbers_from_results
+           COMMAND ${DEBIAN_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/docs_numbers.py --check)
+  add_test(NAME docs.benchmark_tables_from_the_stored_run
+           COMMAND ${DEBIAN_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/benchmark_report.py --check)
+  set_tests_properties(docs.numbers_from_results docs.benchmark_tables_from_the_stored_run PROPERTIES
+                       ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+  # Every shell block of README.md and docs/*.md runs as written in a scratch copy of the repository, its
+  # shown output checked (tests/docs/run_doc_blocks.py, docs/testing-docs.md); the runner itself fails on
+  # fixture docs that drift. Two docs at a time: it takes both cores.
+  add_test(NAME docs.runner_catches_drift
+           COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_run_doc_blocks.py ${CMAKE_BINARY_DIR})
+  if(TARGET screwprop_python)
+    add_test(NAME docs.blocks_run_as_written
+             COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs/run_doc_blocks.py --build ${CMAKE_BINARY_DIR} --jobs 2)
+    set_tests_properties(docs.blocks_run_as_written PROPERTIES PROCESSORS 2 TIMEOUT 600)
+  endif()
+  set_tests_properties(docs.runner_catches_drift PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
   # The vectorised NumPy peer of benchmarks/peers/ (what the kernel is timed against) computes what `sweep` and
   # `check` compute: the paper grid under all 16 option sets, to 1e-9 relative.
   add_test(NAME peers.agree_with_sweep_and_check
