@@ -18,6 +18,7 @@ import os
 import re
 import subprocess
 import sys
+import tempfile
 
 from generated_blocks import update
 
@@ -82,7 +83,11 @@ VOCABULARY = [
     ("U ≥ 1", "the element fails", None, "fails"),
     ("m_cc*", "maximum payload", None, "max_payload_kg"),
     ("U(m_cc*)", "utilisation at the maximum payload", None, "utilization_at_max"),
-    ("", "payload status: ok, infeasible, unbounded (tier: buried, immobile)", None, "status"),
+    ("τ(m_cc*)", "motor torque per drive at the maximum payload", None, "motor_torque_at_max_nm"),
+    ("", "payload status: ok, infeasible, unbounded (tier: buried, immobile; sweep: invalid)", None, "status"),
+    ("", "a sweep point's axis value as a factor of the file's value (CSV)", None, "x_factor"),
+    ("", "the same for the y axis (CSV)", None, "y_factor"),
+    ("", "why a sweep point is not `ok` (CSV)", None, "message"),
     ("", "margin evaluations of the payload search", None, "evaluations"),
 ]
 UNITS = {"m": "m", "m2": "m²", "m3": "m³", "kg": "kg", "n": "N", "nm": "N m", "pa": "Pa", "deg": "deg"}
@@ -102,6 +107,8 @@ def code_members():
     for field, expr in re.findall(r'\{"(\w+)", r\.status == PayloadStatus::ok \? nlohmann::json\(r\.(\w+)\)', payload):
         out[field] = "PayloadResult::" + expr
     out["status"], out["evaluations"] = "PayloadResult::status", "PayloadResult::evaluations"
+    out["motor_torque_at_max_nm"] = "motor_torque_at_max()"
+    out["utilization"] = "CheckResult::utilization"
     return out
 
 
@@ -109,26 +116,43 @@ def vocabulary_table(binary):
     problem = os.path.join(ROOT, "problems", "paper_maarco.yaml")
     run = lambda *a: json.loads(subprocess.run([binary, *a, problem, "--substrate", "snow", "--json"], check=True,
                                                capture_output=True, text=True).stdout)
-    check, payload = run("check"), run("payload")
-    one = lambda j: (j["results"] if isinstance(j, dict) and "results" in j else j)[0] if not isinstance(j, dict) or "results" in j else j
-    fields = set(one(check)) | set(one(payload))
-    keys = subprocess.run([binary, "keys"], check=True, capture_output=True, text=True).stdout
+    check, payload = run("check")["results"][0], run("payload")["results"][0]
+    fields = set(check) | set(payload)
+    with tempfile.TemporaryDirectory() as tmp:
+        subprocess.run([binary, "sweep", problem, "--x", "drive.ballast_diameter=1x:2x:2", "--y",
+                        "drive.blade_height=1x:2x:2", "--substrate", "snow", "--out", tmp], check=True,
+                       capture_output=True)
+        with open(os.path.join(tmp, "snow.csv")) as f:
+            columns = f.readline().strip().split(",")
+    fields |= {c for c in columns if not c.startswith(("drive.ballast_diameter", "drive.blade_height"))}
+    # `screwprop keys`: "KEY  UNIT  RANGE  FILE  SYMBOL: meaning" per key; the symbol is the table's, in ASCII.
+    keys = {}
+    for line in subprocess.run([binary, "keys"], check=True, capture_output=True, text=True).stdout.splitlines():
+        m = re.match(r"^([a-z_.]+)\s{2,}(.+?)\s{2,}.+?\s{2,}(?:required|optional)\s{2,}(?:(\S+): )?", line)
+        if m:
+            keys[m.group(1)] = (m.group(2), m.group(3))
+    ascii_symbol = lambda sym: sym.replace("φ", "phi").replace("μ", "mu").replace("ρ", "rho")
     members = code_members()
     listed = {f for _, _, _, f in VOCABULARY if f}
     ignored = {"substrate", "name", "problem", "command", "git_revision", "options", "overrides"}
-    missing = sorted(f for f in fields - listed - ignored if not isinstance(one(check).get(f, one(payload).get(f)), dict))
+    missing = sorted(fields - listed - ignored)
     if missing:
-        sys.exit("docs_tables: `check --json` / `payload --json` have fields the vocabulary lacks (add them to "
+        sys.exit("docs_tables: `check --json` / `payload --json` / the sweep CSV have fields the vocabulary lacks (add them to "
                  "VOCABULARY in scripts/docs_tables.py): " + ", ".join(missing))
     rows = []
     for symbol, meaning, key, field in VOCABULARY:
         if field and field not in fields:
             sys.exit(f"docs_tables: the vocabulary names a field `{field}` that `check --json` and `payload --json` lack")
-        if key and key.split(".", 1)[1] not in keys:
-            sys.exit(f"docs_tables: the vocabulary names a key `{key}` that `screwprop keys` lacks")
         unit = UNITS.get(field.rsplit("_", 1)[1], "–") if field and "_" in field else "–"
-        if not field:
-            unit = "(the file's, with units)"
+        if key:
+            name = key.removeprefix("substrate.")
+            if name not in keys:
+                sys.exit(f"docs_tables: the vocabulary names a key `{key}` that `screwprop keys` lacks")
+            if keys[name][1] != ascii_symbol(symbol):
+                sys.exit(f"docs_tables: `screwprop keys` calls `{key}` {keys[name][1]}, the vocabulary {symbol}: "
+                         "one of them is to change")
+            if not field:
+                unit = keys[name][0].replace("^2", "²").replace("^3", "³").replace("-", "–")
         rows.append(f"| {symbol} | {meaning} | {f'`{key}`' if key else ''} | {f'`{field}`' if field else ''} | "
                     f"{f'`{members[field]}`' if field in members else ''} | {unit} |")
     return ("| symbol | meaning | file key | JSON field / CSV column | in the code | unit |\n"
