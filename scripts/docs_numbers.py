@@ -102,7 +102,27 @@ def traction_result(substrate):
     return next(r for r in read_json("traction", "traction.json")["results"] if r["substrate"] == substrate)
 
 
+def optimum_angle(substrate):
+    """The helix angle of maarco_design's per-substrate optimum (results/optimize/, the main job's)."""
+    r = next(r for r in read_json("optimize", "maarco_design", "optimize.json")["results"] if r["substrate"] == substrate)
+    return f"{r['design']['pitch_angle_deg']:.1f}°"
+
+
+def torque_kink():
+    """Where the motor stops binding on the snow front of results/tradeoff/motor_torque/tradeoff.csv: the last
+    torque limit at which `motor_torque_max` binds and the first at which it does not."""
+    with open(os.path.join(ROOT, "results", "tradeoff", "motor_torque", "tradeoff.csv")) as f:
+        rows = [r for r in csv.DictReader(f) if r["front"] == "snow" and r["status"] == "converged"]
+    axis = "optimize.motor_torque_max_nm"
+    bound = [float(r[axis]) for r in rows if "motor_torque_max" in r["binding"].split("+")]
+    free = [float(r[axis]) for r in rows if "motor_torque_max" not in r["binding"].split("+") and float(r[axis]) > max(bound)]
+    return f"{max(bound):g} and {min(free):g} N m"
+
+
 FIGURES = {
+    "optimize.snow_angle": lambda: optimum_angle("snow"),
+    "optimize.sandy_loam_angle": lambda: optimum_angle("sandy_loam"),
+    "optimize.torque_kink": torque_kink,
     "model.clayey_sinkage": clayey_sinkage,
     "model.sandy_loam_dp_per_weight": lambda: f"{traction_result('sandy_loam')['drawbar_pull_per_weight_at_reference_slip']:.1f}",
 }
@@ -130,6 +150,7 @@ def figures(write):
             if write:
                 with open(path, "w", encoding="utf-8") as f:
                     f.write(new)
+                print(f"docs_numbers: wrote the figures of {doc}")
     return stale
 
 
