@@ -14,7 +14,6 @@ results/benchmarks/machine.json (lscpu's model, cores, memory, the compiler, the
 the run, the date and the git revision). The solver survey's table is rendered from
 results/solver_survey/survey.json (scripts/solver_survey.py makes it).
 """
-import argparse
 import json
 import os
 import re
@@ -23,7 +22,7 @@ import subprocess
 import sys
 import time
 
-from generated_blocks import ROOT, update
+from generated_blocks import ROOT, arguments, update
 
 STORE = os.path.join(ROOT, "results", "benchmarks")
 DOC = "docs/benchmarks.md"
@@ -149,8 +148,7 @@ def benchmark_table(data):
     """One row per benchmark: median CPU and wall time over the repetitions, and the target's verdict."""
     rows, medians = [], {}
     for b in data["benchmarks"]:
-        if b.get("aggregate_name", "median") == "median" and b.get("run_type", "aggregate") == "aggregate" \
-                or b.get("run_type") == "iteration" and data["context"].get("repetitions", 1) == 1:
+        if b.get("aggregate_name") == "median" or b.get("run_type") == "iteration":
             medians.setdefault(b["run_name"], b)
     for name, b in medians.items():
         scale = UNIT[b.get("time_unit", "ns")]
@@ -161,14 +159,18 @@ def benchmark_table(data):
         detail = "; ".join(filter(None, [what, label, ", ".join(extra)]))
         verdict = "–" if target is None else f"≤ {seconds(target)}: " + ("met" if cpu <= target else "**missed**")
         rows.append(f"| {name} | {detail} | {seconds(cpu)} | {seconds(wall)} | {verdict} |")
-    return ("| benchmark | what | CPU, median | wall, median | target (CPU) |\n|---|---|---|---|---|\n"
+    c = data["context"]
+    load_avg = " ".join(f"{x:.1f}" for x in c.get("load_avg", []))
+    return (f"`{c['executable']}`{', pinned to one core' if c.get('pinned') else ''}, started {c['date']}, "
+            f"load average {load_avg}:\n\n"
+            "| benchmark | what | CPU, median | wall, median | target (CPU) |\n|---|---|---|---|---|\n"
             + "\n".join(rows))
 
 
 def machine_text():
     m = load("machine")
     cpu = m["cpu"]
-    reps = sorted({load(name)["context"].get("repetitions", 1) for name, _ in PROGRAMS})
+    reps = sorted({b.get("repetitions", 1) for name, _ in PROGRAMS for b in load(name)["benchmarks"]})
     before, after = m["load_average_before"], m["load_average_after"]
     return (f"Run {m['date']} at revision {m['revision']}: {cpu.get('Model name')} "
             f"({m['cores']} cores{', ' + cpu['Hypervisor vendor'] + ' guest' if cpu.get('Hypervisor vendor') else ''}), "
@@ -217,11 +219,7 @@ def blocks():
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    mode = ap.add_mutually_exclusive_group(required=True)
-    mode.add_argument("--run", action="store_true")
-    mode.add_argument("--write", action="store_true")
-    mode.add_argument("--check", action="store_true")
+    ap = arguments(__doc__, ("run", "write", "check"))
     ap.add_argument("--build", default=os.path.join(ROOT, "build", "release"))
     ap.add_argument("--repetitions", type=int, default=3)
     args = ap.parse_args()

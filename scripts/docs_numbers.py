@@ -10,7 +10,6 @@ Two kinds of generated text (docs/testing-docs.md):
 Every figure is rendered from a results/ file that a study script writes (the paper study, the validation
 study, the traction curve of the main job); after a study changes, `--write` brings the docs along.
 """
-import argparse
 import csv
 import json
 import math
@@ -18,7 +17,7 @@ import os
 import re
 import sys
 
-from generated_blocks import ROOT, update
+from generated_blocks import ROOT, arguments, update
 
 sys.path.insert(0, os.path.join(ROOT, "tests", "reference"))
 sys.path.insert(0, os.path.join(ROOT, "benchmarks", "peers"))
@@ -155,10 +154,7 @@ def figures(write):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    mode = ap.add_mutually_exclusive_group(required=True)
-    mode.add_argument("--write", action="store_true")
-    mode.add_argument("--check", action="store_true")
+    ap = arguments(__doc__)
     args = ap.parse_args()
     stale = figures(args.write)
     if stale and args.check:

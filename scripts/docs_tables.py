@@ -12,7 +12,6 @@ Blocks (each between `<!-- NAME: begin -->` and `<!-- NAME: end -->`):
                                                 (read from src/report/json.cpp) and the unit; it fails when the
                                                 program has a field the table lacks, or the table one it lacks
 """
-import argparse
 import json
 import os
 import re
@@ -20,7 +19,7 @@ import subprocess
 import sys
 import tempfile
 
-from generated_blocks import update
+from generated_blocks import arguments, update
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -167,10 +166,7 @@ BLOCKS = [
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    mode = ap.add_mutually_exclusive_group(required=True)
-    mode.add_argument("--write", action="store_true")
-    mode.add_argument("--check", action="store_true")
+    ap = arguments(__doc__)
     ap.add_argument("--bin", default=os.path.join(ROOT, "build", "release", "bin", "screwprop"))
     args = ap.parse_args()
     update([(doc, name, make(args.bin)) for doc, name, make in BLOCKS], args.write, "docs_tables")

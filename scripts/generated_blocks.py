@@ -4,6 +4,7 @@ Used by scripts/docs_tables.py (tables from the program), scripts/benchmark_repo
 results/benchmarks/) and scripts/docs_numbers.py (figures read from results/): each renders its blocks and
 either writes them or, as a test, fails when a doc's block differs from what it renders.
 """
+import argparse
 import os
 import sys
 
@@ -41,3 +42,12 @@ def update(blocks, write, script):
     elif stale:
         sys.exit(f"{script}: differs from what it renders: " + ", ".join(stale) +
                  f"; run /usr/bin/python3 scripts/{script}.py --write")
+
+
+def arguments(doc, modes=("write", "check")):
+    """The parser of a generating script: one of --write / --check (and any further modes) is required."""
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
+    group = ap.add_mutually_exclusive_group(required=True)
+    for m in modes:
+        group.add_argument(f"--{m}", action="store_true")
+    return ap
