@@ -267,8 +267,9 @@ def main():
     failures = []
     with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
         for doc, (doc_failures, report) in zip(docs, pool.map(lambda d: run_doc(d, args.build), docs)):
-            print(os.path.relpath(doc, ROOT))
-            print("\n".join(report))
+            print(os.path.relpath(doc, ROOT) + ("" if report else ": no shell block"))
+            for line in report:
+                print(line)
             failures += doc_failures
     print(f"run_doc_blocks: {len(docs)} docs in {time.monotonic() - started:.1f} s, {len(failures)} failures")
     for f in failures:
