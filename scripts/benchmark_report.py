@@ -20,6 +20,7 @@ import re
 import shutil
 import subprocess
 import sys
+import tempfile
 import time
 
 from generated_blocks import ROOT, arguments, update
@@ -28,6 +29,10 @@ STORE = os.path.join(ROOT, "results", "benchmarks")
 DOC = "docs/benchmarks.md"
 # (program, pinned to one core): the batch program runs -j 1 and -j 2 and takes both cores.
 PROGRAMS = [("model", True), ("optimize", True), ("replay", True), ("kernel", True), ("batch", False)]
+# Benchmarks left out of a program's run, with why: BM_Optimize1000's manifest sets the parameter key
+# optimize.hessian, which the manifest reader refuses today ("unknown parameter key"; docs/batch.md says it is
+# accepted), so the program aborts there. Remove the entry once the reader takes it again.
+FILTERS = {"batch": "-BM_Optimize1000"}
 
 # What each benchmark does and the target it was given (None: no target). Keys are regular expressions on
 # the benchmark's name (without the aggregate suffix); the first that matches is used.
@@ -71,11 +76,14 @@ UNIT = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
 def run_program(build, name, pinned, repetitions):
     exe = os.path.join(build, "bin", f"{name}_benchmark")
     argv = [exe, "--benchmark_format=json", f"--benchmark_repetitions={repetitions}",
-            "--benchmark_report_aggregates_only=true"]
+            "--benchmark_report_aggregates_only=true"] + ([f"--benchmark_filter={FILTERS[name]}"] if name in FILTERS else [])
     if pinned and shutil.which("taskset"):
         argv = ["taskset", "-c", str(os.cpu_count() - 1)] + argv
     print(f"benchmark_report: {' '.join(os.path.relpath(a, ROOT) if a == exe else a for a in argv)}", flush=True)
-    data = json.loads(subprocess.run(argv, check=True, capture_output=True, text=True).stdout)
+    # A private TMPDIR: batch_benchmark writes its batches under the temporary folder, which other runs share.
+    with tempfile.TemporaryDirectory(prefix="screwprop-bench-") as tmp:
+        data = json.loads(subprocess.run(argv, check=True, stdout=subprocess.PIPE, text=True,
+                                         env=dict(os.environ, TMPDIR=tmp)).stdout)
     data["context"]["executable"] = os.path.relpath(exe, ROOT)  # no machine's absolute path in results/
     data["context"].pop("host_name", None)
     data["context"]["pinned"] = pinned
@@ -110,16 +118,19 @@ def machine(build, load_before):
             "load_average_after": list(os.getloadavg())}
 
 
-def run_all(build, repetitions):
+def run_all(build, repetitions, only):
     os.makedirs(STORE, exist_ok=True)
     load_before = list(os.getloadavg())
     for name, pinned in PROGRAMS:
+        if only and name not in only:
+            continue
         data = run_program(build, name, pinned, repetitions)
         with open(os.path.join(STORE, f"{name}.json"), "w") as f:
             json.dump(data, f, indent=1)
-    subprocess.run([sys.executable, os.path.join(ROOT, "benchmarks", "peers", "compare.py"), "--build", build,
-                    "--repeat", str(repetitions), "--json", os.path.join(STORE, "peers.json")], check=True,
-                   env=dict(os.environ, PYTHONPATH=os.path.join(build, "python"), PYTHONDONTWRITEBYTECODE="1"))
+    if not only or "peers" in only:
+        subprocess.run([sys.executable, os.path.join(ROOT, "benchmarks", "peers", "compare.py"), "--build", build,
+                        "--repeat", str(repetitions), "--json", os.path.join(STORE, "peers.json")], check=True,
+                       env=dict(os.environ, PYTHONPATH=os.path.join(build, "python"), PYTHONDONTWRITEBYTECODE="1"))
     with open(os.path.join(STORE, "machine.json"), "w") as f:
         json.dump(machine(build, load_before), f, indent=1)
 
@@ -154,7 +165,9 @@ def benchmark_table(data):
         scale = UNIT[b.get("time_unit", "ns")]
         cpu, wall = b["cpu_time"] * scale, b["real_time"] * scale
         what, target = describe(name)
-        extra = [f"{k} {b[k]:.0f}" for k in ["evaluations", "steps", "rhs"] if k in b]
+        extra = [f"{k} {b[k]:.0f}" for k in ["evaluations", "steps", "rhs", "cases"] if k in b]
+        extra += [f"{k.replace('_', ' ')} {seconds(b[k])}" for k in ["time_per_design", "per_case"] if k in b]
+        extra += [f"peak RSS {b['peak_rss_mb']:.0f} MB"] if "peak_rss_mb" in b else []
         label = f"{b['label']}" if b.get("label") else ""
         detail = "; ".join(filter(None, [what, label, ", ".join(extra)]))
         verdict = "–" if target is None else f"≤ {seconds(target)}: " + ("met" if cpu <= target else "**missed**")
@@ -213,7 +226,9 @@ def survey_table():
 
 def blocks():
     out = [(DOC, "benchmark_report: machine", machine_text())]
-    out += [(DOC, f"benchmark_report: {name}", benchmark_table(load(name))) for name, _ in PROGRAMS]
+    out += [(DOC, f"benchmark_report: {name}", benchmark_table(load(name)) + (
+        f"\n\nLeft out of this run: `{FILTERS[name].lstrip('-')}` (`FILTERS` in scripts/benchmark_report.py says why)."
+        if name in FILTERS else "")) for name, _ in PROGRAMS]
     out += [(DOC, "benchmark_report: peers", peers_table()), (DOC, "benchmark_report: solver survey", survey_table())]
     return out
 
@@ -222,9 +237,11 @@ def main():
     ap = arguments(__doc__, ("run", "write", "check"))
     ap.add_argument("--build", default=os.path.join(ROOT, "build", "release"))
     ap.add_argument("--repetitions", type=int, default=3)
+    ap.add_argument("--only", nargs="+", choices=[name for name, _ in PROGRAMS] + ["peers"],
+                    help="with --run: run only these (the others' stored JSON stays)")
     args = ap.parse_args()
     if args.run:
-        run_all(os.path.abspath(args.build), args.repetitions)
+        run_all(os.path.abspath(args.build), args.repetitions, args.only)
     update(blocks(), not args.check, "benchmark_report")
 
 

@@ -118,7 +118,46 @@ def torque_kink():
     return f"{max(bound):g} and {min(free):g} N m"
 
 
+def survey():
+    return read_json("solver_survey", "survey.json")
+
+
+def survey_median(solver, single_start=None):
+    """Median CPU per optimisation of a solver in the solver survey (results/solver_survey/survey.json), over
+    the file's-start cases (single_start), the multi-starts (False) or all (None)."""
+    v = sorted(r["cpu_s_per_optimisation"] for r in survey()["records"] if r["solver"] == solver and
+               r["seconds"] is not None and (single_start is None or (r["starts"] == 1) == single_start))
+    return v[len(v) // 2]
+
+
+def survey_agreement():
+    """The largest relative difference of the converged SLSQP and Ipopt payloads over the survey's cases."""
+    found = {}
+    for r in survey()["records"]:
+        if r["status"] == "converged" and r["solver"] in ("slsqp", "ipopt"):
+            found.setdefault((r["problem"], r["case"], r["starts"], r["seed"]), {})[r["solver"]] = r["payload_kg"]
+    worst = max(abs(v['ipopt'] - v['slsqp']) / abs(v['slsqp']) for v in found.values() if len(v) == 2)
+    return re.sub(r"e([+-])0*(\d)", lambda m: "e" + m.group(1).replace("+", "") + m.group(2), f"{worst:.1e}")
+
+
+def survey_all_cases():
+    """The survey's case count, for the sentence that says SLSQP and Ipopt succeed in all of them: it fails
+    when either does not."""
+    s = survey()["summary"]
+    for solver in ("slsqp", "ipopt"):
+        if s[solver]["successes"] != s[solver]["cases"]:
+            sys.exit(f"docs_numbers: {solver} succeeds in {s[solver]['successes']} of {s[solver]['cases']} survey "
+                     "cases: docs/optimize.md says all")
+    return str(s["slsqp"]["cases"])
+
+
 FIGURES = {
+    "optimize.survey_cases": survey_all_cases,
+    "optimize.survey_agreement": survey_agreement,
+    "optimize.survey_start_medians": lambda: (f"{1e3 * survey_median('slsqp', True):.1f} ms against "
+                                              f"{1e3 * survey_median('ipopt', True):.1f} ms"),
+    "optimize.survey_start_ratio": lambda: f"1/{survey_median('ipopt', True) / survey_median('slsqp', True):.0f}",
+    "optimize.survey_all_ratio": lambda: f"1/{survey_median('ipopt') / survey_median('slsqp'):.0f}",
     "optimize.snow_angle": lambda: optimum_angle("snow"),
     "optimize.sandy_loam_angle": lambda: optimum_angle("sandy_loam"),
     "optimize.torque_kink": torque_kink,
