@@ -13,6 +13,8 @@ same copy, docs in parallel (--jobs). Conventions, in the Markdown:
                     under a command are lines its output (stdout and stderr) must contain, in this order,
                     others between them allowed; `...` inside a line matches any text, blank lines and a
                     line of `...` alone match nothing in particular
+  ```python         the page's python blocks run in order as one `/usr/bin/python3` session (later blocks use
+                    what earlier ones defined), with PYTHONPATH=build/release/python; it must exit 0
   ```text, others   not run; a `text` (or unlabelled) block that holds a command line must be marked skip
   <!-- docs-test: skip (REASON) -->       on the line before a block: not run; the reason is mandatory
   <!-- docs-test: exit N -->               the block's (or each console command's) expected exit code
@@ -178,6 +180,15 @@ def check_markup(block):
     return problems
 
 
+def python_session(blocks):
+    """One block that runs the page's python blocks in order in one interpreter, each announcing its line so
+    that a failure names the block it happened in."""
+    script = "\n".join(f"print('@@docs-test block {b.line}', flush=True)\n" + "\n".join(b.body) for b in blocks)
+    session = Block(blocks[0].doc, blocks[0].line, "python", [], {"timeout": sum(b.timeout for b in blocks)}, [])
+    session.script = script
+    return session
+
+
 def scratch_copy(build):
     """A temporary copy of the repository's files with build/release linked to the build tree."""
     top = tempfile.mkdtemp(prefix="screwprop-docs-")
@@ -213,6 +224,9 @@ def run_doc(doc, build):
         for problem in check_markup(block):
             failures.append(f"{block.where()}: {problem}")
     runnable = [b for b in blocks if b.language in RUN_LANGUAGES and not b.skip and not check_markup(b)]
+    python = [b for b in blocks if b.language == "python" and not b.skip]
+    if python:
+        runnable.append(python_session(python))
     for b in blocks:
         if b.skip and (b.language in RUN_LANGUAGES or any(COMMAND.match(ln) for ln in b.body)):
             report.append(f"  skip {b.where()}: {b.skip}")
@@ -224,10 +238,18 @@ def run_doc(doc, build):
             started = time.monotonic()
             if block.language == "console":
                 steps = [(c, e, block.line + 1 + o) for c, e, o in commands_of_console(block.body)]
+            elif block.language == "python":
+                with open(os.path.join(tree, ".docs_test_session.py"), "w") as f:
+                    f.write(block.script)
+                steps = [("PYTHONPATH=build/release/python /usr/bin/python3 .docs_test_session.py", [], block.line)]
             else:
                 steps = [("\n".join(block.body), [], block.line)]
             for command, expected, line in steps:
                 code, output = run(command, tree, block.timeout)
+                announced = re.findall(r"^@@docs-test block (\d+)$", output, re.M)
+                if block.language == "python" and announced:
+                    line = int(announced[-1])  # the block the session was in when it stopped
+                    output = re.sub(r"^@@docs-test block \d+\n", "", output, flags=re.M)
                 where = f"{rel}:{line}"
                 if code is None:
                     failures.append(f"{where}: timed out after {block.timeout} s\n{tail(output)}")
@@ -238,7 +260,8 @@ def run_doc(doc, build):
                     if missing is not None:
                         failures.append(f"{where}: the output has no line `{missing.strip()}` (in the doc's "
                                         f"order)\n{tail(output, 40)}")
-            report.append(f"  ran  {block.where()} ({block.language}) in {time.monotonic() - started:.1f} s")
+            what = f"{block.language}" if block.language != "python" else "python, every block of the page in one session"
+            report.append(f"  ran  {block.where()} ({what}) in {time.monotonic() - started:.1f} s")
     finally:
         shutil.rmtree(top, ignore_errors=True)
     return failures, report

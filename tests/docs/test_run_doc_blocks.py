@@ -70,6 +70,11 @@ class Fixtures(unittest.TestCase):
         self.assertEqual(code, 1, out)
         self.assertIn("exit code 2, the doc expects 0", out)
 
+    def test_a_failing_python_block_is_named(self):
+        code, out = run_fixture("python_error.md")
+        self.assertEqual(code, 1, out)
+        self.assertIn("python_error.md:8: exit code 1", out)
+
     def test_markup_errors_fail(self):
         for name, message in [("skip_without_reason.md", "needs a reason"),
                               ("unmarked_text_command.md", "holds a command line"),
