@@ -185,7 +185,8 @@ def machine_text():
     cpu = m["cpu"]
     reps = sorted({b.get("repetitions", 1) for name, _ in PROGRAMS for b in load(name)["benchmarks"]})
     before, after = m["load_average_before"], m["load_average_after"]
-    return (f"Run {m['date']} at revision {m['revision']}: {cpu.get('Model name')} "
+    return (f"The last `--run` ({m['date']}, revision {m['revision']}; each table says when its program started): "
+            f"{cpu.get('Model name')} "
             f"({m['cores']} cores{', ' + cpu['Hypervisor vendor'] + ' guest' if cpu.get('Hypervisor vendor') else ''}), "
             f"{m['memory_gib']} GiB, {m['os']}, {m['compiler']}, {m['build_type']}. "
             f"Load average (1, 5, 15 min) {before[0]:.1f} {before[1]:.1f} {before[2]:.1f} before the run and "
