@@ -151,7 +151,51 @@ def survey_all_cases():
     return str(s["slsqp"]["cases"])
 
 
+EQUALITIES = ("eq51_thrust_balance", "eq50_torque_balance", "bekker_balance", "janosi_thrust")
+
+
+def binding_text(r):
+    """The active inequality limits of an optimum, in docs/optimize.md's words (equalities left out)."""
+    words = []
+    for a in r["active_constraints"]:
+        name = a["name"]
+        if name.split(".")[0] in EQUALITIES:
+            continue
+        if name.startswith("substrate."):
+            soil = name.split(".", 1)[1]
+            words.append("element" if r.get("substrate") == soil else f"{soil.replace('_', ' ')}'s element")
+        elif name == "envelope_max":
+            words.append("envelope")
+        elif name == "drive.pitch_angle (lower bound)":
+            words.append(f"φ at {r['design']['pitch_angle_deg']:.3g}°")
+        elif name == "drive.blade_height (lower bound)":
+            words.append(f"h at {1e3 * r['design']['blade_height_m']:.3g} mm")
+        else:
+            words.append(name)
+    return ", ".join(words)
+
+
+def tier_optima():
+    """docs/optimize.md's table of maarco_terramechanics' optima, from results/optimize/maarco_terramechanics/."""
+    rows = []
+    for name in ("optimize.json", "optimize_all_terrain.json"):
+        for r in read_json("optimize", "maarco_terramechanics", name)["results"]:
+            rows.append(f"| {r.get('substrate', 'all_terrain')} | {r['max_payload_kg']:.3f} | {binding_text(r)} |")
+    return "| run | max payload [kg] | binding |\n|---|---|---|\n" + "\n".join(rows)
+
+
+def survey_agreement_on(problem):
+    """The largest relative difference of converged SLSQP and Ipopt payloads on one problem of the survey."""
+    found = {}
+    for r in survey()["records"]:
+        if r["problem"] == problem and r["status"] == "converged" and r["solver"] in ("slsqp", "ipopt"):
+            found.setdefault((r["case"], r["starts"], r["seed"]), {})[r["solver"]] = r["payload_kg"]
+    worst = max(abs(v["ipopt"] - v["slsqp"]) / abs(v["slsqp"]) for v in found.values() if len(v) == 2)
+    return re.sub(r"e([+-])0*(\d)", lambda m: "e" + m.group(1).replace("+", "") + m.group(2), f"{worst:.1e}")
+
+
 FIGURES = {
+    "optimize.tier_agreement": lambda: survey_agreement_on("problems/maarco_terramechanics.yaml"),
     "optimize.survey_cases": survey_all_cases,
     "optimize.survey_agreement": survey_agreement,
     "optimize.survey_start_medians": lambda: (f"{1e3 * survey_median('slsqp', True):.1f} ms against "
@@ -164,7 +208,8 @@ FIGURES = {
     "model.clayey_sinkage": clayey_sinkage,
     "model.sandy_loam_dp_per_weight": lambda: f"{traction_result('sandy_loam')['drawbar_pull_per_weight_at_reference_slip']:.1f}",
 }
-BLOCKS = [("docs/model.md", "docs_numbers: what binds", what_binds)]
+BLOCKS = [("docs/model.md", "docs_numbers: what binds", what_binds),
+          ("docs/optimize.md", "docs_numbers: tier optima", tier_optima)]
 DOCS = ["README.md", "docs/model.md", "docs/optimize.md", "docs/traction.md", "docs/replay.md", "docs/batch.md"]
 
 
