@@ -56,7 +56,11 @@ if(DEBIAN_PYTHON)
            COMMAND ${DEBIAN_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/docs_numbers.py --check)
   add_test(NAME docs.benchmark_tables_from_the_stored_run
            COMMAND ${DEBIAN_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/benchmark_report.py --check)
-  set_tests_properties(docs.numbers_from_results docs.benchmark_tables_from_the_stored_run PROPERTIES
+  # docs/model.md's what-binds counts against the blade-force window found directly (SciPy).
+  add_test(NAME docs.what_binds_is_the_blade_force_window_edge
+           COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_what_binds.py)
+  set_tests_properties(docs.numbers_from_results docs.benchmark_tables_from_the_stored_run
+                       docs.what_binds_is_the_blade_force_window_edge PROPERTIES
                        ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
   # Every shell block of README.md and docs/*.md runs as written in a scratch copy of the repository, its
   # shown output checked (tests/docs/run_doc_blocks.py, docs/testing-docs.md); the runner itself fails on
