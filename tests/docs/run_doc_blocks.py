@@ -39,7 +39,7 @@ FENCE = re.compile(r"^(\s*)(```+|~~~+)\s*([\w+-]*)")
 DIRECTIVE = re.compile(r"^\s*<!--\s*docs-test:(.*?)-->\s*$")
 # A line that runs something the project documents; outside a run block it must be marked skip.
 COMMAND = re.compile(r"^\s*(\$\s+)?(build/release/bin/|screwprop\s|bash scripts/|/usr/bin/python3\s|"
-                     r"PYTHONPATH=|taskset\s|cmake\s)")
+                     r"PYTHONPATH=|taskset\s|cmake\s|ctest\s|sbatch\s|srun\s)")
 BARE_PROGRAM = re.compile(r"^\s*(\$\s+)?screwprop(\s|$)")
 
 
