@@ -1,0 +1,252 @@
+#!/usr/bin/python3
+"""The figures of the docs that describe results, read from results/, never typed.
+
+usage: /usr/bin/python3 scripts/docs_numbers.py --write    # rewrite the figures and blocks from results/
+       /usr/bin/python3 scripts/docs_numbers.py --check    # exit 1 when one differs (a test)
+
+Two kinds of generated text (docs/testing-docs.md):
+  a block    `<!-- docs_numbers: NAME: begin -->` ... `<!-- docs_numbers: NAME: end -->` (BLOCKS below);
+  a figure   `<!-- fig NAME -->VALUE<!-- /fig -->` inside a sentence, VALUE rendered by FIGURES[NAME].
+Every figure is rendered from a results/ file that a study script writes (the paper study, the validation
+study, the traction curve of the main job); after a study changes, `--write` brings the docs along.
+"""
+import csv
+import json
+import math
+import os
+import re
+import sys
+
+from generated_blocks import ROOT, arguments, update
+
+sys.path.insert(0, os.path.join(ROOT, "tests", "reference"))
+sys.path.insert(0, os.path.join(ROOT, "benchmarks", "peers"))
+import peer_model  # noqa: E402  (reads a problem file with its units)
+import spec_reference as ref  # noqa: E402  (docs/model.md §2-4 in NumPy, independent of the C++)
+
+PAPER_DEFAULT = os.path.join(ROOT, "results", "paper", "fixed_angle-ballast-distributed-paper")
+FIGURE = re.compile(r"<!-- fig ([\w.-]+) -->(.*?)<!-- /fig -->", re.S)
+
+
+def read_json(*path):
+    with open(os.path.join(ROOT, "results", *path)) as f:
+        return json.load(f)
+
+
+def what_binds():
+    """Per substrate of the paper's map (default options): on which edge of the blade-force window
+    (docs/model.md §4) the steady blade force N sits at the maximum payload of results/paper/.
+
+    At m* the element is at its margin; at fixed drive load W, d(margin)/dN > 0 means more blade force would
+    fail it (the upper edge N_hi: the blade faces' thrust binds), < 0 that the weight's stresses under the
+    ballast bind and more blade force would help (the lower edge N_lo). The margin is recomputed with the
+    independent NumPy reference at the CSV's D, h and m*; the slope by a central difference in N.
+    """
+    p = peer_model.Problem(os.path.join(ROOT, "problems", "paper_maarco.yaml"))
+    d, o = p.design, p.options
+    rows, lower_points = [], []
+    totals = [0, 0, 0, 0]
+    for name, s in p.substrates.items():
+        with open(os.path.join(PAPER_DEFAULT, f"{name}.csv")) as f:
+            grid = list(csv.DictReader(f))
+        blade = weight = other = 0
+        for g in grid:
+            if g["status"] != "ok":
+                other += 1
+                continue
+            D, h, m = float(g["drive.ballast_diameter_m"]), float(g["drive.blade_height_m"]), float(g["max_payload_kg"])
+            geo = ref.geometry(D, h, d["drive.pitch_angle"], d["drive.length"], d["drive.sinkage"],
+                               o["pitch_mode"], o["sinkage_reference"], o["load_sharing"])
+            W = (m + 2 * d["drive.mass"]) * ref.G / 2
+            mu1, phi = d["contact.mu_drive"], geo["phi"]
+            N = mu1 * W * math.sin(phi) / (math.cos(phi) - mu1 * math.sin(phi))  # eq 51
+
+            def margin(n):
+                S, _, _ = ref.stress(geo, W, n, mu1, d["contact.mu_substrate"], s["substrate.density"])
+                _, tau, _, strength, _ = ref.failure(S, s["substrate.cohesion"], s["substrate.friction_angle"],
+                                                     o["failure_criterion"])
+                return tau - strength
+
+            slope = (margin(N * (1 + 1e-6)) - margin(N * (1 - 1e-6))) / (2e-6 * N)
+            if slope > 0:
+                blade += 1
+            else:
+                weight += 1
+                lower_points.append((name, g["x_factor"], g["y_factor"]))
+        rows.append(f"| {name} | {len(grid)} | {blade} | {weight} | {other} |")
+        for i, v in enumerate([len(grid), blade, weight, other]):
+            totals[i] += v
+    rows.append(f"| all | {totals[0]} | {totals[1]} | {totals[2]} | {totals[3]} |")
+    points = sorted({(x, y) for _, x, y in lower_points}, key=lambda t: (float(t[1]), float(t[0])))
+    where = "; ".join(f"({x} D, {y} h)" for x, y in points)
+    return ("| substrate | designs | blade faces bind (N on the upper edge N_hi) | weight under the ballast binds "
+            "(N on the lower edge N_lo) | not `ok` |\n|---|---|---|---|---|\n" + "\n".join(rows) +
+            f"\n\nThe weight binds only at these grid points (factors of the baseline D and h), on one substrate or more: "
+            f"{where}: small ballasts under tall blades.")
+
+
+def clayey_sinkage():
+    """The Bekker sinkage of the paper's rover (10 kg payload, two 2.25 kg drives) on clayey soil, from the
+    validation study's sinkage-against-mass curve (results/validation/data.json, interpolated in log mass)."""
+    data = read_json("validation", "data.json")
+    masses, z = data["masses_kg"], data["a"]["z"]["clayey_soil"]
+    p = peer_model.Problem(os.path.join(ROOT, "problems", "paper_maarco.yaml")).design
+    m = p["rover.payload"] + 2 * p["drive.mass"]
+    i = next(k for k in range(1, len(masses)) if masses[k] >= m)
+    t = (math.log(m) - math.log(masses[i - 1])) / (math.log(masses[i]) - math.log(masses[i - 1]))
+    return f"{1e3 * (z[i - 1] + t * (z[i] - z[i - 1])):.1f} mm"
+
+
+def traction_result(substrate):
+    return next(r for r in read_json("traction", "traction.json")["results"] if r["substrate"] == substrate)
+
+
+def optimum_angle(substrate):
+    """The helix angle of maarco_design's per-substrate optimum (results/optimize/, the main job's)."""
+    r = next(r for r in read_json("optimize", "maarco_design", "optimize.json")["results"] if r["substrate"] == substrate)
+    return f"{r['design']['pitch_angle_deg']:.1f}°"
+
+
+def torque_kink():
+    """Where the motor stops binding on the snow front of results/tradeoff/motor_torque/tradeoff.csv: the last
+    torque limit at which `motor_torque_max` binds and the first at which it does not."""
+    with open(os.path.join(ROOT, "results", "tradeoff", "motor_torque", "tradeoff.csv")) as f:
+        rows = [r for r in csv.DictReader(f) if r["front"] == "snow" and r["status"] == "converged"]
+    axis = "optimize.motor_torque_max_nm"
+    bound = [float(r[axis]) for r in rows if "motor_torque_max" in r["binding"].split("+")]
+    free = [float(r[axis]) for r in rows if "motor_torque_max" not in r["binding"].split("+") and float(r[axis]) > max(bound)]
+    return f"{max(bound):g} and {min(free):g} N m"
+
+
+def survey():
+    return read_json("solver_survey", "survey.json")
+
+
+def survey_median(solver, single_start=None):
+    """Median CPU per optimisation of a solver in the solver survey (results/solver_survey/survey.json), over
+    the file's-start cases (single_start), the multi-starts (False) or all (None)."""
+    v = sorted(r["cpu_s_per_optimisation"] for r in survey()["records"] if r["solver"] == solver and
+               r["seconds"] is not None and (single_start is None or (r["starts"] == 1) == single_start))
+    return v[len(v) // 2]
+
+
+def survey_agreement():
+    """The largest relative difference of the converged SLSQP and Ipopt payloads over the survey's cases."""
+    found = {}
+    for r in survey()["records"]:
+        if r["status"] == "converged" and r["solver"] in ("slsqp", "ipopt"):
+            found.setdefault((r["problem"], r["case"], r["starts"], r["seed"]), {})[r["solver"]] = r["payload_kg"]
+    worst = max(abs(v['ipopt'] - v['slsqp']) / abs(v['slsqp']) for v in found.values() if len(v) == 2)
+    return re.sub(r"e([+-])0*(\d)", lambda m: "e" + m.group(1).replace("+", "") + m.group(2), f"{worst:.1e}")
+
+
+def survey_all_cases():
+    """The survey's case count, for the sentence that says SLSQP and Ipopt succeed in all of them: it fails
+    when either does not."""
+    s = survey()["summary"]
+    for solver in ("slsqp", "ipopt"):
+        if s[solver]["successes"] != s[solver]["cases"]:
+            sys.exit(f"docs_numbers: {solver} succeeds in {s[solver]['successes']} of {s[solver]['cases']} survey "
+                     "cases: docs/optimize.md says all")
+    return str(s["slsqp"]["cases"])
+
+
+EQUALITIES = ("eq51_thrust_balance", "eq50_torque_balance", "bekker_balance", "janosi_thrust")
+
+
+def binding_text(r):
+    """The active inequality limits of an optimum, in docs/optimize.md's words (equalities left out)."""
+    words = []
+    for a in r["active_constraints"]:
+        name = a["name"]
+        if name.split(".")[0] in EQUALITIES:
+            continue
+        if name.startswith("substrate."):
+            soil = name.split(".", 1)[1]
+            words.append("element" if r.get("substrate") == soil else f"{soil.replace('_', ' ')}'s element")
+        elif name == "envelope_max":
+            words.append("envelope")
+        elif name == "drive.pitch_angle (lower bound)":
+            words.append(f"φ at {r['design']['pitch_angle_deg']:.3g}°")
+        elif name == "drive.blade_height (lower bound)":
+            words.append(f"h at {1e3 * r['design']['blade_height_m']:.3g} mm")
+        else:
+            words.append(name)
+    return ", ".join(words)
+
+
+def tier_optima():
+    """docs/optimize.md's table of maarco_terramechanics' optima, from results/optimize/maarco_terramechanics/."""
+    rows = []
+    for name in ("optimize.json", "optimize_all_terrain.json"):
+        for r in read_json("optimize", "maarco_terramechanics", name)["results"]:
+            rows.append(f"| {r.get('substrate', 'all_terrain')} | {r['max_payload_kg']:.3f} | {binding_text(r)} |")
+    return "| run | max payload [kg] | binding |\n|---|---|---|\n" + "\n".join(rows)
+
+
+def survey_agreement_on(problem):
+    """The largest relative difference of converged SLSQP and Ipopt payloads on one problem of the survey."""
+    found = {}
+    for r in survey()["records"]:
+        if r["problem"] == problem and r["status"] == "converged" and r["solver"] in ("slsqp", "ipopt"):
+            found.setdefault((r["case"], r["starts"], r["seed"]), {})[r["solver"]] = r["payload_kg"]
+    worst = max(abs(v["ipopt"] - v["slsqp"]) / abs(v["slsqp"]) for v in found.values() if len(v) == 2)
+    return re.sub(r"e([+-])0*(\d)", lambda m: "e" + m.group(1).replace("+", "") + m.group(2), f"{worst:.1e}")
+
+
+FIGURES = {
+    "optimize.tier_agreement": lambda: survey_agreement_on("problems/maarco_terramechanics.yaml"),
+    "optimize.survey_cases": survey_all_cases,
+    "optimize.survey_agreement": survey_agreement,
+    "optimize.survey_start_medians": lambda: (f"{1e3 * survey_median('slsqp', True):.1f} ms against "
+                                              f"{1e3 * survey_median('ipopt', True):.1f} ms"),
+    "optimize.survey_start_ratio": lambda: f"1/{survey_median('ipopt', True) / survey_median('slsqp', True):.0f}",
+    "optimize.survey_all_ratio": lambda: f"1/{survey_median('ipopt') / survey_median('slsqp'):.0f}",
+    "optimize.snow_angle": lambda: optimum_angle("snow"),
+    "optimize.sandy_loam_angle": lambda: optimum_angle("sandy_loam"),
+    "optimize.torque_kink": torque_kink,
+    "model.clayey_sinkage": clayey_sinkage,
+    "model.sandy_loam_dp_per_weight": lambda: f"{traction_result('sandy_loam')['drawbar_pull_per_weight_at_reference_slip']:.1f}",
+}
+BLOCKS = [("docs/model.md", "docs_numbers: what binds", what_binds),
+          ("docs/optimize.md", "docs_numbers: tier optima", tier_optima)]
+DOCS = ["README.md", "docs/model.md", "docs/optimize.md", "docs/traction.md", "docs/replay.md", "docs/batch.md"]
+
+
+def figures(write):
+    stale = []
+    for doc in DOCS:
+        path = os.path.join(ROOT, doc)
+        if not os.path.exists(path):
+            continue
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+
+        def render(m):
+            if m.group(1) not in FIGURES:
+                sys.exit(f"docs_numbers: {doc} names a figure `{m.group(1)}` that scripts/docs_numbers.py does not know")
+            return f"<!-- fig {m.group(1)} -->{FIGURES[m.group(1)]()}<!-- /fig -->"
+
+        new = FIGURE.sub(render, text)
+        if new != text:
+            stale.append(doc)
+            if write:
+                with open(path, "w", encoding="utf-8") as f:
+                    f.write(new)
+                print(f"docs_numbers: wrote the figures of {doc}")
+    return stale
+
+
+def main():
+    ap = arguments(__doc__)
+    args = ap.parse_args()
+    stale = figures(args.write)
+    if stale and args.check:
+        print("docs_numbers: figures differ from results/ in " + ", ".join(stale), file=sys.stderr)
+    update([(doc, name, make()) for doc, name, make in BLOCKS], args.write, "docs_numbers")
+    if stale and args.check:
+        sys.exit(1)
+
+
+if __name__ == "__main__":
+    main()
