@@ -49,7 +49,7 @@ if(SCREWPROP_SANITIZER_BUILD)
 endif()
 screwprop_area(optimize
   SOURCES optimize/solver.cpp optimize/ipopt_solver.cpp optimize/nlopt_solver.cpp optimize/design_problem.cpp
-          optimize/design_optimizer.cpp
+          optimize/design_optimizer.cpp optimize/property_sample.cpp optimize/reliability_constraint.cpp
   PUBLIC screwprop_model
   PRIVATE fmt::fmt NLopt::nlopt PkgConfig::IPOPT)
 screwprop_area(simulate

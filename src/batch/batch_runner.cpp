@@ -62,7 +62,7 @@ extern "C" void on_stop_signal(int) {
   if (batch_stop_flag().exchange(true)) batch_abandon_flag().store(true);
 }
 
-const char* const kCsvFolders[] = {"sweeps", "replays", "uncertainty"};
+const char* const kCsvFolders[] = {"sweeps", "replays", "uncertainty", "uncertainty_samples"};
 // Payload cases of one problem, substrate and key set evaluated together through payload_batch.
 constexpr std::size_t kPayloadChunk = 512;
 
@@ -208,13 +208,23 @@ json run_case(const BatchCase& c, const fs::path& out, ProblemCache& cache, cons
         for (const auto& [key, d] : it->second) spec.distributions.try_emplace(key, d);
       const ReliabilityResult r = reliability_study(p.vehicle, sub, spec, &cancel);
       const std::string csv = write_csv("uncertainty", reliability_csv(r));
+      const std::string table = write_csv("uncertainty_samples", samples_csv(r));
       outputs = {{"nominal_payload_kg", std::isfinite(r.nominal_payload) ? json(r.nominal_payload) : json(nullptr)},
                  {"reliable_payload_kg", std::isfinite(r.reliable_payload) ? json(r.reliable_payload) : json(nullptr)},
                  {"reliability", c.uncertainty().reliability},
                  {"probability_of_failure_at_nominal", r.probability_at_nominal},
                  {"samples", r.sample_payloads.size()},
                  {"rejected_draws", r.rejected},
-                 {"csv", csv}};
+                 {"sampling", std::string(option_name(spec.sampling))},
+                 {"csv", csv},
+                 {"samples_csv", table}};
+      if (spec.sobol) {
+        // First-order and total Sobol indices of m* per uncertain property (null: m* not finite or constant).
+        json sobol = json::object();
+        if (r.sobol)
+          for (const auto& x : *r.sobol) sobol[x.property] = {{"first_order", x.first_order}, {"total", x.total}};
+        outputs["sobol"] = r.sobol ? sobol : json(nullptr);
+      }
       break;
     }
   }

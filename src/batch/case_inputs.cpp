@@ -32,6 +32,9 @@ std::string uncertainty_text(const UncertaintySpec& u) {
   std::string out = fmt::format("samples={};seed={};reliability={:.17g}", u.samples, u.seed, u.reliability);
   for (const auto& [key, d] : u.distributions)
     out += fmt::format(";{}:{}:{:.17g}:{:.17g}", key, static_cast<int>(d.shape), d.cv, d.sd);
+  // Settings added later, written only when not at their defaults, so that a default block keeps its case ids.
+  if (u.sampling != Sampling::monte_carlo) out += ";sampling=lhs";
+  if (!u.sobol) out += ";sobol=false";
   return out;
 }
 }  // namespace

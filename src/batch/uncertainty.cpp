@@ -6,12 +6,12 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <random>
 
 #include "screwprop/batch/limits.hpp"
 #include "screwprop/model/check.hpp"
 #include "screwprop/model/design_batch.hpp"
 #include "screwprop/model/payload.hpp"
+#include "screwprop/model/units.hpp"
 
 namespace screwprop {
 
@@ -19,84 +19,42 @@ namespace {
 // Draws evaluated together (payload_batch), and between two looks at the cancel flag.
 constexpr std::size_t kChunk = 1024;
 
-// Uniform in [0, 1) and standard normal from 53-bit integers: the same numbers on every platform
-// (std:: distributions are implementation-defined).
-double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
-double standard_normal(std::mt19937_64& rng) {
-  double u1 = uniform01(rng);
-  while (u1 <= 0) u1 = uniform01(rng);
-  const double u2 = uniform01(rng);
-  return std::sqrt(-2 * std::log(u1)) * std::cos(2 * std::numbers::pi * u2);  // Box-Muller
-}
-double draw(const Distribution& d, double nominal, std::mt19937_64& rng) {
-  const double sd = d.sd > 0 ? d.sd : d.cv * std::abs(nominal);
-  switch (d.shape) {
-    case Distribution::Shape::normal: return nominal + sd * standard_normal(rng);
-    case Distribution::Shape::lognormal: {
-      // Mean `nominal`, coefficient of variation sd / nominal.
-      const double cv = sd / nominal, s2 = std::log(1 + cv * cv);
-      return nominal * std::exp(-0.5 * s2 + std::sqrt(s2) * standard_normal(rng));
-    }
-    case Distribution::Shape::uniform: return nominal + sd * (2 * uniform01(rng) - 1);
-  }
-  return nominal;
-}
-}  // namespace
+const char* const kBatchNames[] = {"substrate.cohesion", "substrate.friction_angle", "substrate.density", "contact.mu_drive",
+                                   "contact.mu_substrate"};
 
-double ReliabilityResult::probability_of_failure(double payload) const {
-  const auto it = std::upper_bound(sample_payloads.begin(), sample_payloads.end(), payload);
-  return static_cast<double>(it - sample_payloads.begin()) / static_cast<double>(sample_payloads.size());
+PropertyDistributions distributions_of(const UncertaintySpec& spec) {
+  PropertyDistributions d;
+  for (int q = 0; q < kUncertainCount; ++q)
+    if (const auto it = spec.distributions.find(std::string(kUncertainProperties[q])); it != spec.distributions.end()) d[q] = it->second;
+  return d;
 }
 
-ReliabilityResult reliability_study(const Vehicle& v, const Substrate& s, const UncertaintySpec& spec,
-                                    const std::atomic<bool>* cancel) {
-  ReliabilityResult out;
-  const PayloadResult nominal = max_payload(v, s);
-  out.nominal_payload = nominal.status == PayloadStatus::ok ? nominal.max_payload : nominal.status == PayloadStatus::unbounded ? INFINITY : 0;
-  std::mt19937_64 rng(spec.seed);
-  auto get = [&](const char* key) -> const Distribution* {
-    const auto it = spec.distributions.find(key);
-    return it == spec.distributions.end() ? nullptr : &it->second;
-  };
-  // A chunk of draws, then their maximum payloads through payload_batch (the random stream depends on the
-  // domain checks only, never on the model, so the samples are those of one draw and one payload at a time).
-  const char* const names[] = {"cohesion", "friction_angle", "density", "mu_drive", "mu_substrate"};
-  const char* const batch_names[] = {"substrate.cohesion", "substrate.friction_angle", "substrate.density", "contact.mu_drive",
-                                     "contact.mu_substrate"};
+// `n` rows of the sampler (the rows of one draw and one payload at a time: the stream depends on the domain
+// checks only, never on the model).
+std::vector<PropertyValues> draw_rows(PropertySampler& sampler, std::size_t n) {
+  std::vector<PropertyValues> rows(n);
+  PropertyValues xi;
+  for (auto& r : rows) sampler.next(r, xi);
+  return rows;
+}
+
+// m* of every row through payload_batch, the uncertain keys only set; 0 for a draw the model rejects
+// (DesignError: no motion, counted in `no_motion`), inf for an unbounded one.
+std::vector<double> payloads_of(const Vehicle& v, const Substrate& s, const PropertyDistributions& d,
+                                const std::vector<PropertyValues>& rows, int& no_motion, const std::atomic<bool>* cancel) {
   std::vector<BatchKey> keys;
-  std::vector<std::vector<double>> values;
-  for (int q = 0; q < 5; ++q)
-    if (get(names[q])) keys.push_back(*batch_key(batch_names[q])), values.emplace_back();
-  const std::size_t samples = static_cast<std::size_t>(spec.samples);
-  std::vector<PayloadPoint> points(std::min(samples, kChunk));
-  out.sample_payloads.reserve(samples);
-  for (std::size_t first = 0; first < samples; first += kChunk) {
-    const std::size_t count = std::min(kChunk, samples - first);
-    for (auto& col : values) col.clear();
-    for (std::size_t k = first; k < first + count; ++k) {
-      for (int attempt = 0;; ++attempt) {
-        // Always five draws in the same order, so a sample does not depend on which properties are uncertain.
-        const double draws[] = {draw(get("cohesion") ? *get("cohesion") : Distribution{}, s.cohesion, rng),
-                                draw(get("friction_angle") ? *get("friction_angle") : Distribution{}, s.friction_angle, rng),
-                                draw(get("density") ? *get("density") : Distribution{}, s.density, rng),
-                                draw(get("mu_drive") ? *get("mu_drive") : Distribution{}, v.contact.mu_drive, rng),
-                                draw(get("mu_substrate") ? *get("mu_substrate") : Distribution{}, v.contact.mu_substrate, rng)};
-        const double centre[] = {s.cohesion, s.friction_angle, s.density, v.contact.mu_drive, v.contact.mu_substrate};
-        double x[5];
-        for (int q = 0; q < 5; ++q) x[q] = get(names[q]) ? draws[q] : centre[q];
-        const bool valid = x[0] >= 0 && x[1] > 0 && x[1] < std::numbers::pi / 2 && x[2] > 0 && x[3] >= 0 && x[4] >= 0;
-        if (!valid) {
-          ++out.rejected;
-          if (attempt + 1 >= kMaxRedraws)
-            throw std::runtime_error(fmt::format("sample {}: {} draws in a row fell outside the model's domain; the distributions are too wide "
-                                                 "for this substrate", k + 1, kMaxRedraws));
-          continue;
-        }
-        std::size_t col = 0;
-        for (int q = 0; q < 5; ++q)
-          if (get(names[q])) values[col++].push_back(x[q]);
-        break;
-      }
+  std::vector<int> which;
+  for (int q = 0; q < kUncertainCount; ++q)
+    if (d[q]) keys.push_back(*batch_key(kBatchNames[q])), which.push_back(q);
+  std::vector<std::vector<double>> values(keys.size());
+  std::vector<PayloadPoint> points(std::min(rows.size(), kChunk));
+  std::vector<double> out;
+  out.reserve(rows.size());
+  for (std::size_t first = 0; first < rows.size(); first += kChunk) {
+    const std::size_t count = std::min(kChunk, rows.size() - first);
+    for (std::size_t c = 0; c < keys.size(); ++c) {
+      values[c].clear();
+      for (std::size_t k = first; k < first + count; ++k) values[c].push_back(rows[k][which[c]]);
     }
     if (cancel && cancel->load()) throw std::runtime_error("uncertainty study cancelled");
     std::vector<const double*> ptrs;
@@ -114,20 +72,70 @@ ReliabilityResult reliability_study(const Vehicle& v, const Substrate& s, const 
           if (!batch.design(i, vv, ss, why)) throw DesignError("", why);
           r = max_payload(vv, ss);
         } catch (const DesignError&) {
-          out.sample_payloads.push_back(0.0);  // e.g. a self-locking helix with this mu1: no motion at all
-          ++out.no_motion;
+          out.push_back(0.0);  // e.g. a self-locking helix with this mu1: no motion at all
+          ++no_motion;
           continue;
         }
       }
-      out.sample_payloads.push_back(r.status == PayloadStatus::ok ? r.max_payload
-                                    : r.status == PayloadStatus::unbounded ? std::numeric_limits<double>::infinity() : 0.0);
+      out.push_back(r.status == PayloadStatus::ok ? r.max_payload
+                    : r.status == PayloadStatus::unbounded ? std::numeric_limits<double>::infinity() : 0.0);
     }
   }
-  const double rate = static_cast<double>(out.rejected) / static_cast<double>(out.rejected + spec.samples);
+  return out;
+}
+}  // namespace
+
+double ReliabilityResult::probability_of_failure(double payload) const {
+  const auto it = std::upper_bound(sample_payloads.begin(), sample_payloads.end(), payload);
+  return static_cast<double>(it - sample_payloads.begin()) / static_cast<double>(sample_payloads.size());
+}
+
+std::optional<std::vector<std::pair<double, double>>> sobol_indices(const std::vector<double>& f_a, const std::vector<double>& f_b,
+                                                                   const std::vector<std::vector<double>>& f_ab) {
+  const std::size_t n = f_a.size();
+  auto finite = [](const std::vector<double>& f) { return std::all_of(f.begin(), f.end(), [](double x) { return std::isfinite(x); }); };
+  if (n < 2 || f_b.size() != n || !finite(f_a) || !finite(f_b)) return std::nullopt;
+  double mean = 0;
+  for (std::size_t j = 0; j < n; ++j) mean += f_a[j] + f_b[j];
+  mean /= 2.0 * static_cast<double>(n);
+  double var = 0;
+  for (std::size_t j = 0; j < n; ++j) var += (f_a[j] - mean) * (f_a[j] - mean) + (f_b[j] - mean) * (f_b[j] - mean);
+  var /= 2.0 * static_cast<double>(n);
+  if (!(var > 0)) return std::nullopt;
+  std::vector<std::pair<double, double>> out;
+  for (const auto& f : f_ab) {
+    if (f.size() != n || !finite(f)) return std::nullopt;
+    double first = 0, total = 0;
+    for (std::size_t j = 0; j < n; ++j) {
+      first += f_b[j] * (f[j] - f_a[j]);            // Saltelli 2010
+      total += (f_a[j] - f[j]) * (f_a[j] - f[j]);  // Jansen 1999
+    }
+    out.emplace_back(first / static_cast<double>(n) / var, total / (2.0 * static_cast<double>(n)) / var);
+  }
+  return out;
+}
+
+ReliabilityResult reliability_study(const Vehicle& v, const Substrate& s, const UncertaintySpec& spec,
+                                    const std::atomic<bool>* cancel) {
+  ReliabilityResult out;
+  const PayloadResult nominal = max_payload(v, s);
+  out.nominal_payload = nominal.status == PayloadStatus::ok ? nominal.max_payload : nominal.status == PayloadStatus::unbounded ? INFINITY : 0;
+  const PropertyDistributions d = distributions_of(spec);
+  const PropertyValues centre{s.cohesion, s.friction_angle, s.density, v.contact.mu_drive, v.contact.mu_substrate};
+  const std::size_t samples = static_cast<std::size_t>(spec.samples);
+  PropertySampler sampler(d, centre, samples, spec.seed, spec.sampling, kMaxRedraws);
+  out.inputs = draw_rows(sampler, samples);
+  out.rejected = sampler.rejected();
+  out.truncated_mass = sampler.truncated_mass();
+  const double rate = spec.sampling == Sampling::latin_hypercube
+                          ? out.truncated_mass
+                          : static_cast<double>(out.rejected) / static_cast<double>(out.rejected + spec.samples);
   if (rate > kMaxRejectionRate)
     throw std::runtime_error(fmt::format("{:.1f}% of the draws fell outside the model's domain (limit {:.0f}%): the distributions are too "
                                          "wide for this substrate, and the redrawn samples would not follow them",
                                          100 * rate, 100 * kMaxRejectionRate));
+  out.draw_payloads = payloads_of(v, s, d, out.inputs, out.no_motion, cancel);
+  out.sample_payloads = out.draw_payloads;
   std::sort(out.sample_payloads.begin(), out.sample_payloads.end());
   // P(failure at m) = #{m*_i <= m} / n stays <= 1 - R exactly while m < m*_(k), the (k+1)-th smallest sample,
   // k = floor((1 - R) n): that sample is the reliable payload (a supremum, approached from below).
@@ -135,6 +143,25 @@ ReliabilityResult reliability_study(const Vehicle& v, const Substrate& s, const 
   const std::size_t k = static_cast<std::size_t>(std::floor((1 - spec.reliability) * static_cast<double>(n)));
   out.reliable_payload = out.sample_payloads[std::min(k, n - 1)];
   out.probability_at_nominal = out.probability_of_failure(out.nominal_payload);
+  if (!spec.sobol) return out;
+  // Pick-freeze: an independent sample B of the same kind, and per uncertain property A with its column from B.
+  PropertySampler second(d, centre, samples, derived_seed(spec.seed, 2), spec.sampling, kMaxRedraws);
+  const std::vector<PropertyValues> b = draw_rows(second, samples);
+  int ignored = 0;
+  const std::vector<double> f_b = payloads_of(v, s, d, b, ignored, cancel);
+  std::vector<std::vector<double>> f_ab;
+  std::vector<std::string> names;
+  for (int q = 0; q < kUncertainCount; ++q) {
+    if (!d[q]) continue;
+    std::vector<PropertyValues> mixed = out.inputs;
+    for (std::size_t j = 0; j < samples; ++j) mixed[j][q] = b[j][q];
+    f_ab.push_back(payloads_of(v, s, d, mixed, ignored, cancel));
+    names.emplace_back(kUncertainProperties[q]);
+  }
+  if (const auto idx = sobol_indices(out.draw_payloads, f_b, f_ab)) {
+    out.sobol.emplace();
+    for (std::size_t i = 0; i < names.size(); ++i) out.sobol->push_back({names[i], (*idx)[i].first, (*idx)[i].second});
+  }
   return out;
 }
 
@@ -147,6 +174,16 @@ std::string reliability_csv(const ReliabilityResult& r) {
   for (int i = 0; i <= 200; ++i) {
     const double m = top * i / 200;
     out += fmt::format("{:.10g},{:.10g}\n", m, r.probability_of_failure(m));
+  }
+  return out;
+}
+
+std::string samples_csv(const ReliabilityResult& r) {
+  std::string out = "draw,cohesion_pa,friction_angle_deg,density_kgm3,mu_drive,mu_substrate,max_payload_kg\n";
+  for (std::size_t i = 0; i < r.inputs.size(); ++i) {
+    const PropertyValues& x = r.inputs[i];
+    out += fmt::format("{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g}\n", i + 1, x[0], x[1] * kDegreesPerRadian, x[2],
+                       x[3], x[4], r.draw_payloads[i]);
   }
   return out;
 }

@@ -8,6 +8,7 @@
 #include "screwprop/cli/commands.hpp"
 #include "screwprop/report/json.hpp"
 #include "screwprop/report/table.hpp"
+#include "screwprop/config/distribution.hpp"
 #include "screwprop/config/optimize_section.hpp"
 #include "screwprop/io/atomic_file.hpp"
 #include "screwprop/optimize/design_optimizer.hpp"
@@ -76,8 +77,12 @@ int run_optimize(const CommonArgs& args, const OptimizeArgs& opt) {
              num(r.motor_torque, 4), num(umax, 6), std::to_string(r.solve.iterations), std::to_string(r.solve.evaluations),
              num(r.solve.seconds * 1e3, 3)});
     }
-    std::cout << fmt::format("{}: maximum payload over the drive geometry ({}, SF = {})\n", p.name,
-                             solver_info(solver).name, section.spec.safety_factor)
+    const auto& rel = section.spec.reliability;
+    std::cout << fmt::format("{}: maximum payload over the drive geometry ({}, SF = {}{})\n", p.name,
+                             solver_info(solver).name, section.spec.safety_factor,
+                             rel ? fmt::format(", P(SF U <= 1) >= {} over {} {} draws", rel->target, rel->samples,
+                                               option_name(rel->sampling))
+                                 : std::string())
               << t.str();
     for (const auto& [label, r] : results) {
       if (r.solve.status != SolveStatus::converged) {
@@ -91,6 +96,12 @@ int run_optimize(const CommonArgs& args, const OptimizeArgs& opt) {
       for (std::size_t k = 0; k < r.sensitivities.size() && k < 4; ++k)
         sens += fmt::format("{}{} {:+.3g}", k ? ", " : "", r.sensitivities[k].parameter, r.sensitivities[k].elasticity);
       std::cout << fmt::format("  {}: largest elasticities: {}\n", label, sens);
+      for (const auto& x : r.reliability)
+        std::cout << fmt::format("  {}: reliability on {}: target {:.4g}; fixed sample ({} draws, {}) {:.4f} +- {:.4f}; fresh Monte Carlo "
+                                 "({} draws) {:.4f} +- {:.4f}, {} the sampling error; nominal U = {:.4f}\n",
+                                 label, x.substrate, x.target, x.samples, x.sampling, x.sample_reliability, x.sample_standard_error,
+                                 x.fresh_samples, x.fresh_reliability, x.fresh_standard_error,
+                                 x.within_sampling_error ? "within" : "NOT within", x.nominal_utilization);
     }
   }
   return all_converged ? kExitOk : kExitNotConverged;

@@ -76,7 +76,6 @@ using namespace config_detail;
 
 const std::vector<std::string> kStudyKeys{"name", "kind", "problems", "replays", "substrates", "solvers", "all_terrain",
                                           "parameters", "samples", "x", "y", "uncertainty"};
-const std::vector<std::string> kUncertainKeys{"cohesion", "friction_angle", "density", "mu_drive", "mu_substrate"};
 constexpr std::uint64_t kMaxCount = 1000000;  // a cap on every count of a manifest (ranges, samples)
 constexpr std::uint64_t kMaxUncertaintyDraws = 10'000'000;  // what an int holds comfortably; batch limits the rest
 
@@ -258,20 +257,20 @@ void read_uncertainty(const YAML::Node& st, Study& s, const Origin& o) {
   if (!u) o.fail(where, st, "missing key: samples, seed, reliability, distributions");
   if (!u.IsMap()) o.fail(where, u, "must be a map: samples, seed, reliability, distributions");
   UncertaintySpec& unc = s.uncertainty;
+  std::vector<std::string> keys;
+  for (const char* k : {"samples", "seed", "reliability", "sampling", "sobol", "distributions"}) keys.push_back(where + "." + k);
+  reject_unknown(u, where, keys, o);
   // The batch layer's limit on draws (batch/limits.hpp: kMaxUncertaintySamples) is checked after loading.
   if (u["samples"]) unc.samples = static_cast<int>(read_unsigned(u["samples"], o, where + ".samples", 0, kMaxUncertaintyDraws));
   if (unc.samples < 10) o.fail(where + ".samples", u["samples"], "needs at least 10 samples");
   if (u["seed"]) unc.seed = read_unsigned(u["seed"], o, where + ".seed", 0, UINT64_MAX);
   if (u["reliability"]) unc.reliability = read_value(dim::none, u["reliability"], o, where + ".reliability");
   if (!(unc.reliability > 0 && unc.reliability < 1)) o.fail(where + ".reliability", u["reliability"], "must lie in (0, 1)");
+  unc.sampling = read_enum_or_default<Sampling>(u["sampling"], o, where + ".sampling");
+  if (u["sobol"]) unc.sobol = read_bool(u["sobol"], o, where + ".sobol");
   const YAML::Node dists = u["distributions"];
   if (!dists || !dists.IsMap()) o.fail(where + ".distributions", u, "missing key");
-  for (const auto& kv : dists) {
-    const std::string key = read_text(kv.first, o, where + ".distributions");
-    if (std::find(kUncertainKeys.begin(), kUncertainKeys.end(), key) == kUncertainKeys.end())
-      o.fail(where + ".distributions." + key, kv.first, fmt::format("not one of {}", fmt::join(kUncertainKeys, " | ")));
-    unc.distributions[key] = read_distribution(kv.second, where + ".distributions." + key, o);
-  }
+  unc.distributions = read_distribution_block(dists, where + ".distributions", o);
 }
 
 Study read_study(const YAML::Node& st, std::set<std::string>& names, std::set<std::string>& inputs,

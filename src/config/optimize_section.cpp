@@ -12,6 +12,7 @@ using namespace config_detail;
 
 namespace {
 constexpr std::uint64_t kMaxStarts = 100000;  // a cap on the multi-start loop
+constexpr std::uint64_t kMaxReliabilitySamples = 100000;  // draws of a reliability block's fixed sample
 
 // Every key of the section (the order of `screwprop keys`), for the unknown-key check.
 const std::vector<std::string>& optimize_key_names() {
@@ -72,6 +73,28 @@ void read_limits(const YAML::Node& sec, OptimizeSpec& s, const Origin& o) {
   s.envelope_max = read_optional(sec, "envelope_max", dim::length, Range::positive, o);
 }
 
+// optimize.reliability: the chance constraint's target, sample and distributions (docs/optimize.md
+// "Reliability-based design"); the substrate files' own distributions stand in for the keys it leaves out.
+void read_reliability(const YAML::Node& sec, const Problem& p, OptimizeSpec& s, const Origin& o) {
+  const YAML::Node n = sec["reliability"];
+  if (!n) return;
+  const std::string where = "optimize.reliability";
+  if (!n.IsMap()) o.fail(where, n, "must be a map: target, samples, seed, sampling, verification_samples, distributions");
+  ReliabilitySpec r;
+  if (!n["target"]) o.fail(where + ".target", n, "missing key: the reliability to reach, in (0, 1), e.g. 0.95");
+  r.target = read_value(dim::none, n["target"], o, where + ".target");
+  if (!(r.target > 0 && r.target < 1)) o.fail(where + ".target", n["target"], fmt::format("must lie in (0, 1) (got {})", r.target));
+  if (const YAML::Node m = n["samples"]) r.samples = static_cast<int>(read_unsigned(m, o, where + ".samples", 10, kMaxReliabilitySamples));
+  if (const YAML::Node m = n["seed"]) r.seed = read_unsigned(m, o, where + ".seed", 0, UINT64_MAX);
+  r.sampling = read_enum_or_default<Sampling>(n["sampling"], o, where + ".sampling");
+  if (const YAML::Node m = n["verification_samples"])
+    r.verification_samples = static_cast<int>(read_unsigned(m, o, where + ".verification_samples", 100, kMaxReliabilitySamples * 100));
+  if (!n["distributions"]) o.fail(where + ".distributions", n, "missing key: the uncertain properties and their distributions");
+  r.distributions = read_distribution_block(n["distributions"], where + ".distributions", o);
+  for (const auto& [name, d] : p.substrate_distributions) r.substrate_distributions[name] = d;
+  s.reliability = std::move(r);
+}
+
 // The file's defaults of the command-line options: solver, starts, seed, hessian.
 void read_solver_defaults(const YAML::Node& sec, OptimizeSection& out, const Origin& o) {
   if (const YAML::Node n = sec["solver"]) {
@@ -113,6 +136,7 @@ OptimizeSection read_optimize_section(const Problem& p) {
     OptimizeSection out;
     read_variables(sec, out.spec, o);
     read_limits(sec, out.spec, o);
+    read_reliability(sec, p, out.spec, o);
     read_solver_defaults(sec, out, o);
     check_spec(p, sec, out.spec, o);
     return out;
@@ -126,6 +150,7 @@ namespace screwprop {
 const std::vector<SectionKeyDoc>& optimize_section_keys() {
   static const std::vector<SectionKeyDoc> keys = [] {
     const OptimizeSpec d{};  // the defaults, as the reader leaves them
+    const ReliabilitySpec r{};
     auto kg = [](double x) { return fmt::format("{:g} kg", x); };
     return std::vector<SectionKeyDoc>{
         {"optimize.variables", "per key", "(required)",
@@ -142,7 +167,16 @@ const std::vector<SectionKeyDoc>& optimize_section_keys() {
         {"optimize.solver", "choice", std::string(solver_info(kDefaultSolver).name), std::string(solver_names())},
         {"optimize.starts", "count", "1", "multi-start: the file's design, then seeded points in the bounds"},
         {"optimize.seed", "count", "1", "seed of the multi-start points"},
-        {"optimize.hessian", "choice", "exact", "Ipopt: exact (AutoDiff) | lbfgs"}};
+        {"optimize.hessian", "choice", "exact", "Ipopt: exact (AutoDiff) | lbfgs"},
+        {"optimize.reliability.target", "-", "(required)",
+         "reliability-based design: P(SF U <= 1) >= this on every substrate, in (0, 1)"},
+        {"optimize.reliability.samples", "count", fmt::format("{}", r.samples), "N of the fixed seeded sample, >= 10"},
+        {"optimize.reliability.seed", "count", fmt::format("{}", r.seed), "seed of the fixed sample"},
+        {"optimize.reliability.sampling", "choice", std::string(option_name(r.sampling)), "monte_carlo | lhs (Latin hypercube)"},
+        {"optimize.reliability.verification_samples", "count", fmt::format("{}", r.verification_samples),
+         "draws of the fresh independent Monte Carlo at the optimum, >= 100"},
+        {"optimize.reliability.distributions", "per key", "(required)",
+         "cohesion, friction_angle, density, mu_drive, mu_substrate: {dist, cv | sd}, as in an uncertainty study"}};
   }();
   return keys;
 }

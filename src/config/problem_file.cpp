@@ -131,7 +131,9 @@ SubstrateOverrides apply_overrides(YAML::Node root, const std::vector<std::strin
       substrate_overrides.emplace_back("", text);
       continue;
     }
-    const bool optimize_key = key.rfind("optimize.", 0) == 0 && key.find('.', 9) == std::string::npos;
+    // optimize.KEY, and optimize.reliability.KEY (the one nested block with scalar keys).
+    const std::size_t leaf = key.rfind("optimize.reliability.", 0) == 0 ? 21 : 9;
+    const bool optimize_key = key.rfind("optimize.", 0) == 0 && key.find('.', leaf) == std::string::npos;
     const bool known = std::find(names.begin(), names.end(), key) != names.end();
     if (!optimize_key && !known) {
       const auto dot = key.find('.');

@@ -1,5 +1,7 @@
 #include "yaml_reading.hpp"
 
+#include <fmt/ranges.h>
+
 #include <yaml-cpp/eventhandler.h>
 
 #include <algorithm>
@@ -266,6 +268,24 @@ Distribution read_distribution(const YAML::Node& n, const std::string& where, co
                       n["sd"], o, where + ".sd");
   if (!(d.cv > 0 || d.sd > 0)) o.fail(where, n, "needs cv > 0 (relative) or sd > 0");
   return d;
+}
+
+std::map<std::string, Distribution> read_distribution_block(const YAML::Node& n, const std::string& where, const Origin& o) {
+  if (!n || !n.IsMap())
+    o.fail(where, n, fmt::format("must map properties ({}) to distributions", fmt::join(kUncertainProperties, " | ")));
+  std::map<std::string, Distribution> out;
+  for (const auto& kv : n) {
+    const std::string key = read_text(kv.first, o, where);
+    if (std::find(kUncertainProperties.begin(), kUncertainProperties.end(), key) == kUncertainProperties.end()) {
+      const std::vector<std::string> names(kUncertainProperties.begin(), kUncertainProperties.end());
+      const std::string guess = closest_match(key, names);
+      o.fail(where + "." + key, kv.first,
+             fmt::format("not one of {}{}", fmt::join(kUncertainProperties, " | "),
+                         guess.empty() ? "" : fmt::format(" (did you mean '{}'?)", guess)));
+    }
+    out[key] = read_distribution(kv.second, where + "." + key, o);
+  }
+  return out;
 }
 
 }  // namespace screwprop::config_detail

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <set>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -80,6 +81,9 @@ double read_value(const Dimension& dimension, const YAML::Node& n, const Origin&
 /// {dist: normal | lognormal | uniform, cv: C} or {..., sd: SD} (a manifest's uncertainty study, a substrate
 /// file's distributions block); `where` is the dotted key, whose last part picks the unit of sd.
 Distribution read_distribution(const YAML::Node& n, const std::string& where, const Origin& o);
+/// A `distributions:` map of uncertain properties (optimize/property_sample.hpp: kUncertainProperties) to
+/// their distributions; an unknown property is an error naming `where`.KEY.
+std::map<std::string, Distribution> read_distribution_block(const YAML::Node& n, const std::string& where, const Origin& o);
 
 /// Unknown keys of a map, with a did-you-mean over the dotted names allowed there.
 void reject_unknown(const YAML::Node& map, const std::string& prefix, const std::vector<std::string>& allowed,

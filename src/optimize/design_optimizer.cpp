@@ -180,6 +180,13 @@ std::vector<VerifiedRow> verify_design(const DesignProblem& problem, const Desig
   // U per substrate is optimize_design's check at the design (r.utilization); the steady state is the closed
   // form of eq 50-51 there, the same on every substrate.
   for (std::size_t k = 0; k < r.substrates.size(); ++k) {
+    if (problem.reliability()) {
+      // The chance row from the model's check of every draw (reliability_report), not from the solver's row;
+      // the nominal payload search is no limit of a reliability-based design.
+      add("reliability." + r.substrates[k].name, r.reliability.at(k).quantile_utilization, -inf, 1.0,
+          "SF x U at the target quantile");
+      continue;
+    }
     add("substrate." + r.substrates[k].name, r.utilization[k] * spec.safety_factor, -inf, 1.0, "U x SF");
     const PayloadResult& p = r.payload_check[k];
     const double most = p.status == PayloadStatus::ok ? p.max_payload : p.status == PayloadStatus::unbounded ? inf : 0.0;
@@ -332,6 +339,10 @@ DesignResult optimize_design(const Vehicle& base, const std::vector<Substrate>& 
     r.utilization.push_back(c.utilization);
     r.payload_check.push_back(max_payload(g, r.design, s));
   }
+  if (problem.reliability())
+    for (std::size_t k = 0; k < substrates.size(); ++k)
+      r.reliability.push_back(reliability_report(*problem.reliability(), r.design, substrates[k], static_cast<int>(k),
+                                                 spec.safety_factor));
   if (r.solve.status == SolveStatus::infeasible) {
     // Say why: the rows that do not hold at the solver's last point, and the limits that cannot hold together.
     r.verification = verify_design(problem, r);

@@ -41,6 +41,10 @@ DesignProblem::DesignProblem(const Vehicle& base, std::vector<Substrate> substra
   values_ = lifted_parameters<double>([](double v, int) { return v; });
   add_geometry_columns();
   check_domain();
+  if (spec_.reliability) {  // docs/optimize.md "Reliability-based design"
+    if (tier()) throw DesignError("optimize.reliability", "is not available with the terramechanics tier (docs/optimize.md)");
+    reliability_ = std::make_shared<const ReliabilityConstraint>(*spec_.reliability, substrates_, base_.contact);
+  }
   const StartDesign s = add_payload_column();
   if (spec_.formulation == Formulation::simultaneous) tier() ? add_tier_columns(s) : add_force_columns(s);
   add_rows(s);
@@ -240,8 +244,9 @@ void DesignProblem::add_tier_columns(const StartDesign& s) {
 // The constraint rows, each scaled to O(1) at the start design.
 void DesignProblem::add_rows(const StartDesign& s) {
   for (std::size_t k = 0; k < substrates_.size(); ++k)
-    rows_.push_back({ConstraintKind::substrate, static_cast<int>(k), "substrate." + substrates_[k].name,
-                     std::max(substrates_[k].cohesion, 100.0)});
+    rows_.push_back(reliability_ ? ConstraintRow{ConstraintKind::reliability, static_cast<int>(k), "reliability." + substrates_[k].name, 1.0}
+                                 : ConstraintRow{ConstraintKind::substrate, static_cast<int>(k), "substrate." + substrates_[k].name,
+                                                 std::max(substrates_[k].cohesion, 100.0)});
   if (tier()) {
     // Per substrate (docs/model.md §9.6): eq 50-51 with the thrust T = R_c + DP/2 (§9.3), the Bekker balance,
     // F(i0) = T, then the limits. Force rows are scaled by the start's drive load.
@@ -460,6 +465,7 @@ Eigen::Matrix<T, Eigen::Dynamic, 1> DesignProblem::evaluate_tier(const Eigen::Ma
       case ConstraintKind::flotation: return *spec_.flotation_reserve * mass - displaced_water_mass(g0, L, spec_.water_density);
       case ConstraintKind::envelope_max:
         return outer_diameter(shape.ballast_diameter, shape.blade_height) - *spec_.envelope_max;
+      case ConstraintKind::reliability: break;  // not with the tier (the constructor refuses it)
     }
     throw std::logic_error("DesignProblem: a constraint row of no known kind");
   };
@@ -499,6 +505,9 @@ Eigen::Matrix<T, Eigen::Dynamic, 1> DesignProblem::evaluate(const Eigen::Matrix<
         const auto e = element_stresses(g, W, N, p.contact, soil.density);
         return safety_margin(e.tensor, soil, base_.options.failure_criterion, p.safety_factor);
       }
+      case ConstraintKind::reliability:  // P(SF U <= 1) >= target over the fixed sample (reliability.hpp)
+        return reliability_->log_quantile(g, W, p.substrates[r.substrate], p.contact, p.safety_factor, r.substrate,
+                                          base_.options.failure_criterion);
       case ConstraintKind::thrust_balance: return thrust_balance(W, N, g.pitch_angle, mu1);
       case ConstraintKind::torque_balance: return torque_balance(tau, W, N, g.pitch_angle, g.effective_radius, mu1);
       case ConstraintKind::motor_torque_max: return tau - *spec_.motor_torque_max;

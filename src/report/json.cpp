@@ -111,6 +111,22 @@ nlohmann::json to_json(const DesignResult& r, const std::string& label) {
     j["verification"].push_back({{"name", v.name}, {"value", finite_or_null(v.value)}, {"lower", finite_or_null(v.lower)},
                                  {"upper", finite_or_null(v.upper)}, {"unit", v.unit}, {"holds", v.holds}});
   if (r.solve.status == SolveStatus::infeasible) j["conflicting_limits"] = r.conflicting_limits;
+  if (!r.reliability.empty()) {  // a reliability-based design (docs/optimize.md "Reliability-based design")
+    j["reliability"] = nlohmann::json::object();
+    for (const auto& x : r.reliability)
+      j["reliability"][x.substrate] = {{"target", x.target},
+                                       {"samples", x.samples},
+                                       {"sampling", x.sampling},
+                                       {"quantile_utilization", finite_or_null(x.quantile_utilization)},
+                                       {"sample_reliability", x.sample_reliability},
+                                       {"sample_standard_error", x.sample_standard_error},
+                                       {"fresh_samples", x.fresh_samples},
+                                       {"fresh_seed", x.fresh_seed},
+                                       {"fresh_reliability", x.fresh_reliability},
+                                       {"fresh_standard_error", x.fresh_standard_error},
+                                       {"within_sampling_error", x.within_sampling_error},
+                                       {"nominal_utilization", finite_or_null(x.nominal_utilization)}};
+  }
   j["active_constraints"] = nlohmann::json::array();
   for (const auto& a : r.active) j["active_constraints"].push_back({{"name", a.name}, {"multiplier", a.multiplier}});
   j["sensitivities"] = nlohmann::json::array();

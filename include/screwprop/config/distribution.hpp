@@ -1,19 +1,14 @@
 #pragma once
 // The distribution of one uncertain property (a manifest's uncertainty study, a substrate file's
-// `distributions:` block; docs/batch.md, docs/config.md).
+// `distributions:` block, an optimize section's `reliability:` block; docs/batch.md, docs/config.md): the names
+// the files use. The types and the sampler are the optimiser's (optimize/property_sample.hpp).
 #include <array>
 #include <string_view>
 
 #include "screwprop/model/options.hpp"
+#include "screwprop/optimize/property_sample.hpp"
 
 namespace screwprop {
-
-/// A distribution of one uncertain property, around its nominal value.
-struct Distribution {
-  enum class Shape { normal, lognormal, uniform } shape = Shape::normal;
-  double cv = 0;        ///< relative spread: sd / nominal (normal, lognormal), half width / nominal (uniform)
-  double sd = 0;        ///< absolute sd (normal) in SI, used instead of cv when > 0
-};
 
 template <>
 struct EnumTable<Distribution::Shape> {
@@ -23,6 +18,16 @@ struct EnumTable<Distribution::Shape> {
       {Distribution::Shape::normal, "normal", "normal around the nominal value, sd = cv x nominal (or sd)"},
       {Distribution::Shape::lognormal, "lognormal", "lognormal with mean the nominal value and cv"},
       {Distribution::Shape::uniform, "uniform", "uniform on nominal +- cv x nominal"},
+  }};
+};
+
+template <>
+struct EnumTable<Sampling> {
+  static constexpr std::string_view key = "sampling";
+  static constexpr Sampling fallback = Sampling::monte_carlo;
+  static constexpr std::array<EnumChoice<Sampling>, 2> choices{{
+      {Sampling::monte_carlo, "monte_carlo", "independent seeded draws"},
+      {Sampling::latin_hypercube, "lhs", "Latin hypercube: one draw per equal-probability stratum of each property"},
   }};
 };
 

@@ -39,6 +39,8 @@ struct UncertaintySpec {
   std::uint64_t seed = 1;
   double reliability = 0.95;
   std::map<std::string, Distribution> distributions;  ///< cohesion, friction_angle, density, mu_drive, mu_substrate
+  Sampling sampling = Sampling::monte_carlo;          ///< `sampling: monte_carlo | lhs`
+  bool sobol = true;                                  ///< first-order and total Sobol indices of m* per property
 };
 
 /// The parameter sets of one study, held once for all its files, substrates and solvers: its keys (every set

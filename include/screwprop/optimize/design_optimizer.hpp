@@ -60,6 +60,9 @@ struct DesignResult {
   /// deletion filter (docs/optimize.md#infeasible-problems), e.g. {"optimize.motor_torque_max"}; with the
   /// rows of `verification` that do not hold at the solver's last point, in physical units.
   std::vector<std::string> conflicting_limits;
+  /// A reliability-based design (spec.reliability): per substrate, the design's reliability on the fixed
+  /// sample and by a fresh independent Monte Carlo (docs/optimize.md "Reliability-based design").
+  std::vector<ReliabilityReport> reliability;
 };
 
 /// The formulation a solver needs: solvers without equality constraints get `reduced`.

@@ -3,6 +3,7 @@
 // failure check on every substrate of the set, with eq 50-51 as equality constraints on N and tau.
 // What the solvers see is named: a table of variable columns, a table of constraint rows (Drake's typed
 // bindings) and a table of sensitivity parameters; all three drive bounds, sparsity, reports and tests.
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -11,6 +12,7 @@
 #include "screwprop/model/parameters.hpp"
 #include "screwprop/model/terramechanics.hpp"
 #include "screwprop/optimize/nlp.hpp"
+#include "screwprop/optimize/reliability.hpp"
 
 namespace screwprop {
 
@@ -41,6 +43,9 @@ struct OptimizeSpec {
   std::optional<double> flotation_reserve;  ///< k in 2 rho_w pi R_b^2 L >= k m
   double water_density = 1000;              ///< rho_w [kg/m^3]
   std::optional<double> envelope_max;       ///< D + 2h <= this [m]
+  /// A chance constraint in place of each substrate row: P(SF U <= 1) >= target over the scatter
+  /// (docs/optimize.md "Reliability-based design").
+  std::optional<ReliabilitySpec> reliability;
 };
 
 /// What one column of the NLP is. With the terramechanics tier (docs/model.md §9.6) the state columns
@@ -65,7 +70,8 @@ struct VariableColumn {
 /// buried (z - 2R <= 0, §9.1).
 enum class ConstraintKind {
   substrate, thrust_balance, torque_balance, motor_torque_max, motor_power_max, flotation, envelope_max,
-  bekker_balance, janosi_balance, bearing, max_slip, buried
+  bekker_balance, janosi_balance, bearing, max_slip, buried,
+  reliability  ///< the smoothed target-quantile of ln(SF U) over the fixed sample <= 0 (reliability.hpp), per substrate
 };
 
 /// One constraint as the solvers see it: g = residual / scale, with g = 0 for the eq 50-51 balances and g <= 0
@@ -182,6 +188,9 @@ class DesignProblem : public NlpProblem {
   /// the substrate that needs the most torque.
   std::pair<double, double> forces_at(const Eigen::VectorXd& z) const;
 
+  /// The fixed sample of a reliability-based design (spec().reliability), or null.
+  const ReliabilityConstraint* reliability() const { return reliability_.get(); }
+
   /// True when any piece of the terramechanics tier is on (docs/model.md §9.6).
   bool tier() const { return tier_on(base_); }
   /// The state of the drive on substrate k at z: z, i0, N, tau (the tier's; without the tier z is the
@@ -253,6 +262,7 @@ class DesignProblem : public NlpProblem {
   };
   std::vector<StateColumns> state_;
   double payload_reference_ = 1;  // [kg] scale of the payload column and the flotation row
+  std::shared_ptr<const ReliabilityConstraint> reliability_;
   Eigen::VectorXd start_;
 };
 
