@@ -52,7 +52,7 @@ def main():
     ax.set_xlabel("payload m_cc [kg]")
     ax.set_ylabel("probability of substrate failure")
     ax.set_ylim(0, 1.02)
-    ax.set_title(f"Substrate failure under uncertain c, phi_F, rho, mu1, mu2 ({out['samples']} samples per substrate)")
+    ax.set_title(f"Substrate failure under uncertain c, phi_F, rho, mu1, mu2 ({int(out['samples'])} samples per substrate)")
     ax.legend(fontsize=7, loc="lower right")
     if sobol:
         # Grouped bars: per property, one bar per case (first order, filled) with its total index (outline).

@@ -10,7 +10,9 @@
 #include <random>
 #include <sstream>
 
+#include "screwprop/config/optimize_section.hpp"
 #include "screwprop/config/problem_file.hpp"
+#include "screwprop/optimize/design_optimizer.hpp"
 
 using namespace screwprop;
 
@@ -159,4 +161,26 @@ TEST(UncertaintyStudy, LatinHypercubeTableAndSobolIndices) {
   EXPECT_GT((*r.sobol)[0].first_order, 0.5);
   EXPECT_GT((*r.sobol)[0].first_order, (*r.sobol)[1].first_order);
   EXPECT_NEAR(sum, 1.0, 0.15);
+}
+
+TEST(UncertaintyStudy, AgreesWithTheReliabilityOfAReliabilityBasedOptimum) {
+  // Two independent routes to one probability: the optimiser's fresh Monte Carlo checks U at the optimum's
+  // payload per draw (check_batch); the uncertainty study searches each draw's maximum payload m* at the
+  // optimum's geometry. The design holds on a draw exactly when m* exceeds its payload.
+  const Problem p = load_problem(kSource + "/problems/maarco_design_reliability.yaml");
+  const OptimizeSection sec = read_optimize_section(p);
+  const Substrate& snow = p.substrates.back();
+  const DesignResult d = optimize_design(p.vehicle, {snow}, sec.spec, SolverKind::slsqp);
+  ASSERT_EQ(d.solve.status, SolveStatus::converged) << d.solve.message;
+  const ReliabilityReport& fresh = d.reliability.at(0);
+  UncertaintySpec spec;
+  spec.samples = 20000;
+  spec.seed = 99;
+  spec.sobol = false;
+  spec.distributions = sec.spec.reliability->distributions;
+  const ReliabilityResult r = reliability_study(d.design, snow, spec);
+  const double holds = 1 - r.probability_of_failure(d.max_payload);
+  const double se = std::hypot(fresh.fresh_standard_error, std::sqrt(holds * (1 - holds) / spec.samples));
+  EXPECT_NEAR(holds, fresh.fresh_reliability, 3 * se);
+  EXPECT_NEAR(holds, 0.95, 3 * std::hypot(se, fresh.sample_standard_error));
 }

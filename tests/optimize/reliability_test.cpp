@@ -194,7 +194,7 @@ TEST(ReliabilityDesign, FreshMonteCarloReachesTheTargetWithinTheSamplingError) {
     EXPECT_EQ(x.fresh_samples, 10000);
     EXPECT_NEAR(x.quantile_utilization, 1.0, 1e-6) << sampling;  // the chance row is active
     EXPECT_NEAR(x.sample_reliability, 0.95, 0.03) << sampling;
-    EXPECT_LT(seconds, 1.0) << sampling;
+    EXPECT_LT(seconds, 2.0) << sampling;  // about 0.1 s on an idle core
     // The deterministic SF 1.2 design carries more: the scatter costs payload at 95 %.
     EXPECT_GT(x.nominal_utilization, 0.0);
     EXPECT_LT(x.nominal_utilization, 1.0) << "the nominal U of a 95 % design stays below 1";
