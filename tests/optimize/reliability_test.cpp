@@ -4,7 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <cmath>
 #include <numbers>
 
@@ -201,6 +207,18 @@ TEST(ReliabilityDesign, FreshMonteCarloReachesTheTargetWithinTheSamplingError) {
   }
 }
 
+namespace {
+OptimizeSpec with_reliability(OptimizeSpec spec, double target, int samples, Sampling sampling,
+                              std::map<std::string, Distribution> distributions) {
+  spec.reliability = ReliabilitySpec{};
+  spec.reliability->target = target;
+  spec.reliability->samples = samples;
+  spec.reliability->sampling = sampling;
+  spec.reliability->distributions = std::move(distributions);
+  return spec;
+}
+}  // namespace
+
 TEST(ReliabilityDesign, ZeroScatterGivesTheDeterministicOptimum) {
   // Distributions of zero spread: every draw is the nominal soil, the smoothed quantile of one repeated value is
   // that value, so the reliability-based optimum is the deterministic one (SF 1.2) to 1e-6.
@@ -209,11 +227,9 @@ TEST(ReliabilityDesign, ZeroScatterGivesTheDeterministicOptimum) {
   for (const char* name : {"snow", "dry_sand"}) {
     const Substrate s = named(p, name);
     const DesignResult det = optimize_design(p.vehicle, {s}, spec, SolverKind::slsqp, tight());
-    OptimizeSpec rel = spec;
-    rel.reliability = ReliabilitySpec{};
-    rel.reliability->samples = 20;
-    rel.reliability->distributions["cohesion"] = Distribution{Distribution::Shape::lognormal, 0, 0};
-    rel.reliability->distributions["mu_drive"] = Distribution{Distribution::Shape::uniform, 0, 0};
+    const OptimizeSpec rel = with_reliability(spec, 0.95, 20, Sampling::monte_carlo,
+                                              {{"cohesion", {Distribution::Shape::lognormal, 0, 0}},
+                                               {"mu_drive", {Distribution::Shape::uniform, 0, 0}}});
     const DesignResult r = optimize_design(p.vehicle, {s}, rel, SolverKind::slsqp, tight());
     ASSERT_EQ(r.solve.status, SolveStatus::converged) << r.solve.message;
     EXPECT_NEAR(r.max_payload / det.max_payload, 1.0, 1e-6) << name;
@@ -231,12 +247,8 @@ TEST(ReliabilityDesign, MedianTargetGivesTheNominalDesign) {
   for (const char* name : {"snow", "dry_sand"}) {
     const Substrate s = named(p, name);
     const DesignResult det = optimize_design(p.vehicle, {s}, spec, SolverKind::slsqp, tight());
-    OptimizeSpec rel = spec;
-    rel.reliability = ReliabilitySpec{};
-    rel.reliability->target = 0.5;
-    rel.reliability->samples = 400;
-    rel.reliability->sampling = Sampling::latin_hypercube;
-    rel.reliability->distributions["cohesion"] = Distribution{Distribution::Shape::normal, 0.2, 0};
+    OptimizeSpec rel = with_reliability(spec, 0.5, 400, Sampling::latin_hypercube,
+                                        {{"cohesion", {Distribution::Shape::normal, 0.2, 0}}});
     const DesignResult r = optimize_design(p.vehicle, {s}, rel, SolverKind::slsqp, tight());
     ASSERT_EQ(r.solve.status, SolveStatus::converged) << r.solve.message;
     EXPECT_NEAR(r.max_payload / det.max_payload, 1.0, 3e-3) << name;
@@ -281,6 +293,33 @@ TEST(ReliabilityDesign, BadBlocksNameTheFileAndTheKey) {
   EXPECT_NE(error_of("optimize.reliability.target=0").find("(0, 1)"), std::string::npos);
   const std::string samples = error_of("optimize.reliability.samples=5");
   EXPECT_NE(samples.find("optimize.reliability.samples"), std::string::npos) << samples;
+  // A misspelt property and an unknown distribution, in a copy of the file in the temporary folder (its
+  // substrate by path).
+  auto error_in_copy = [&](const std::string& from, const std::string& to) -> std::string {
+    std::ifstream in(file);
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string body = text.str();
+    body.replace(body.find(from), from.size(), to);
+    const std::string list = "substrates: [dry_sand, sandy_loam, clayey_soil, snow]";
+    body.replace(body.find(list), list.size(), "substrates: [" + kSource + "/problems/substrates/snow.yaml]");
+    const std::string copy = (std::filesystem::temp_directory_path() /
+                              ("reliability_test_" + std::to_string(::getpid()) + ".yaml")).string();
+    std::ofstream(copy) << body;
+    std::string what;
+    try {
+      (void)read_optimize_section(load_problem(copy));
+    } catch (const ConfigError& e) {
+      what = e.what();
+    }
+    std::remove(copy.c_str());
+    return what;
+  };
+  const std::string property = error_in_copy("cohesion: {dist: lognormal", "cohesio: {dist: lognormal");
+  EXPECT_NE(property.find("optimize.reliability.distributions.cohesio"), std::string::npos) << property;
+  EXPECT_NE(property.find("did you mean 'cohesion'"), std::string::npos) << property;
+  const std::string shape = error_in_copy("dist: lognormal", "dist: weibull");
+  EXPECT_NE(shape.find("optimize.reliability.distributions.cohesion.dist"), std::string::npos) << shape;
   const std::string sampling = error_of("optimize.reliability.sampling=sobol");
   EXPECT_NE(sampling.find("optimize.reliability.sampling"), std::string::npos) << sampling;
   EXPECT_NE(sampling.find("lhs"), std::string::npos) << sampling;
