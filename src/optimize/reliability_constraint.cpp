@@ -15,7 +15,8 @@ namespace screwprop {
 
 namespace {
 constexpr double kInvSqrt2Pi = 0.3989422804014327;
-constexpr double kSpreadFloor = 1e-9;  // s of smoothed_quantile: a sample without scatter still has a bandwidth
+constexpr double kSpreadFloor = 1e-9;
+constexpr double kMaxOutsideDomain = 0.2;  // the share of draws outside the model's domain a sample may lose  // s of smoothed_quantile: a sample without scatter still has a bandwidth
 
 template <class T>
 double value_of_t(const T& x) {
@@ -135,6 +136,15 @@ ReliabilityConstraint::ReliabilityConstraint(ReliabilitySpec spec, const std::ve
     } catch (const std::runtime_error& e) {
       throw DesignError("optimize.reliability.distributions", fmt::format("substrate {}: {}", s.name, e.what()));
     }
+    // The uncertainty study's limit (batch/limits.hpp, kMaxRejectionRate): beyond it the sample would describe
+    // the redraw rule rather than the distributions.
+    const double rate = spec_.sampling == Sampling::latin_hypercube
+                            ? sampler.truncated_mass()
+                            : sampler.rejected() / static_cast<double>(sampler.rejected() + spec_.samples);
+    if (rate > kMaxOutsideDomain)
+      throw DesignError("optimize.reliability.distributions",
+                        fmt::format("substrate {}: {:.1f}% of the draws fall outside the model's domain (limit {:.0f}%): the "
+                                    "distributions are too wide for it", s.name, 100 * rate, 100 * kMaxOutsideDomain));
     dists_.push_back(d);
     variates_.push_back(std::move(xi));
     values_.push_back(std::move(x));

@@ -320,6 +320,9 @@ TEST(ReliabilityDesign, BadBlocksNameTheFileAndTheKey) {
   EXPECT_NE(property.find("did you mean 'cohesion'"), std::string::npos) << property;
   const std::string shape = error_in_copy("dist: lognormal", "dist: weibull");
   EXPECT_NE(shape.find("optimize.reliability.distributions.cohesion.dist"), std::string::npos) << shape;
+  const std::string wide = error_in_copy("cohesion: {dist: lognormal, cv: 0.3}", "cohesion: {dist: normal, cv: 2}");
+  EXPECT_NE(wide.find("optimize.reliability.distributions"), std::string::npos) << wide;
+  EXPECT_NE(wide.find("outside the model's domain"), std::string::npos) << wide;
   const std::string sampling = error_of("optimize.reliability.sampling=sobol");
   EXPECT_NE(sampling.find("optimize.reliability.sampling"), std::string::npos) << sampling;
   EXPECT_NE(sampling.find("lhs"), std::string::npos) << sampling;
