@@ -98,10 +98,12 @@ int run_optimize(const CommonArgs& args, const OptimizeArgs& opt) {
       std::cout << fmt::format("  {}: largest elasticities: {}\n", label, sens);
       for (const auto& x : r.reliability)
         std::cout << fmt::format("  {}: reliability on {}: target {:.4g}; fixed sample ({} draws, {}) {:.4f} +- {:.4f}; fresh Monte Carlo "
-                                 "({} draws) {:.4f} +- {:.4f}, {} the sampling error; nominal U = {:.4f}\n",
+                                 "({} draws) {:.4f} +- {:.4f}, {}; nominal U = {:.4f}\n",
                                  label, x.substrate, x.target, x.samples, x.sampling, x.sample_reliability, x.sample_standard_error,
                                  x.fresh_samples, x.fresh_reliability, x.fresh_standard_error,
-                                 x.within_sampling_error ? "within" : "NOT within", x.nominal_utilization);
+                                 x.active ? (x.within_sampling_error ? "on the target to the sampling error" : "NOT on the target to the sampling error")
+                                          : (x.within_sampling_error ? "row inactive, target reached" : "row inactive, target NOT reached"),
+                                 x.nominal_utilization);
     }
   }
   return all_converged ? kExitOk : kExitNotConverged;

@@ -236,8 +236,11 @@ ReliabilityReport reliability_report(const ReliabilityConstraint& c, const Vehic
   for (auto& row : rows) fresh.next(row, xi);
   r.fresh_reliability = holding(utilizations(rows));
   r.fresh_standard_error = std::sqrt(r.fresh_reliability * (1 - r.fresh_reliability) / r.fresh_samples);
-  r.within_sampling_error = std::abs(r.fresh_reliability - r.target) <=
-                            3 * std::hypot(r.sample_standard_error, r.fresh_standard_error);
+  // An active row aims at the target; an inactive one (another substrate of an all-terrain run) only has to
+  // reach it.
+  r.active = std::abs(r.quantile_utilization - 1) <= 1e-6;
+  const double bound = 3 * std::hypot(r.sample_standard_error, r.fresh_standard_error);
+  r.within_sampling_error = r.active ? std::abs(r.fresh_reliability - r.target) <= bound : r.fresh_reliability >= r.target - bound;
   return r;
 }
 

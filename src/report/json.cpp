@@ -124,6 +124,7 @@ nlohmann::json to_json(const DesignResult& r, const std::string& label) {
                                        {"fresh_seed", x.fresh_seed},
                                        {"fresh_reliability", x.fresh_reliability},
                                        {"fresh_standard_error", x.fresh_standard_error},
+                                       {"active", x.active},
                                        {"within_sampling_error", x.within_sampling_error},
                                        {"nominal_utilization", finite_or_null(x.nominal_utilization)}};
   }

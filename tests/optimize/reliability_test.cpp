@@ -196,6 +196,7 @@ TEST(ReliabilityDesign, FreshMonteCarloReachesTheTargetWithinTheSamplingError) {
     const ReliabilityReport& x = d.reliability[0];
     const double bound = 3 * std::hypot(x.sample_standard_error, x.fresh_standard_error);
     EXPECT_NEAR(x.fresh_reliability, 0.95, bound) << sampling;
+    EXPECT_TRUE(x.active) << sampling;
     EXPECT_TRUE(x.within_sampling_error) << sampling;
     EXPECT_EQ(x.fresh_samples, 10000);
     EXPECT_NEAR(x.quantile_utilization, 1.0, 1e-6) << sampling;  // the chance row is active

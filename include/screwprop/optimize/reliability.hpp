@@ -83,7 +83,9 @@ struct ReliabilityReport {
   std::uint64_t fresh_seed = 0;
   double fresh_reliability = 0;   ///< the fraction of the fresh draws with SF U <= 1
   double fresh_standard_error = 0;  ///< sqrt(R (1 - R) / n) of the fresh estimate
-  /// |fresh - target| <= 3 sqrt(sample_se^2 + fresh_se^2): the target is reached to the sampling error.
+  bool active = false;  ///< the chance row binds: quantile_utilization = 1 to 1e-6
+  /// Active: |fresh - target| <= 3 sqrt(sample_se^2 + fresh_se^2), the target is hit to the sampling error;
+  /// inactive: fresh >= target - that bound, the target is reached.
   bool within_sampling_error = false;
   double nominal_utilization = 0;  ///< U at the nominal properties
 };
