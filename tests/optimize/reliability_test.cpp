@@ -328,3 +328,17 @@ TEST(ReliabilityDesign, BadBlocksNameTheFileAndTheKey) {
   EXPECT_NE(sampling.find("optimize.reliability.sampling"), std::string::npos) << sampling;
   EXPECT_NE(sampling.find("lhs"), std::string::npos) << sampling;
 }
+
+TEST(ReliabilityDesign, RefusedWithTheTerramechanicsTier) {
+  // Each draw would need its own Bekker sinkage and slip: a DesignError naming the block, not a silent nominal.
+  Problem p = load("maarco_terramechanics.yaml");
+  OptimizeSpec spec = read_optimize_section(p).spec;
+  spec.reliability = ReliabilitySpec{};
+  spec.reliability->distributions["cohesion"] = Distribution{Distribution::Shape::lognormal, 0.3, 0};
+  try {
+    const DesignProblem problem(p.vehicle, p.substrates, spec);
+    FAIL() << "a reliability block with the tier was accepted";
+  } catch (const DesignError& e) {
+    EXPECT_EQ(e.key(), "optimize.reliability");
+  }
+}
