@@ -25,7 +25,8 @@ target_link_libraries(model_tests PRIVATE hwy::hwy)  # pins the kernel's dispatc
 screwprop_test(config_tests config/quantity_test.cpp config/problem_file_test.cpp)
 screwprop_test(optimize_tests optimize/solver_test.cpp optimize/design_problem_test.cpp)
 screwprop_test(simulate_tests simulate/replay_test.cpp)
-screwprop_test(study_tests study/substrate_fit_test.cpp study/tradeoff_test.cpp study/sweep_stream_test.cpp)
+screwprop_test(study_tests study/substrate_fit_test.cpp study/tradeoff_test.cpp study/sweep_stream_test.cpp
+               study/design_points_test.cpp)
 screwprop_test(batch_tests batch/batch_test.cpp RUNS_BINARY SERIAL)  # kills and interrupts its own batches
 screwprop_test(cli_tests cli/cli_test.cpp cli/optimize_hardening_test.cpp cli/model_hardening_test.cpp
                cli/tier_input_test.cpp cli/traction_test.cpp cli/fit_substrate_test.cpp cli/keys_and_tradeoff_test.cpp

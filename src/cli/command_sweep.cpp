@@ -34,15 +34,8 @@ int run_sweep(const CommonArgs& args, const SweepArgs& sweep) {
     // memory of a few chunks, whatever the grid.
     AtomicFileWriter csv(file);
     csv.append(sweep_csv_header(x, y, tier));
-    std::string line;
-    const SweepSummary sum = stream_sweep(
-        p.vehicle, s, x, y,
-        [&](const SweepPoint& pt) {
-          line.clear();
-          append_sweep_csv_row(line, x, y, pt, tier);
-          csv.append(line);
-        },
-        sweep.threads);
+    const SweepSummary sum =
+        stream_sweep_csv(p.vehicle, s, x, y, [&](std::string_view rows) { csv.append(rows); }, sweep.threads);
     csv.commit();
     out["results"].push_back({{"substrate", s.name}, {"csv", file}, {"points", sum.points}, {"ok", sum.ok},
                               {"infeasible", sum.infeasible}, {"unbounded", sum.unbounded}, {"invalid", sum.invalid},

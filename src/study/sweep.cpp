@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <iterator>
 #include <thread>
@@ -198,6 +199,106 @@ std::string sweep_csv(const SweepAxis& x, const SweepAxis& y, const std::vector<
   std::string out = sweep_csv_header(x, y, tier_columns);
   for (const auto& p : points) append_sweep_csv_row(out, x, y, p, tier_columns);
   return out;
+}
+
+namespace {
+
+constexpr std::size_t kCsvFlush = std::size_t{1} << 20;  // bytes handed to `write` at a time
+
+// "{:.17g}" of fmt (printf's %.17g), by std::to_chars: the same characters, several times faster.
+void append_g17(std::string& out, double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 17);
+  out.append(buf, r.ptr);
+}
+
+// An axis's cells of every row, formatted once per value: "value," and "factor,".
+struct AxisCells {
+  std::vector<std::string> value, factor;
+  explicit AxisCells(const SweepAxis& a) {
+    for (std::size_t i = 0; i < a.values.size(); ++i) {
+      value.push_back(fmt::format("{:.17g},", display(a.key, a.values[i])));
+      factor.push_back(fmt::format("{:.6g},", a.factors[i]));
+    }
+  }
+};
+
+}  // namespace
+
+SweepSummary stream_sweep_csv(const Vehicle& base, const Substrate& sub, const SweepAxis& x, const SweepAxis& y,
+                              const std::function<void(std::string_view)>& write, int threads,
+                              const std::atomic<bool>* cancel) {
+  std::string out;
+  out.reserve(kCsvFlush + 4096);
+  auto flush_if_full = [&] {
+    if (out.size() >= kCsvFlush) {
+      write(out);
+      out.clear();
+    }
+  };
+  SweepSummary summary;
+  if (tier_on(base)) {  // the tier's columns need the whole PayloadResult
+    summary = stream_sweep(
+        base, sub, x, y,
+        [&](const SweepPoint& p) {
+          append_sweep_csv_row(out, x, y, p, true);
+          flush_if_full();
+        },
+        threads, cancel);
+  } else {
+    const std::size_t nx = x.values.size(), n = nx * y.values.size();
+    const std::optional<BatchKey> kx = batch_key(x.key), ky = batch_key(y.key);
+    if (!kx || !ky) throw std::logic_error("stream_sweep_csv: an axis is not a numeric key");  // parse_axis checked them
+    const BatchKey keys[] = {*kx, *ky};
+    // The grid a slice at a time (a round of chunks of every worker), as stream_sweep does.
+    const std::size_t workers = threads > 0 ? static_cast<std::size_t>(threads)
+                                            : std::max(1u, std::thread::hardware_concurrency());
+    const std::size_t slice = kDesignChunk * workers;
+    std::vector<double> xs(std::min(slice, n)), ys(std::min(slice, n));
+    const double* values[] = {xs.data(), ys.data()};
+    const AxisCells cx(x), cy(y);
+    SweepPoint counted;  // status and max_payload only, for SweepSummary::add
+    std::string msg;
+    for (std::size_t start = 0; start < n; start += slice) {
+      const std::size_t in_slice = std::min(slice, n - start);
+      for (std::size_t k = 0; k < in_slice; ++k) xs[k] = x.values[(start + k) % nx], ys[k] = y.values[(start + k) / nx];
+      for_each_payload_column_chunk(
+        DesignBatch{&base, &sub, keys, values, in_slice}, threads,
+        [&](std::size_t first, std::size_t count, const PayloadColumns& c) {
+          std::size_t next = 0;  // the next of the chunk's messages
+          for (std::size_t k = 0; k < count; ++k) {
+            const std::size_t i = start + first + k, ix = i % nx, iy = i / nx;
+            const bool invalid = c.state[k] == kInvalidState;
+            const SweepStatus st = invalid ? SweepStatus::invalid : sweep_status(PayloadStatus(c.state[k]));
+            counted.status = st;
+            counted.payload.max_payload = c.max_payload[k];
+            summary.add(counted);
+            out += cx.value[ix];
+            out += cy.value[iy];
+            out += cx.factor[ix];
+            out += cy.factor[iy];
+            if (st == SweepStatus::ok) append_g17(out, c.max_payload[k]);
+            out += ',';
+            out += sweep_status_name(st);
+            out += ',';
+            if (st == SweepStatus::ok) append_g17(out, c.utilization[k]);
+            out += ',';
+            if (invalid && next < c.messages->size() && (*c.messages)[next].first == k) {
+              // (without the tier only an invalid design has a message: no payload answer has a reason)
+              msg = (*c.messages)[next++].second;
+              for (auto& ch : msg)
+                if (ch == ',' || ch == '\n') ch = ';';
+              out += msg;
+            }
+            out += '\n';
+            flush_if_full();
+          }
+        },
+        cancel);
+    }
+  }
+  if (!out.empty()) write(out);
+  return summary;
 }
 
 }  // namespace screwprop

@@ -2,7 +2,13 @@
 // same counts, whatever the number of threads.
 #include <gtest/gtest.h>
 
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <random>
 #include <string>
+
+#include <fmt/format.h>
 
 #include "screwprop/config/problem_file.hpp"
 #include "screwprop/study/design_points.hpp"
@@ -49,6 +55,70 @@ TEST(StreamSweep, RowsCountsAndBytesMatchTheVectorSweep) {
       EXPECT_EQ(sum.invalid, counted.invalid);
       EXPECT_EQ(sum.best_max_payload, counted.best_max_payload);
     }
+  }
+}
+
+// stream_sweep_csv (what `screwprop sweep` writes) against sweep_csv of the vector sweep: the same bytes in
+// buffers, the same counts, with and without the tier (whose rows take the SweepPoint path), any threads.
+TEST(StreamSweepCsv, BytesAndCountsMatchTheVectorSweep) {
+  for (const char* tier : {"model.bearing_check=off", "model.bearing_check=on"}) {
+    const Problem p = load_problem(kProblem, {"model.sinkage_reference=blade_tip", tier});
+    const SweepAxis x = parse_axis("drive.ballast_diameter=0.5x:3x:97", p.vehicle, "--x");
+    const SweepAxis y = parse_axis("drive.blade_height=0.2x:3x:91", p.vehicle, "--y");
+    const bool tier_columns = tier_on(p.vehicle);
+    EXPECT_EQ(tier_columns, std::string(tier).ends_with("on"));
+    for (const Substrate& sub : p.substrates) {
+      const auto points = run_sweep(p.vehicle, sub, x, y);
+      std::string expected = sweep_csv(x, y, points, tier_columns);
+      expected.erase(0, sweep_csv_header(x, y, tier_columns).size());
+      SweepSummary counted;
+      for (const auto& pt : points) counted.add(pt);
+      EXPECT_GT(counted.invalid, 0u);
+      for (int threads : {1, 2, 3}) {
+        std::string csv;
+        std::size_t writes = 0;
+        const SweepSummary sum = stream_sweep_csv(
+            p.vehicle, sub, x, y,
+            [&](std::string_view rows) {
+              ++writes;
+              csv += rows;
+            },
+            threads);
+        EXPECT_EQ(csv, expected) << sub.name << ", " << tier << ", " << threads << " threads";
+        EXPECT_GE(writes, 1u);
+        EXPECT_EQ(sum.points, points.size());
+        EXPECT_EQ(sum.ok, counted.ok);
+        EXPECT_EQ(sum.infeasible, counted.infeasible);
+        EXPECT_EQ(sum.unbounded, counted.unbounded);
+        EXPECT_EQ(sum.invalid, counted.invalid);
+        EXPECT_EQ(sum.buried, counted.buried);
+        EXPECT_EQ(sum.immobile, counted.immobile);
+        EXPECT_EQ(sum.best_max_payload, counted.best_max_payload);
+      }
+    }
+  }
+}
+
+// The sweep writer formats m* and U with std::to_chars(general, 17) where append_sweep_csv_row uses fmt's
+// {:.17g}: the two give the same characters, over every magnitude, the exponent form's switch points
+// (1e-5, 1e17), subnormals, zeros, infinities and NaN.
+TEST(StreamSweepCsv, ToCharsGivesFmtsSeventeenDigits) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> mantissa(1.0, 10.0);
+  std::uniform_int_distribution<int> exponent(-320, 308);
+  std::vector<double> values{0.0, -0.0, 1.0, 1e-5, 9.9999999999999991e-6, 1e17, 9.9999999999999984e16, 1e16,
+                             0.1, 5e-324, std::numeric_limits<double>::max(), std::numeric_limits<double>::min(),
+                             std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+                             std::nan("")};
+  for (int k = 0; k < 100000; ++k) {
+    const double v = mantissa(rng) * std::pow(10.0, exponent(rng));
+    values.push_back(k % 2 ? v : -v);
+    values.push_back(std::nextafter(v, 0.0));
+  }
+  for (double v : values) {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 17);
+    ASSERT_EQ(std::string(buf, r.ptr), fmt::format("{:.17g}", v)) << v;
   }
 }
 

@@ -25,6 +25,20 @@ void for_each_payload_chunk(const DesignBatch& batch, int threads,
 /// Every design's maximum payload (for_each_payload_chunk collected).
 std::vector<PayloadPoint> payload_points(const DesignBatch& batch, int threads = 1,
                                          const std::atomic<bool>* cancel = nullptr);
+/// Every design's maximum payload into columns of batch.size elements (design_batch.hpp's PayloadColumns; the
+/// indices of `out.messages` are the batch's), chunks computed in place on `threads` workers (0: the hardware's).
+/// The answers are payload_points' without a per-design struct.
+void payload_columns(const DesignBatch& batch, int threads, const PayloadColumns& out,
+                     const std::atomic<bool>* cancel = nullptr);
+
+/// Calls `sink(first, count, columns)` for consecutive chunks of the batch's maximum payloads, in order, as
+/// for_each_payload_chunk does, but with column answers: state, max_payload, utilization and messages (indices
+/// within the chunk), valid during the call.
+void for_each_payload_column_chunk(
+    const DesignBatch& batch, int threads,
+    const std::function<void(std::size_t first, std::size_t count, const PayloadColumns& columns)>& sink,
+    const std::atomic<bool>* cancel = nullptr, std::size_t chunk = kDesignChunk);
+
 /// Every design's failure check at its own payload.
 std::vector<CheckPoint> check_points(const DesignBatch& batch, int threads = 1);
 

@@ -59,6 +59,13 @@ std::string sweep_csv_header(const SweepAxis& x, const SweepAxis& y, bool tier_c
 void append_sweep_csv_row(std::string& out, const SweepAxis& x, const SweepAxis& y, const SweepPoint& p,
                           bool tier_columns = false);
 
+/// The CSV rows of stream_sweep (append_sweep_csv_row's bytes, `tier_columns` as tier_on(base)) handed to
+/// `write` a buffer of about a megabyte at a time, in grid order. Without the tier the rows are made from the
+/// batch's column answers (no SweepPoint per point) and each axis value's cells are formatted once. Returns
+/// the counts; errors and `cancel` as in stream_sweep.
+SweepSummary stream_sweep_csv(const Vehicle& base, const Substrate& sub, const SweepAxis& x, const SweepAxis& y,
+                              const std::function<void(std::string_view)>& write, int threads = 1,
+                              const std::atomic<bool>* cancel = nullptr);
 /// CSV text of a sweep: one row per point. `tier_columns` adds what binds and the terramechanics tier's
 /// sinkage, slip and bearing utilisation at the maximum payload (docs/model.md §9).
 std::string sweep_csv(const SweepAxis& x, const SweepAxis& y, const std::vector<SweepPoint>& points,
