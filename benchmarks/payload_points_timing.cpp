@@ -1,6 +1,7 @@
 // The C++ side of benchmarks/python_payload_points.py: the library's own time for the maximum payload at the
 // points of a CSV file (one column per key, SI values), on one thread, best of R repeats, two ways:
-//   batch: study/design_points.hpp's payload_points, the call the Python module's payload_points makes;
+//   batch: study/design_points.hpp's payload_columns, the call the Python module's payload_points makes
+//          (without the tier and with no fields but 'message');
 //   loop:  a plain loop of DesignBatch::design and max_payload (the scalar reference).
 // Prints one JSON line (seconds, and the sum of the ok payloads so that the caller can check the numbers).
 // Not Google Benchmark: the script runs it once and compares the ratio within that one run.
@@ -64,11 +65,14 @@ int main(int argc, char** argv) {
     double best_batch = 1e300, best_loop = 1e300, sum_batch = 0, sum_loop = 0;
     for (int r = 0; r < repeats; ++r) {
       auto t0 = std::chrono::steady_clock::now();
-      const std::vector<PayloadPoint> points = payload_points(batch, 1);
+      std::vector<unsigned char> state(n);
+      std::vector<double> payload(n), utilization(n);
+      BatchMessages messages;
+      payload_columns(batch, 1, {state.data(), payload.data(), utilization.data(), nullptr, &messages});
       best_batch = std::min(best_batch, seconds_since(t0));
       sum_batch = 0;
-      for (const auto& p : points)
-        if (point_status(p) == SweepStatus::ok) sum_batch += p.payload.max_payload;
+      for (std::size_t i = 0; i < n; ++i)
+        if (state[i] == static_cast<unsigned char>(PayloadStatus::ok)) sum_batch += payload[i];
 
       t0 = std::chrono::steady_clock::now();
       double sum = 0;

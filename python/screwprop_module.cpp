@@ -285,12 +285,60 @@ py::dict point_arrays(const std::vector<PayloadPoint>& r, const std::vector<py::
   return out;
 }
 
-std::vector<double> as_vector(const py::handle& obj) {
+// The arrays of a vectorised call straight from the batch's column answers (design_batch.hpp's PayloadColumns),
+// without a PayloadPoint per point: the kernel writes max_payload_kg and utilization_at_max in place, the
+// states become STATUS_NAMES codes in place. For calls without the terramechanics tier (whose answers carry
+// reasons and tier fields) asking for no field but 'message' (invalid points' messages, '' elsewhere: without
+// the tier no payload answer has a reason). The same values as point_arrays (tests/python/test_api.py).
+bool column_arrays_cover(const Vehicle& v, const std::vector<std::string>& fields) {
+  return !tier_on(v) && std::all_of(fields.begin(), fields.end(), [](const std::string& f) { return f == "message"; });
+}
+
+py::dict column_arrays(const DesignBatch& batch, int threads, const std::vector<py::ssize_t>& shape, bool messages) {
+  const std::size_t n = batch.size;
+  py::array_t<double> payload(shape), utilization(shape);
+  py::array_t<std::int8_t> status(shape);
+  double* pm = payload.mutable_data();
+  double* um = utilization.mutable_data();
+  std::int8_t* sm = status.mutable_data();
+  BatchMessages invalid;
+  {
+    py::gil_scoped_release release;
+    payload_columns(batch, threads, {reinterpret_cast<unsigned char*>(sm), pm, um, nullptr, &invalid});
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    for (std::size_t i = 0; i < n; ++i) {
+      const unsigned char state = static_cast<unsigned char>(sm[i]);
+      const SweepStatus st = state == kInvalidState ? SweepStatus::invalid : sweep_status(PayloadStatus(state));
+      if (st != SweepStatus::ok) pm[i] = um[i] = nan;
+      sm[i] = static_cast<std::int8_t>(st);
+    }
+  }
+  py::dict out;
+  out["max_payload_kg"] = payload;
+  out["status"] = status;
+  out["utilization_at_max"] = utilization;
+  if (messages) {
+    py::list msgs;
+    const py::str empty("");
+    std::size_t next = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      msgs.append(next < invalid.size() && invalid[next].first == i ? py::str(invalid[next++].second) : empty);
+    out["message"] = py::array(msgs).reshape(shape);
+  }
+  return out;
+}
+
+// A 1-D float64 array of the values: the caller's own array when it is one (no copy), else a converted one.
+py::array_t<double, py::array::c_style | py::array::forcecast> as_array(const py::handle& obj) {
   auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
   if (!a) throw py::type_error("values must be numbers (SI), as a sequence or a NumPy array");
   if (a.ndim() > 1) throw py::value_error("values must be one-dimensional");
-  std::vector<double> v(a.data(), a.data() + a.size());
-  return v;
+  return a;
+}
+
+std::vector<double> as_vector(const py::handle& obj) {
+  const auto a = as_array(obj);
+  return std::vector<double>(a.data(), a.data() + a.size());
 }
 
 py::dict payload_grid(const PyProblem& p, const std::optional<std::string>& substrate, const py::dict& axes, int threads,
@@ -309,12 +357,19 @@ py::dict payload_grid(const PyProblem& p, const std::optional<std::string>& subs
   std::vector<double> xs(n), ys(n);
   for (std::size_t j = 0; j < ny; ++j)
     for (std::size_t i = 0; i < nx; ++i) xs[j * nx + i] = axis_values[0][i], ys[j * nx + i] = axis_values[1][j];
-  std::vector<PayloadPoint> r;
-  {
-    py::gil_scoped_release release;
-    r = payload_at_points(pr.vehicle, sub, keys, {xs.data(), ys.data()}, n, threads);
+  const std::vector<py::ssize_t> shape{static_cast<py::ssize_t>(ny), static_cast<py::ssize_t>(nx)};
+  py::dict out;
+  if (column_arrays_cover(pr.vehicle, fields)) {
+    const double* values[] = {xs.data(), ys.data()};
+    out = column_arrays(DesignBatch{&pr.vehicle, &sub, keys, values, n}, threads, shape, !fields.empty());
+  } else {
+    std::vector<PayloadPoint> r;
+    {
+      py::gil_scoped_release release;
+      r = payload_at_points(pr.vehicle, sub, keys, {xs.data(), ys.data()}, n, threads);
+    }
+    out = point_arrays(r, shape, fields);
   }
-  py::dict out = point_arrays(r, {static_cast<py::ssize_t>(ny), static_cast<py::ssize_t>(nx)}, fields);
   out[py::str(keys[0].key)] = py::array_t<double>(static_cast<py::ssize_t>(nx), axis_values[0].data());
   out[py::str(keys[1].key)] = py::array_t<double>(static_cast<py::ssize_t>(ny), axis_values[1].data());
   return out;
@@ -325,19 +380,22 @@ py::dict payload_points_py(const PyProblem& p, const std::optional<std::string>&
   const Problem& pr = *p.problem;
   const Substrate sub = one_substrate(pr, substrate);
   std::vector<BatchKey> keys;
-  std::vector<std::vector<double>> values;
+  std::vector<py::array_t<double, py::array::c_style | py::array::forcecast>> values;  // held through the call
   for (const auto& [k, v] : inputs) {
     keys.push_back(input_key(k.cast<std::string>(), pr.vehicle, "payload_points"));
-    values.push_back(as_vector(v));
+    values.push_back(as_array(v));
   }
   if (keys.empty()) throw py::value_error("payload_points takes at least one key: {key: values, ...}");
-  const std::size_t n = values[0].size();
+  const auto n = static_cast<std::size_t>(values[0].size());
   for (std::size_t k = 0; k < keys.size(); ++k)
-    if (values[k].size() != n)
+    if (static_cast<std::size_t>(values[k].size()) != n)
       throw ConfigError("payload_points", keys[k].key, 0,
                         fmt::format("has {} values where {} has {}", values[k].size(), keys[0].key, n));
   std::vector<const double*> ptrs;
   for (const auto& v : values) ptrs.push_back(v.data());
+  if (column_arrays_cover(pr.vehicle, fields))
+    return column_arrays(DesignBatch{&pr.vehicle, &sub, keys, ptrs, n}, threads, {static_cast<py::ssize_t>(n)},
+                         !fields.empty());
   std::vector<PayloadPoint> r;
   {
     py::gil_scoped_release release;

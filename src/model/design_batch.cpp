@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <limits>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -178,10 +179,21 @@ void mark_out_of_range(const double* src, std::size_t n, char* valid, InRange in
     if (!(std::isfinite(src[j]) && in_range_of(src[j]))) valid[j] = 0;
 }
 
+// The same for a lower bound `lo` (v > lo, or v >= lo with `closed`), without branches so that the loop
+// vectorises: v > lo and v < inf hold exactly when v is finite and above lo (NaN fails both).
+template <bool closed>
+void mark_below(const double* src, std::size_t n, char* valid, double lo) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  for (std::size_t j = 0; j < n; ++j) {
+    const double v = src[j];
+    valid[j] = static_cast<char>(valid[j] & static_cast<char>((closed ? v >= lo : v > lo) & (v < inf)));
+  }
+}
+
 void mark_out_of_range(const KeySpec& spec, const double* src, std::size_t n, char* valid) {
   switch (spec.range) {
-    case KeySpec::Range::positive: return mark_out_of_range(src, n, valid, [](double v) { return v > 0; });
-    case KeySpec::Range::non_negative: return mark_out_of_range(src, n, valid, [](double v) { return v >= 0; });
+    case KeySpec::Range::positive: return mark_below<false>(src, n, valid, 0.0);
+    case KeySpec::Range::non_negative: return mark_below<true>(src, n, valid, 0.0);
     default: return mark_out_of_range(src, n, valid, [&spec](double v) { return in_range(spec, v); });
   }
 }

@@ -263,38 +263,38 @@ SweepSummary stream_sweep_csv(const Vehicle& base, const Substrate& sub, const S
       const std::size_t in_slice = std::min(slice, n - start);
       for (std::size_t k = 0; k < in_slice; ++k) xs[k] = x.values[(start + k) % nx], ys[k] = y.values[(start + k) / nx];
       for_each_payload_column_chunk(
-        DesignBatch{&base, &sub, keys, values, in_slice}, threads,
-        [&](std::size_t first, std::size_t count, const PayloadColumns& c) {
-          std::size_t next = 0;  // the next of the chunk's messages
-          for (std::size_t k = 0; k < count; ++k) {
-            const std::size_t i = start + first + k, ix = i % nx, iy = i / nx;
-            const bool invalid = c.state[k] == kInvalidState;
-            const SweepStatus st = invalid ? SweepStatus::invalid : sweep_status(PayloadStatus(c.state[k]));
-            counted.status = st;
-            counted.payload.max_payload = c.max_payload[k];
-            summary.add(counted);
-            out += cx.value[ix];
-            out += cy.value[iy];
-            out += cx.factor[ix];
-            out += cy.factor[iy];
-            if (st == SweepStatus::ok) append_g17(out, c.max_payload[k]);
-            out += ',';
-            out += sweep_status_name(st);
-            out += ',';
-            if (st == SweepStatus::ok) append_g17(out, c.utilization[k]);
-            out += ',';
-            if (invalid && next < c.messages->size() && (*c.messages)[next].first == k) {
-              // (without the tier only an invalid design has a message: no payload answer has a reason)
-              msg = (*c.messages)[next++].second;
-              for (auto& ch : msg)
-                if (ch == ',' || ch == '\n') ch = ';';
-              out += msg;
+          DesignBatch{&base, &sub, keys, values, in_slice}, threads,
+          [&](std::size_t first, std::size_t count, const PayloadColumns& c) {
+            std::size_t next = 0;  // the next of the chunk's messages
+            for (std::size_t k = 0; k < count; ++k) {
+              const std::size_t i = start + first + k, ix = i % nx, iy = i / nx;
+              const bool invalid = c.state[k] == kInvalidState;
+              const SweepStatus st = invalid ? SweepStatus::invalid : sweep_status(PayloadStatus(c.state[k]));
+              counted.status = st;
+              counted.payload.max_payload = c.max_payload[k];
+              summary.add(counted);
+              out += cx.value[ix];
+              out += cy.value[iy];
+              out += cx.factor[ix];
+              out += cy.factor[iy];
+              if (st == SweepStatus::ok) append_g17(out, c.max_payload[k]);
+              out += ',';
+              out += sweep_status_name(st);
+              out += ',';
+              if (st == SweepStatus::ok) append_g17(out, c.utilization[k]);
+              out += ',';
+              if (invalid && next < c.messages->size() && (*c.messages)[next].first == k) {
+                // (without the tier only an invalid design has a message: no payload answer has a reason)
+                msg = (*c.messages)[next++].second;
+                for (auto& ch : msg)
+                  if (ch == ',' || ch == '\n') ch = ';';
+                out += msg;
+              }
+              out += '\n';
+              flush_if_full();
             }
-            out += '\n';
-            flush_if_full();
-          }
-        },
-        cancel);
+          },
+          cancel);
     }
   }
   if (!out.empty()) write(out);

@@ -85,6 +85,35 @@ def test_payload_grid_and_points(paper):
     assert neg["status"][0] == 3 and "contact.mu_drive" in neg["message"][0]
 
 
+def test_payload_points_columns_equal_points(paper):
+    """Without the tier and with no field but 'message', the arrays come straight from the batch's column
+    answers; asking for a payload field too goes through a PayloadPoint per point: the same arrays."""
+    rng = np.random.default_rng(5)
+    n = 9000  # more than two of the library's chunks
+    d, h = rng.uniform(0.02, 0.15, n), rng.uniform(0.002, 0.04, n)
+    h[::997] = -1.0  # invalid points, with messages
+    blade_tip = paper.with_(**{"model.sinkage_reference": "blade_tip"})  # h past the sinkage: invalid too
+    for p in (paper, blade_tip):
+        inputs = {"drive.ballast_diameter": d, "drive.blade_height": h}
+        for threads in (1, 2):
+            cols = screwprop.payload_points(p, "dry_sand", inputs, threads=threads, fields=["message"])
+            pts = screwprop.payload_points(p, "dry_sand", inputs, threads=threads, fields=["message", "evaluations"])
+            for k in ("max_payload_kg", "status", "utilization_at_max", "message"):
+                np.testing.assert_array_equal(cols[k], pts[k], err_msg=k)
+            assert cols["status"].dtype == np.int8
+            invalid = cols["status"] == screwprop.STATUS_NAMES.index("invalid")
+            assert invalid.sum() >= 9 and all(m for m in cols["message"][invalid])
+            assert not any(m for m in cols["message"][~invalid])
+            plain = screwprop.payload_points(p, "dry_sand", inputs, threads=threads)
+            assert sorted(plain) == ["max_payload_kg", "status", "utilization_at_max"]
+            np.testing.assert_array_equal(plain["max_payload_kg"], pts["max_payload_kg"])
+    grid = screwprop.payload_grid(paper, "dry_sand", {"drive.ballast_diameter": d[:40], "drive.blade_height": h[:30]})
+    slow = screwprop.payload_grid(paper, "dry_sand", {"drive.ballast_diameter": d[:40], "drive.blade_height": h[:30]},
+                                  fields=["evaluations"])
+    for k in ("max_payload_kg", "status", "utilization_at_max"):
+        np.testing.assert_array_equal(grid[k], slow[k], err_msg=k)
+
+
 def test_tier_fields_in_points():
     t = screwprop.load(TIER)
     sub = t.substrates[0]

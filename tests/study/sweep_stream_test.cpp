@@ -19,6 +19,18 @@ namespace {
 
 const std::string kProblem = std::string(SCREWPROP_SOURCE_DIR) + "/problems/paper_maarco.yaml";
 
+// A streamed sweep's counts against those of the vector sweep's points.
+void expect_same_counts(const SweepSummary& sum, const SweepSummary& counted) {
+  EXPECT_EQ(sum.points, counted.points);
+  EXPECT_EQ(sum.ok, counted.ok);
+  EXPECT_EQ(sum.infeasible, counted.infeasible);
+  EXPECT_EQ(sum.unbounded, counted.unbounded);
+  EXPECT_EQ(sum.invalid, counted.invalid);
+  EXPECT_EQ(sum.buried, counted.buried);
+  EXPECT_EQ(sum.immobile, counted.immobile);
+  EXPECT_EQ(sum.best_max_payload, counted.best_max_payload);
+}
+
 TEST(StreamSweep, RowsCountsAndBytesMatchTheVectorSweep) {
   // blade_tip: part of the grid leaves the domain, so invalid rows with messages are in the file too.
   const Problem p = load_problem(kProblem, {"model.sinkage_reference=blade_tip"});
@@ -49,11 +61,7 @@ TEST(StreamSweep, RowsCountsAndBytesMatchTheVectorSweep) {
       EXPECT_EQ(rows, points.size());
       EXPECT_EQ(csv, expected) << sub.name << " with " << threads << " threads";
       EXPECT_EQ(sum.points, points.size());
-      EXPECT_EQ(sum.ok, counted.ok);
-      EXPECT_EQ(sum.infeasible, counted.infeasible);
-      EXPECT_EQ(sum.unbounded, counted.unbounded);
-      EXPECT_EQ(sum.invalid, counted.invalid);
-      EXPECT_EQ(sum.best_max_payload, counted.best_max_payload);
+      expect_same_counts(sum, counted);
     }
   }
 }
@@ -87,13 +95,7 @@ TEST(StreamSweepCsv, BytesAndCountsMatchTheVectorSweep) {
         EXPECT_EQ(csv, expected) << sub.name << ", " << tier << ", " << threads << " threads";
         EXPECT_GE(writes, 1u);
         EXPECT_EQ(sum.points, points.size());
-        EXPECT_EQ(sum.ok, counted.ok);
-        EXPECT_EQ(sum.infeasible, counted.infeasible);
-        EXPECT_EQ(sum.unbounded, counted.unbounded);
-        EXPECT_EQ(sum.invalid, counted.invalid);
-        EXPECT_EQ(sum.buried, counted.buried);
-        EXPECT_EQ(sum.immobile, counted.immobile);
-        EXPECT_EQ(sum.best_max_payload, counted.best_max_payload);
+        expect_same_counts(sum, counted);
       }
     }
   }

@@ -89,6 +89,21 @@ HWY_INLINE V SpreadOf(D d, const EigenAux& x) {
                                                                   hn::Set(d, kInf))));
 }
 
+// cos and sin of theta / 3 (`x` in [0, pi / 3]: theta = atan2(.) is in [0, pi]) as Highway's Cos and Sin
+// give them, bit for bit, without the range reduction that an argument in [0, pi / 2) does not need: there
+// Sin's quadrant q is 0 (its reduction adds 0 q pi and flips no sign) and Cos's is 1 (its reduction adds the
+// four parts of -pi / 2 once each, MulAdd(1, part, x) being x + part, and flips the sign). What is left is
+// the shared polynomial, called as Cos and Sin call it.
+HWY_INLINE void CosSinThird(D d, V x, V& cos_x, V& sin_x) {
+  hn::impl::CosSinImpl<double> impl;
+  V r = hn::Add(x, hn::Set(d, -0.5 * 3.1415926218032836914));  // CosReduce's kHalfPiPart0d..3d
+  r = hn::Add(r, hn::Set(d, -0.5 * 3.1786509424591713469e-8));
+  r = hn::Add(r, hn::Set(d, -0.5 * 1.2246467864107188502e-16));
+  r = hn::Add(r, hn::Set(d, -0.5 * 1.2736634327021899816e-24));
+  cos_x = impl.Poly(d, hn::Xor(r, hn::Set(d, -0.0)));  // CosSignFromQuadrant(1): -0.0
+  sin_x = impl.Poly(d, x);
+}
+
 HWY_INLINE void Eigen3(D d, V m00, V m02, V m12, V m22, V& lmin, V& lmax, V* spread = nullptr,
                        EigenAux* aux = nullptr) {
   const V zero = hn::Zero(d);
@@ -136,7 +151,8 @@ HWY_INLINE void Eigen3(D d, V m00, V m02, V m12, V m22, V& lmin, V& lmax, V* spr
   q = hn::IfThenElse(hn::Lt(q, zero), zero, q);
   const V rho = hn::Sqrt(a_over_3);
   const V theta = hn::Mul(Atan2Upper(d, hn::Sqrt(q), half_b), inv3);
-  const V cos_theta = hn::Cos(d, theta), sin_theta = hn::Sin(d, theta);
+  V cos_theta, sin_theta;
+  CosSinThird(d, theta, cos_theta, sin_theta);
   const V r0 = hn::Sub(c2_over_3, hn::Mul(rho, hn::Add(cos_theta, hn::Mul(sqrt3, sin_theta))));
   const V r2 = hn::Add(c2_over_3, hn::Mul(hn::Mul(hn::Set(d, 2.0), rho), cos_theta));
   lmin = hn::Add(hn::Mul(r0, pow2), shift);
