@@ -89,6 +89,10 @@ struct KernelPlan {
   kernel::Options options;
   double base[kernel::kInputs] = {};
   int source[kernel::kInputs];  ///< the batch key that sets the input, or -1 (the base value)
+  /// Per batch key, 1 where the kernel's own domain test is the key's range test (positive and finite: D,
+  /// h, L, s), so that a value out of range makes the lane undecided and the scalar path gives the design's
+  /// message anyway: the block needs no range loop of its own for that key.
+  std::vector<char> kernel_tests_range;
 };
 
 KernelPlan kernel_plan(const DesignBatch& batch) {
@@ -160,6 +164,9 @@ KernelPlan kernel_plan(const DesignBatch& batch) {
     }
     if (input == -1) return plan;  // a key the kernel does not know (the drawbar pull turns the tier on)
     if (input >= 0) plan.source[input] = static_cast<int>(k);
+    // (Prepare in batch_kernel.cpp: every lane with D, h, L or s not positive and finite is undecided)
+    const bool tested = input == kBallastDiameter || input == kBladeHeight || input == kLength || input == kSinkage;
+    plan.kernel_tests_range.push_back(tested && key.spec().range == KeySpec::Range::positive ? 1 : 0);
   }
   for (int k = 0; k < kInputs; ++k)
     if (plan.source[k] < 0) plan.options.uniform |= 1u << k;
@@ -237,7 +244,7 @@ struct BlockInputs {
     }
     std::fill(valid.get(), valid.get() + n, 1);
     for (std::size_t k = 0; k < batch.keys.size(); ++k)
-      mark_out_of_range(batch.keys[k].spec(), batch.values[k] + first, n, valid.get());
+      if (!plan.kernel_tests_range[k]) mark_out_of_range(batch.keys[k].spec(), batch.values[k] + first, n, valid.get());
     return padded;
   }
 };

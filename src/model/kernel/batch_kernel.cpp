@@ -114,24 +114,34 @@ HWY_INLINE void Eigen3(D d, V m00, V m02, V m12, V m22, V& lmin, V& lmax, V* spr
   // Eigen divides by the largest entry; the kernel scales by the power of two at or below it instead, which
   // is exact (no division, and the scale and its inverse multiply without rounding). Entries then lie
   // within [-2, 2] rather than [-1, 1]: the same rounding in relative terms, an ulp or so from Eigen's.
-  const hn::RebindToUnsigned<D> du;
-  const auto kExponent = hn::Set(du, 0x7FF0000000000000ull);
-  const auto e = hn::And(hn::BitCast(du, scale), kExponent);
-  // normal scales whose inverse power of two is normal too; any other (0, subnormal, huge, inf, NaN) divides
-  const M normal = hn::And(hn::Gt(scale, zero), hn::RebindMask(d, hn::And(hn::Ne(e, hn::Zero(du)),
-                                                                           hn::Lt(e, hn::Set(du, 0x7FD0000000000000ull)))));
-  V pow2 = hn::BitCast(d, e);
-  V inv = hn::BitCast(d, hn::Sub(hn::Set(du, 0x7FE0000000000000ull), e));  // 2^-k for scale's 2^k
-  if (!hn::AllTrue(d, normal)) {
-    const M scaled = hn::Gt(scale, zero);
-    pow2 = hn::IfThenElse(normal, pow2, hn::IfThenElse(scaled, scale, hn::Set(d, 1.0)));
-    inv = hn::IfThenElse(normal, inv, hn::Div(hn::Set(d, 1.0), pow2));
+  // Scaling by a power of two is exact, and so is every operation below on the scaled entries: each sum
+  // adds terms of one degree in the entries, and sqrt halves an even power. Without over- or underflow the
+  // scaled form thus gives the unscaled form's bits (times that power). With every lane's scale in
+  // [1, 2^160] the unscaled form cannot overflow (q ~ scale^6 < 2^970), and it underflows only where the
+  // scaled one does too (a cancellation to below 2^-1022 of the scaled terms: a lane the noise bands leave
+  // to the scalar path). Such a vector skips the scaling: the same bits, fewer operations.
+  const bool scaled = !hn::AllTrue(d, hn::And(hn::Ge(scale, hn::Set(d, 1.0)), hn::Le(scale, hn::Set(d, 0x1p160))));
+  V pow2 = hn::Set(d, 1.0);
+  if (scaled) {
+    const hn::RebindToUnsigned<D> du;
+    const auto kExponent = hn::Set(du, 0x7FF0000000000000ull);
+    const auto e = hn::And(hn::BitCast(du, scale), kExponent);
+    // normal scales whose inverse power of two is normal too; any other (0, subnormal, huge, inf, NaN) divides
+    const M normal = hn::And(hn::Gt(scale, zero), hn::RebindMask(d, hn::And(hn::Ne(e, hn::Zero(du)),
+                                                                             hn::Lt(e, hn::Set(du, 0x7FD0000000000000ull)))));
+    pow2 = hn::BitCast(d, e);
+    V inv = hn::BitCast(d, hn::Sub(hn::Set(du, 0x7FE0000000000000ull), e));  // 2^-k for scale's 2^k
+    if (!hn::AllTrue(d, normal)) {
+      const M positive = hn::Gt(scale, zero);
+      pow2 = hn::IfThenElse(normal, pow2, hn::IfThenElse(positive, scale, hn::Set(d, 1.0)));
+      inv = hn::IfThenElse(normal, inv, hn::Div(hn::Set(d, 1.0), pow2));
+    }
+    a00 = hn::Mul(a00, inv);
+    a11 = hn::Mul(a11, inv);
+    a22 = hn::Mul(a22, inv);
+    a20 = hn::Mul(a20, inv);
+    a21 = hn::Mul(a21, inv);
   }
-  a00 = hn::Mul(a00, inv);
-  a11 = hn::Mul(a11, inv);
-  a22 = hn::Mul(a22, inv);
-  a20 = hn::Mul(a20, inv);
-  a21 = hn::Mul(a21, inv);
   // computeRoots
   const V inv3 = hn::Set(d, 1.0 / 3.0);
   const V sqrt3 = hn::Set(d, std::sqrt(3.0));
@@ -155,8 +165,8 @@ HWY_INLINE void Eigen3(D d, V m00, V m02, V m12, V m22, V& lmin, V& lmax, V* spr
   CosSinThird(d, theta, cos_theta, sin_theta);
   const V r0 = hn::Sub(c2_over_3, hn::Mul(rho, hn::Add(cos_theta, hn::Mul(sqrt3, sin_theta))));
   const V r2 = hn::Add(c2_over_3, hn::Mul(hn::Mul(hn::Set(d, 2.0), rho), cos_theta));
-  lmin = hn::Add(hn::Mul(r0, pow2), shift);
-  lmax = hn::Add(hn::Mul(r2, pow2), shift);
+  lmin = hn::Add(scaled ? hn::Mul(r0, pow2) : r0, shift);
+  lmax = hn::Add(scaled ? hn::Mul(r2, pow2) : r2, shift);
   if (aux) *aux = {q, a_over_3, rho, scale};
   if (spread) *spread = SpreadOf(d, {q, a_over_3, rho, scale});
 }
