@@ -219,11 +219,13 @@ void append_g17(std::string& out, double v) {
   out.append(buf, r.ptr);
 }
 
-// An axis's cells of every row, formatted once per value: "value," and "factor,".
+// An axis's cells of every row, formatted once per value: "value," and "factor,". The absent y axis of a
+// 1-D sweep (an empty key) has one value with empty cells: its rows have no y columns.
 struct AxisCells {
   std::vector<std::string> value, factor;
   explicit AxisCells(const SweepAxis& a) {
-    for (std::size_t i = 0; i < a.values.size(); ++i) {
+    if (a.key.empty()) value = factor = {""};
+    for (std::size_t i = 0; i < a.values.size() && !a.key.empty(); ++i) {
       value.push_back(fmt::format("{:.17g},", display(a.key, a.values[i])));
       factor.push_back(fmt::format("{:.6g},", a.factors[i]));
     }
@@ -253,10 +255,12 @@ SweepSummary stream_sweep_csv(const Vehicle& base, const Substrate& sub, const S
         },
         threads, cancel);
   } else {
-    const std::size_t nx = x.values.size(), n = nx * y.values.size();
-    const std::optional<BatchKey> kx = batch_key(x.key), ky = batch_key(y.key);
+    const bool one_d = y.key.empty();  // as in stream_sweep: x alone in the batch
+    const std::size_t nx = x.values.size(), n = nx * (one_d ? 1 : y.values.size());
+    const std::optional<BatchKey> kx = batch_key(x.key), ky = one_d ? kx : batch_key(y.key);
     if (!kx || !ky) throw std::logic_error("stream_sweep_csv: an axis is not a numeric key");  // parse_axis checked them
     const BatchKey keys[] = {*kx, *ky};
+    const std::size_t key_count = one_d ? 1 : 2;
     // The grid a slice at a time (a round of chunks of every worker), as stream_sweep does.
     const std::size_t workers = threads > 0 ? static_cast<std::size_t>(threads)
                                             : std::max(1u, std::thread::hardware_concurrency());
@@ -268,9 +272,10 @@ SweepSummary stream_sweep_csv(const Vehicle& base, const Substrate& sub, const S
     std::string msg;
     for (std::size_t start = 0; start < n; start += slice) {
       const std::size_t in_slice = std::min(slice, n - start);
-      for (std::size_t k = 0; k < in_slice; ++k) xs[k] = x.values[(start + k) % nx], ys[k] = y.values[(start + k) / nx];
+      for (std::size_t k = 0; k < in_slice; ++k)
+        xs[k] = x.values[(start + k) % nx], ys[k] = one_d ? std::nan("") : y.values[(start + k) / nx];
       for_each_payload_column_chunk(
-          DesignBatch{&base, &sub, keys, values, in_slice}, threads,
+          DesignBatch{&base, &sub, std::span(keys, key_count), std::span(values, key_count), in_slice}, threads,
           [&](std::size_t first, std::size_t count, const PayloadColumns& c) {
             std::size_t next = 0;  // the next of the chunk's messages
             for (std::size_t k = 0; k < count; ++k) {

@@ -71,31 +71,35 @@ TEST(StreamSweep, RowsCountsAndBytesMatchTheVectorSweep) {
 TEST(StreamSweepCsv, BytesAndCountsMatchTheVectorSweep) {
   for (const char* tier : {"model.bearing_check=off", "model.bearing_check=on"}) {
     const Problem p = load_problem(kProblem, {"model.sinkage_reference=blade_tip", tier});
-    const SweepAxis x = parse_axis("drive.ballast_diameter=0.5x:3x:97", p.vehicle, "--x");
-    const SweepAxis y = parse_axis("drive.blade_height=0.2x:3x:91", p.vehicle, "--y");
     const bool tier_columns = tier_on(p.vehicle);
     EXPECT_EQ(tier_columns, std::string(tier).ends_with("on"));
-    for (const Substrate& sub : p.substrates) {
-      const auto points = run_sweep(p.vehicle, sub, x, y);
-      std::string expected = sweep_csv(x, y, points, tier_columns);
-      expected.erase(0, sweep_csv_header(x, y, tier_columns).size());
-      SweepSummary counted;
-      for (const auto& pt : points) counted.add(pt);
-      EXPECT_GT(counted.invalid, 0u);
-      for (int threads : {1, 2, 3}) {
-        std::string csv;
-        std::size_t writes = 0;
-        const SweepSummary sum = stream_sweep_csv(
-            p.vehicle, sub, x, y,
-            [&](std::string_view rows) {
-              ++writes;
-              csv += rows;
-            },
-            threads);
-        EXPECT_EQ(csv, expected) << sub.name << ", " << tier << ", " << threads << " threads";
-        EXPECT_GE(writes, 1u);
-        EXPECT_EQ(sum.points, points.size());
-        expect_same_counts(sum, counted);
+    // a 2-D grid, and a 1-D sweep (no y axis) of more points than one thread's slice
+    for (const bool one_d : {false, true}) {
+      const SweepAxis x = parse_axis(one_d ? "drive.blade_height=0.2x:3x:4500" : "drive.ballast_diameter=0.5x:3x:97",
+                                     p.vehicle, "--x");
+      const SweepAxis y = one_d ? SweepAxis{} : parse_axis("drive.blade_height=0.2x:3x:91", p.vehicle, "--y");
+      for (const Substrate& sub : p.substrates) {
+        const auto points = run_sweep(p.vehicle, sub, x, y);
+        std::string expected = sweep_csv(x, y, points, tier_columns);
+        expected.erase(0, sweep_csv_header(x, y, tier_columns).size());
+        SweepSummary counted;
+        for (const auto& pt : points) counted.add(pt);
+        EXPECT_GT(counted.invalid, 0u);
+        for (int threads : {1, 2, 3}) {
+          std::string csv;
+          std::size_t writes = 0;
+          const SweepSummary sum = stream_sweep_csv(
+              p.vehicle, sub, x, y,
+              [&](std::string_view rows) {
+                ++writes;
+                csv += rows;
+              },
+              threads);
+          EXPECT_EQ(csv, expected) << sub.name << ", " << tier << ", " << threads << " threads";
+          EXPECT_GE(writes, 1u);
+          EXPECT_EQ(sum.points, points.size());
+          expect_same_counts(sum, counted);
+        }
       }
     }
   }
