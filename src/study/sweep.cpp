@@ -109,20 +109,38 @@ void SweepSummary::add(const SweepPoint& p) {
   }
 }
 
+namespace {
+
+// The batch side of a sweep's grid: its axes' keys, and the designs per slice (one round of chunks of every
+// worker), the grid's values being made a slice at a time. A 1-D sweep (no y axis: an empty key) is one row
+// of the grid, with x alone in the batch.
+struct SweepGrid {
+  bool one_d;
+  std::size_t nx, n, key_count, slice;
+  BatchKey keys[2];
+  SweepGrid(const SweepAxis& x, const SweepAxis& y, int threads)
+      : one_d(y.key.empty()),
+        nx(x.values.size()),
+        n(nx * (one_d ? 1 : y.values.size())),
+        key_count(one_d ? 1 : 2),
+        slice(kDesignChunk * (threads > 0 ? static_cast<std::size_t>(threads)
+                                          : std::max(1u, std::thread::hardware_concurrency()))) {
+    const std::optional<BatchKey> kx = batch_key(x.key), ky = one_d ? kx : batch_key(y.key);
+    if (!kx || !ky) throw std::logic_error("run_sweep: an axis is not a numeric key");  // parse_axis checked them
+    keys[0] = *kx;
+    keys[1] = *ky;
+  }
+};
+
+}  // namespace
+
 SweepSummary stream_sweep(const Vehicle& base, const Substrate& sub, const SweepAxis& x, const SweepAxis& y,
                           const std::function<void(const SweepPoint&)>& row, int threads,
                           const std::atomic<bool>* cancel) {
-  // A 1-D sweep (no y axis: an empty key) is one row of the grid, with x alone in the batch.
-  const bool one_d = y.key.empty();
-  const std::size_t nx = x.values.size(), n = nx * (one_d ? 1 : y.values.size());
-  const std::optional<BatchKey> kx = batch_key(x.key), ky = one_d ? kx : batch_key(y.key);
-  if (!kx || !ky) throw std::logic_error("run_sweep: an axis is not a numeric key");  // parse_axis checked them
-  const BatchKey keys[] = {*kx, *ky};
-  const std::size_t key_count = one_d ? 1 : 2;
-  // The grid's values a slice at a time: a slice is one round of chunks of every worker.
-  const std::size_t workers = threads > 0 ? static_cast<std::size_t>(threads)
-                                          : std::max(1u, std::thread::hardware_concurrency());
-  const std::size_t slice = kDesignChunk * workers;
+  const SweepGrid grid(x, y, threads);
+  const bool one_d = grid.one_d;
+  const std::size_t nx = grid.nx, n = grid.n, slice = grid.slice, key_count = grid.key_count;
+  const BatchKey* keys = grid.keys;
   std::vector<double> xs(std::min(slice, n)), ys(std::min(slice, n));
   SweepSummary summary;
   SweepPoint point;
@@ -255,16 +273,10 @@ SweepSummary stream_sweep_csv(const Vehicle& base, const Substrate& sub, const S
         },
         threads, cancel);
   } else {
-    const bool one_d = y.key.empty();  // as in stream_sweep: x alone in the batch
-    const std::size_t nx = x.values.size(), n = nx * (one_d ? 1 : y.values.size());
-    const std::optional<BatchKey> kx = batch_key(x.key), ky = one_d ? kx : batch_key(y.key);
-    if (!kx || !ky) throw std::logic_error("stream_sweep_csv: an axis is not a numeric key");  // parse_axis checked them
-    const BatchKey keys[] = {*kx, *ky};
-    const std::size_t key_count = one_d ? 1 : 2;
-    // The grid a slice at a time (a round of chunks of every worker), as stream_sweep does.
-    const std::size_t workers = threads > 0 ? static_cast<std::size_t>(threads)
-                                            : std::max(1u, std::thread::hardware_concurrency());
-    const std::size_t slice = kDesignChunk * workers;
+    const SweepGrid grid(x, y, threads);  // a slice at a time, as stream_sweep goes
+    const bool one_d = grid.one_d;
+    const std::size_t nx = grid.nx, n = grid.n, slice = grid.slice, key_count = grid.key_count;
+    const BatchKey* keys = grid.keys;
     std::vector<double> xs(std::min(slice, n)), ys(std::min(slice, n));
     const double* values[] = {xs.data(), ys.data()};
     const AxisCells cx(x), cy(y);
