@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <limits>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -88,6 +89,10 @@ struct KernelPlan {
   kernel::Options options;
   double base[kernel::kInputs] = {};
   int source[kernel::kInputs];  ///< the batch key that sets the input, or -1 (the base value)
+  /// Per batch key, 1 where the kernel's own domain test is the key's range test (positive and finite: D,
+  /// h, L, s), so that a value out of range makes the lane undecided and the scalar path gives the design's
+  /// message anyway: the block needs no range loop of its own for that key.
+  std::vector<char> kernel_tests_range;
 };
 
 KernelPlan kernel_plan(const DesignBatch& batch) {
@@ -159,6 +164,9 @@ KernelPlan kernel_plan(const DesignBatch& batch) {
     }
     if (input == -1) return plan;  // a key the kernel does not know (the drawbar pull turns the tier on)
     if (input >= 0) plan.source[input] = static_cast<int>(k);
+    // (Prepare in batch_kernel.cpp: every lane with D, h, L or s not positive and finite is undecided)
+    const bool tested = input == kBallastDiameter || input == kBladeHeight || input == kLength || input == kSinkage;
+    plan.kernel_tests_range.push_back(tested && key.spec().range == KeySpec::Range::positive ? 1 : 0);
   }
   for (int k = 0; k < kInputs; ++k)
     if (plan.source[k] < 0) plan.options.uniform |= 1u << k;
@@ -178,10 +186,21 @@ void mark_out_of_range(const double* src, std::size_t n, char* valid, InRange in
     if (!(std::isfinite(src[j]) && in_range_of(src[j]))) valid[j] = 0;
 }
 
+// The same for a lower bound `lo` (v > lo, or v >= lo with `closed`), without branches so that the loop
+// vectorises: v > lo and v < inf hold exactly when v is finite and above lo (NaN fails both).
+template <bool closed>
+void mark_below(const double* src, std::size_t n, char* valid, double lo) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  for (std::size_t j = 0; j < n; ++j) {
+    const double v = src[j];
+    valid[j] = static_cast<char>(valid[j] & static_cast<char>((closed ? v >= lo : v > lo) & (v < inf)));
+  }
+}
+
 void mark_out_of_range(const KeySpec& spec, const double* src, std::size_t n, char* valid) {
   switch (spec.range) {
-    case KeySpec::Range::positive: return mark_out_of_range(src, n, valid, [](double v) { return v > 0; });
-    case KeySpec::Range::non_negative: return mark_out_of_range(src, n, valid, [](double v) { return v >= 0; });
+    case KeySpec::Range::positive: return mark_below<false>(src, n, valid, 0.0);
+    case KeySpec::Range::non_negative: return mark_below<true>(src, n, valid, 0.0);
     default: return mark_out_of_range(src, n, valid, [&spec](double v) { return in_range(spec, v); });
   }
 }
@@ -225,7 +244,7 @@ struct BlockInputs {
     }
     std::fill(valid.get(), valid.get() + n, 1);
     for (std::size_t k = 0; k < batch.keys.size(); ++k)
-      mark_out_of_range(batch.keys[k].spec(), batch.values[k] + first, n, valid.get());
+      if (!plan.kernel_tests_range[k]) mark_out_of_range(batch.keys[k].spec(), batch.values[k] + first, n, valid.get());
     return padded;
   }
 };
