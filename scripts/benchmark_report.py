@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""docs/benchmarks.md's tables, written from a stored benchmark run (results/benchmarks/), never typed.
+"""docs/benchmarks.md's tables (and those of docs/batch.md "Speed" and docs/performance.md), written from a stored benchmark run (results/benchmarks/), never typed.
 
 usage: /usr/bin/python3 scripts/benchmark_report.py --run [--repetitions 3] [--build build/release]
            run every Google Benchmark program and the peers' comparison, store their JSON under
@@ -29,10 +29,8 @@ STORE = os.path.join(ROOT, "results", "benchmarks")
 DOC = "docs/benchmarks.md"
 # (program, pinned to one core): the batch program runs -j 1 and -j 2 and takes both cores.
 PROGRAMS = [("model", True), ("optimize", True), ("replay", True), ("kernel", True), ("batch", False)]
-# Benchmarks left out of a program's run, with why: BM_Optimize1000's manifest sets the parameter key
-# optimize.hessian, which the manifest reader refuses today ("unknown parameter key"; docs/batch.md says it is
-# accepted), so the program aborts there. Remove the entry once the reader takes it again.
-FILTERS = {"batch": "-BM_Optimize1000"}
+# Benchmarks left out of a program's run, with why (program: a --benchmark_filter); none at present.
+FILTERS = {}
 
 # What each benchmark does and the target it was given (None: no target). Keys are regular expressions on
 # the benchmark's name (without the aggregate suffix); the first that matches is used.
@@ -61,7 +59,7 @@ WHAT = [
     (r"BM_Replay1000sStraightHeading$", "1 000 s straight at the snow optimum under heading control", None),
     (r"BM_Replay30sStraightTerramechanics$", "30 s straight under the terramechanics tier (Janosi slip)", None),
     (r"BM_Payload10000/", "a 10 000-case `payload` batch, every case file written", 1.0),
-    (r"BM_Sweep10000", "a 100 x 100 `sweep` study in a batch", None),
+    (r"BM_Sweep10000", "the same 10 000 designs through `run_sweep` (no CSV), the floor of the line above", None),
     (r"BM_Payload100000/", "a 100 000-case `payload` batch", None),
     (r"BM_Optimize1000/", "a 1 000-case `optimize` batch", 10.0),
     (r"BM_PayloadBatch", "the batch kernel's maximum payloads (docs/performance.md)", None),
@@ -155,13 +153,24 @@ def describe(name):
     return "", None
 
 
-def benchmark_table(data):
-    """One row per benchmark: median CPU and wall time over the repetitions, and the target's verdict."""
-    rows, medians = [], {}
+def medians(data):
+    """Per benchmark (its run name), the median over the repetitions (or the one run)."""
+    out = {}
     for b in data["benchmarks"]:
         if b.get("aggregate_name") == "median" or b.get("run_type") == "iteration":
-            medians.setdefault(b["run_name"], b)
-    for name, b in medians.items():
+            out.setdefault(b["run_name"], b)
+    return out
+
+
+def run_started(data):
+    c = data["context"]
+    return f"started {c['date']}, load average {' '.join(f'{x:.1f}' for x in c.get('load_avg', []))}"
+
+
+def benchmark_table(data):
+    """One row per benchmark: median CPU and wall time over the repetitions, and the target's verdict."""
+    rows = []
+    for name, b in medians(data).items():
         scale = UNIT[b.get("time_unit", "ns")]
         cpu, wall = b["cpu_time"] * scale, b["real_time"] * scale
         what, target = describe(name)
@@ -173,11 +182,81 @@ def benchmark_table(data):
         verdict = "–" if target is None else f"≤ {seconds(target)}: " + ("met" if cpu <= target else "**missed**")
         rows.append(f"| {name} | {detail} | {seconds(cpu)} | {seconds(wall)} | {verdict} |")
     c = data["context"]
-    load_avg = " ".join(f"{x:.1f}" for x in c.get("load_avg", []))
-    return (f"`{c['executable']}`{', pinned to one core' if c.get('pinned') else ''}, started {c['date']}, "
-            f"load average {load_avg}:\n\n"
+    return (f"`{c['executable']}`{', pinned to one core' if c.get('pinned') else ''}, {run_started(data)}:\n\n"
             "| benchmark | what | CPU, median | wall, median | target (CPU) |\n|---|---|---|---|---|\n"
             + "\n".join(rows))
+
+
+def named(data, prefix):
+    """The median of the first benchmark whose run name starts with `prefix`, or None."""
+    return next((b for n, b in medians(data).items() if n.startswith(prefix)), None)
+
+
+def verdict(ok):
+    return "met" if ok else "**missed**"
+
+
+def batch_speed():
+    """docs/batch.md "Speed": the stored batch run in process, with the batch targets it measures."""
+    data = load("batch")
+    rows = []
+    for name, b in medians(data).items():
+        scale = UNIT[b.get("time_unit", "ns")]
+        per = seconds(b["per_case"]) if "per_case" in b else "–"
+        rss = f"{b['peak_rss_mb']:.0f} MB" if "peak_rss_mb" in b else "–"
+        label = f" ({b['label']})" if b.get("label") else ""
+        rows.append(f"| {name.split('/iterations')[0]}{label} | {describe(name)[0]} | {seconds(b['cpu_time'] * scale)} | "
+                    f"{seconds(b['real_time'] * scale)} | {per} | {rss} |")
+    text = (f"`batch_benchmark` in the stored run (results/benchmarks/batch.json, {run_started(data)}), medians; "
+            "CPU of all threads of the process, the manifest already read, journal and tables written:\n\n"
+            "| benchmark (/-j) | what | CPU | wall | per case (CPU) | peak RSS of the process so far |\n"
+            "|---|---|---|---|---|---|\n" + "\n".join(rows))
+    batch, sweep = named(data, "BM_Payload10000/1/"), named(data, "BM_Sweep10000")
+    notes = []
+    if batch and sweep:
+        notes.append(f"In process a payload case costs {batch['per_case'] / sweep['per_case']:.1f}x a point of the "
+                     "sweep over the same designs (the journal record, the table rows and the bookkeeping; the target "
+                     "of 2x is on whole processes, which share the start-up).")
+    big = named(data, "BM_Payload100000/")
+    if big:
+        notes.append(f"The 10^5-case batch's process peaks at {big['peak_rss_mb']:.0f} MB, all benchmarks before it "
+                     f"included (target 60 MB: {verdict(big['peak_rss_mb'] <= 60)}).")
+    one, two = named(data, "BM_Optimize1000/1/2/"), named(data, "BM_Optimize1000/2/2/")
+    if one and two:
+        ratio = one["real_time"] / two["real_time"]
+        notes.append(f"The 1 000-case Ipopt batch runs {ratio:.2f}x faster in wall time with -j 2 than with -j 1 "
+                     f"(target 1.7x: {verdict(ratio >= 1.7)}; it needs a free second core).")
+    else:
+        notes.append("The 1 000-case Ipopt batch (`BM_Optimize1000`) is not in the stored run.")
+    return text + "\n\n" + " ".join(notes)
+
+
+def kernel_speed():
+    """docs/performance.md "Measured": the kernel's time per design per target, its share and evaluations."""
+    data = load("kernel")
+    med = medians(data)
+    names = ["BM_PayloadBatch", "BM_PayloadColumns", "BM_CheckBatch", "BM_CheckColumns", "BM_CheckColumnsAll"]
+    targets = sorted({n.split("/")[1] for n in med if "/" in n and n.startswith("BM_PayloadBatchKernel/")},
+                     key=lambda t: -named(data, f"BM_PayloadBatchKernel/{t}")["time_per_design"])
+    def cell(name):
+        b = med.get(name)
+        return seconds(b["time_per_design"]) if b else "–"
+    head = ["scalar loop", "kernel (dispatched)"] + [f"kernel on {t}" for t in targets]
+    rows = []
+    for n in names:
+        rows.append(f"| {n[3:]} | {cell(n + 'Scalar')} | {cell(n + 'Kernel')} | "
+                    + " | ".join(cell(f"{n}Kernel/{t}") for t in targets) + " |")
+    kernel, scalar = med["BM_PayloadBatchKernel"], med["BM_PayloadBatchScalar"]
+    check = med["BM_CheckColumnsKernel"]
+    payload = med["BM_PayloadColumnsKernel"]
+    return (f"`kernel_benchmark` in the stored run (results/benchmarks/kernel.json, {run_started(data)}), CPU per "
+            "design, medians; a column form's name says which columns (`CheckColumns`: the state and U):\n\n"
+            "| per design | " + " | ".join(head) + " |\n|---|" + "---|" * len(head) + "\n" + "\n".join(rows) +
+            f"\n\nOn the paper grid the kernel answers {100 * kernel['kernel_share']:.2f} % of the payloads itself "
+            f"(the rest fall back), and a lane makes {kernel['evaluations']:.1f} margin evaluations per design "
+            f"against the scalar search's {scalar['evaluations']:.1f}. Targets of issue 12, one core: check "
+            f"{seconds(check['time_per_design'])} through the columns (≤ 20 ns: {verdict(check['time_per_design'] <= 20e-9)}), "
+            f"max payload {seconds(payload['time_per_design'])} (≤ 250 ns: {verdict(payload['time_per_design'] <= 250e-9)}).")
 
 
 def machine_text():
@@ -231,6 +310,9 @@ def blocks():
         f"\n\nLeft out of this run: `{FILTERS[name].lstrip('-')}` (`FILTERS` in scripts/benchmark_report.py says why)."
         if name in FILTERS else "")) for name, _ in PROGRAMS]
     out += [(DOC, "benchmark_report: peers", peers_table()), (DOC, "benchmark_report: solver survey", survey_table())]
+    out += [("docs/batch.md", "benchmark_report: batch speed", batch_speed()),
+            ("docs/performance.md", "benchmark_report: kernel", kernel_speed()),
+            ("docs/performance.md", "benchmark_report: peers", peers_table())]
     return out
 
 

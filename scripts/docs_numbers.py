@@ -194,7 +194,86 @@ def survey_agreement_on(problem):
     return re.sub(r"e([+-])0*(\d)", lambda m: "e" + m.group(1).replace("+", "") + m.group(2), f"{worst:.1e}")
 
 
+YAW_OPTIMA = ["dry_sand", "sandy_loam", "clayey_soil", "snow"]
+
+
+def yaw_mode(substrate):
+    """docs/replay.md "Yaw stability": the stiff-speed-control growth rate of the yaw mode at a verification
+    optimum, lambda = m V a / (m a^2 + I_z (1 + mu1 cot phi) / (1 - mu1 tan phi)), a = w cot phi, from the
+    optimum of results/optimize/maarco_design/ and the rover and contact of the problem and the replay file."""
+    import yaml
+    with open(os.path.join(ROOT, "problems", "maarco_design.yaml")) as f:
+        doc = yaml.safe_load(f)
+    with open(os.path.join(ROOT, "problems", "replays", f"verify_{substrate}_optimum.yaml")) as f:
+        replay = yaml.safe_load(f)
+    r = next(x for x in read_json("optimize", "maarco_design", "optimize.json")["results"] if x["substrate"] == substrate)
+    phi = math.radians(r["design"]["pitch_angle_deg"])
+    w, iz = peer_model.quantity(doc["rover"]["half_track"]), peer_model.quantity(doc["rover"]["yaw_inertia"])
+    mu1 = peer_model.quantity(doc["contact"]["mu_drive"])
+    v = peer_model.quantity(replay["motors"]["both"]["speed"])
+    m = r["max_payload_kg"] + 2 * r["design"]["drive_mass_kg"]
+    a = w / math.tan(phi)
+    lam = m * v * a / (m * a * a + iz * (1 + mu1 / math.tan(phi)) / (1 - mu1 * math.tan(phi)))
+    return {"phi_deg": math.degrees(phi), "a": a, "lambda": lam, "m": m, "v": v, "iz": iz, "mu1": mu1}
+
+
+def short_exponent(x):
+    """x as 1.5e3 (two figures, no '+' or leading zeros in the exponent)."""
+    return re.sub(r"e([+-])0*(\d)", lambda m: "e" + m.group(1).replace("+", "") + m.group(2), f"{x:.1e}")
+
+
+def yaw_table():
+    rows = []
+    for s in YAW_OPTIMA:
+        y = yaw_mode(s)
+        rows.append(f"| {s.replace('_', ' ')} | {y['phi_deg']:.2f}° | {y['a']:.3f} m | {y['lambda']:.5f} | "
+                    f"{short_exponent(math.exp(50 * y['lambda']))} |")
+    return ("| optimum | φ | a = w cot φ | λ, stiff speed control [1/s] | × per 50 s |\n|---|---|---|---|---|\n"
+            + "\n".join(rows))
+
+
+def snow_yaw_numbers():
+    y = yaw_mode("snow")
+    return (f"{y['lambda']:.5f} 1/s on snow: m = {y['m']:.2f} kg, V = {y['v']:g} m/s, I_z = {y['iz']:g} kg m², "
+            f"μ1 = {y['mu1']:g}")
+
+
+def displaced_water():
+    """docs/optimize.md: the water the paper's ballasts displace, 2 rho_w pi R_b^2 L (the flotation limit)."""
+    import yaml
+    paper = peer_model.Problem(os.path.join(ROOT, "problems", "paper_maarco.yaml")).design
+    with open(os.path.join(ROOT, "problems", "maarco_design.yaml")) as f:
+        rho = peer_model.quantity(yaml.safe_load(f)["optimize"]["water_density"])
+    d = paper["drive.ballast_diameter"]
+    return f"{2 * rho * math.pi * (d / 2) ** 2 * paper['drive.length']:.2f} kg of water at D = {1e3 * d:g} mm"
+
+
+def paper_shell_mass():
+    """docs/optimize.md: one drive's mass by maarco_design's shell model at the paper's geometry: the fittings
+    plus the material of a ballast shell (side and two end caps) and a blade of L/P helicoid turns, against
+    the paper's fixed drive mass."""
+    import yaml
+    paper = peer_model.Problem(os.path.join(ROOT, "problems", "paper_maarco.yaml"))
+    d, o = paper.design, paper.options
+    with open(os.path.join(ROOT, "problems", "maarco_design.yaml")) as f:
+        drive = {k: peer_model.quantity(v) for k, v in yaml.safe_load(f)["drive"].items() if k != "mass_model"}
+    geo = ref.geometry(d["drive.ballast_diameter"], d["drive.blade_height"], d["drive.pitch_angle"], d["drive.length"],
+                       d["drive.sinkage"], o["pitch_mode"], o["sinkage_reference"], o["load_sharing"])
+    rb, r, pitch, length = geo["Rb"], geo["r"], geo["P"], d["drive.length"]
+    c = pitch / (2 * math.pi)
+    turn = math.pi * sum(sign * (x * math.hypot(x, c) + c * c * math.log(x + math.hypot(x, c))) for sign, x in ((1, r), (-1, rb)))
+    shell = (2 * math.pi * rb * length + 2 * math.pi * rb * rb) * drive["shell_thickness"]
+    blade = length / pitch * turn * drive["blade_thickness"]
+    mass = drive["fittings_mass"] + drive["material_density"] * (shell + blade)
+    return f"{mass:.1f} kg against the paper's fixed {d['drive.mass']:g} kg"
+
+
 FIGURES = {
+    "optimize.paper_shell_mass": paper_shell_mass,
+    "replay.snow_growth_per_50s": lambda: f"{math.exp(50 * yaw_mode('snow')['lambda']):.0f}",
+    "replay.snow_knife_edge": lambda: f"{yaw_mode('snow')['a']:.2f} m on snow",
+    "replay.snow_stiff_lambda": snow_yaw_numbers,
+    "optimize.paper_displaced_water": displaced_water,
     "optimize.tier_agreement": lambda: survey_agreement_on("problems/maarco_terramechanics.yaml"),
     "optimize.survey_cases": survey_all_cases,
     "optimize.survey_agreement": survey_agreement,
@@ -209,7 +288,8 @@ FIGURES = {
     "model.sandy_loam_dp_per_weight": lambda: f"{traction_result('sandy_loam')['drawbar_pull_per_weight_at_reference_slip']:.1f}",
 }
 BLOCKS = [("docs/model.md", "docs_numbers: what binds", what_binds),
-          ("docs/optimize.md", "docs_numbers: tier optima", tier_optima)]
+          ("docs/optimize.md", "docs_numbers: tier optima", tier_optima),
+          ("docs/replay.md", "docs_numbers: yaw modes", yaw_table)]
 DOCS = ["README.md", "docs/model.md", "docs/optimize.md", "docs/traction.md", "docs/replay.md", "docs/batch.md"]
 
 

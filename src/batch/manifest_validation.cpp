@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -13,6 +14,8 @@
 #include "screwprop/batch/limits.hpp"
 #include "screwprop/batch/manifest.hpp"
 #include "screwprop/config/numeric_keys.hpp"
+#include "screwprop/config/choices.hpp"
+#include "screwprop/config/distribution.hpp"
 #include "screwprop/config/errors.hpp"
 #include "screwprop/config/optimize_section.hpp"
 #include "screwprop/config/problem_file.hpp"
@@ -34,6 +37,27 @@ std::optional<std::string> option_choices(const std::string& key, const std::str
     names = enum_names<E>();
   });
   return names;
+}
+
+// A key of the optimize: section that is not a numeric limit (optimize.hessian, optimize.solver, optimize.starts,
+// ...; `screwprop keys`): its choices are checked here, by name; every value is read with the problem (the
+// optimize-section reader, in validate_manifest).
+bool check_optimize_key(const std::string& origin, const std::string& key, const std::string& value) {
+  const auto& keys = optimize_section_keys();
+  if (std::none_of(keys.begin(), keys.end(), [&](const SectionKeyDoc& d) { return d.key == key; })) return false;
+  std::optional<std::string> names;
+  bool ok = true;
+  auto choice = [&]<class E>(E, std::string_view enum_key) {
+    if (key != enum_key) return;
+    ok = parse_enum<E>(value).has_value();
+    names = enum_names<E>();
+  };
+  choice(Formulation{}, EnumTable<Formulation>::key);
+  choice(HessianChoice{}, EnumTable<HessianChoice>::key);
+  choice(Sampling{}, "optimize.reliability." + std::string(EnumTable<Sampling>::key));
+  if (key == "optimize.solver") ok = parse_solver(value).has_value(), names = solver_names();
+  if (!ok) throw ConfigError(origin, key, 0, fmt::format("'{}' is not one of {}", value, *names));
+  return true;
 }
 
 // One parameter value of a problem study: the key exists, the value reads with its unit and lies in range.
@@ -78,7 +102,9 @@ void check_problem_parameter(const std::string& manifest, const std::string& whe
     const std::string guess = closest_match(key, names);
     throw ConfigError(origin, key, 0, guess.empty() ? "unknown substrate key" : fmt::format("unknown substrate key; did you mean '{}'?", guess));
   }
+  if (check_optimize_key(origin, key, value)) return;
   auto names = all_problem_key_names();
+  for (const auto& d : optimize_section_keys()) names.push_back(d.key);
   const std::string guess = closest_match(key, names);
   throw ConfigError(origin, key, 0, guess.empty() ? "unknown parameter key" : fmt::format("unknown parameter key; did you mean '{}'?", guess));
 }
@@ -182,6 +208,23 @@ void validate_manifest(const Manifest& m, const ManifestLimits& limits) {
         if (optimize_limits) (void)read_optimize_section(q);
       } catch (const ConfigError& e) {
         throw ConfigError(m.path, where + ".parameters", 0, e.what());
+      }
+    }
+    // Each value of an optimize key that is not a numeric limit (a choice, a count, ...), read by the problem's
+    // optimize-section reader once per study, file, key and value; the first case above stands for one only.
+    for (std::size_t j = 0; j < t.keys.size(); ++j) {
+      const std::string& k = t.keys[j];
+      if (k.rfind("optimize.", 0) != 0 || optimize_limit_dimension(k)) continue;
+      std::set<std::uint32_t> values;
+      for (std::size_t r = 0; r < t.rows; ++r) values.insert(t.cells[r * t.keys.size() + j]);
+      for (const std::uint32_t v : values) {
+        const std::string text(t.value(v));
+        if (!first(fmt::format("{}|{}|{}={}", study, file, k, text))) continue;
+        try {
+          (void)read_optimize_section(load_problem(file, {k + "=" + text}));
+        } catch (const ConfigError& e) {
+          throw ConfigError(m.path, where + ".parameters." + k, 0, e.what());
+        }
       }
     }
     for (const auto& s : c.substrates()) {

@@ -185,7 +185,6 @@ void read_study_inputs(const YAML::Node& st, Study& s, std::set<std::string>& in
   s.solvers = read_names(st["solvers"], o, s.where + ".solvers");
   for (const auto& name : s.solvers)
     if (!parse_solver(name)) o.fail(s.where + ".solvers", st["solvers"], fmt::format("'{}' is not one of {}", name, solver_names()));
-  if (s.solvers.empty()) s.solvers.push_back(s.kind == StudyKind::optimize ? "ipopt" : "");
   s.all_terrain = st["all_terrain"] && read_bool(st["all_terrain"], o, s.where + ".all_terrain");
 }
 
@@ -307,6 +306,13 @@ Study read_study(const YAML::Node& st, std::set<std::string>& names, std::set<st
   read_study_inputs(st, s, inputs, o);
   read_parameters(st, s, o);
   read_samples(st, s, o);
+  // The solver: `solvers`, or a parameter optimize.solver (the file's key, set per case), not both; an optimize
+  // study with neither runs Ipopt.
+  const auto& keys = s.sets->keys;
+  const bool solver_parameter = std::find(keys.begin(), keys.end(), "optimize.solver") != keys.end();
+  if (solver_parameter && !s.solvers.empty())
+    o.fail(s.where + ".solvers", st["solvers"], "names the solver, and parameters vary optimize.solver: give one of the two");
+  if (s.solvers.empty()) s.solvers.push_back(s.kind == StudyKind::optimize && !solver_parameter ? "ipopt" : "");
   if (s.kind == StudyKind::uncertainty) read_uncertainty(st, s, o);
   if (s.kind == StudyKind::sweep) {
     if (!st["x"]) o.fail(s.where + ".x", st, "missing key: KEY=LO:HI:N");

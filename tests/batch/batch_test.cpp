@@ -818,6 +818,75 @@ TEST(Manifest, TradeoffStudiesOneAxisSweepsAndRangesOnAnyNumericKey) {
   fs::remove_all(dir);
 }
 
+// ---- Every key of the optimize: section as a manifest parameter (docs/batch.md) ----
+
+namespace {
+// The value of the first "key": in a journal record or a JSON document, up to the next ',', '}' or line end.
+std::string field(const std::string& line, const std::string& key) {
+  const auto at = line.find("\"" + key + "\":");
+  if (at == std::string::npos) return "";
+  const auto from = line.find_first_not_of(' ', at + key.size() + 3);
+  return line.substr(from, line.find_first_of(",}\n", from) - from);
+}
+}  // namespace
+
+TEST(Manifest, NonNumericOptimizeKeysVaryAsLists) {
+  const fs::path dir = scratch("optimize_keys");
+  const std::string design = std::string(SCREWPROP_SOURCE_DIR) + "/problems/maarco_design.yaml";
+  const fs::path m = dir / "m.yaml", out = dir / "out", log = dir / "log";
+  write(m, "name: o\nstudies:\n"
+           "  - {name: hessian, kind: optimize, problems: [" + design + "], substrates: [snow], solvers: [ipopt],"
+           " parameters: {optimize.hessian: [exact, lbfgs]}}\n"
+           "  - {name: solver, kind: optimize, problems: [" + design + "], substrates: [snow],"
+           " parameters: {optimize.solver: [slsqp, ipopt]}}\n");
+  ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--quiet"}, log), 0) << read(log);
+  std::map<std::string, std::string> by_value;  // "study=value": the record
+  for (const auto& [id, line] : case_files(out)) {
+    const bool hessian = line.find("\"study\":\"hessian\"") != std::string::npos;
+    const std::string value = field(line, hessian ? "optimize.hessian" : "optimize.solver");
+    by_value[(hessian ? "hessian=" : "solver=") + value] = line;
+    EXPECT_EQ(field(line, "status"), "\"converged\"") << line;
+  }
+  ASSERT_EQ(by_value.size(), 4u) << read(log);
+  for (const char* k : {"hessian=\"exact\"", "hessian=\"lbfgs\"", "solver=\"slsqp\"", "solver=\"ipopt\""})
+    ASSERT_TRUE(by_value.count(k)) << k;
+  // The solver the optimum reports is the parameter's.
+  EXPECT_NE(by_value["solver=\"slsqp\""].find("\"solver\":\"slsqp\""), std::string::npos) << by_value["solver=\"slsqp\""];
+  EXPECT_NE(by_value["solver=\"ipopt\""].find("\"solver\":\"ipopt\""), std::string::npos) << by_value["solver=\"ipopt\""];
+  // The Hessian reached Ipopt: each case's iterations are those of `screwprop optimize --hessian` with that
+  // choice (which differ: Newton steps against a quasi-Newton approximation), at the same optimum.
+  std::map<std::string, std::string> iterations;
+  for (const std::string h : {"exact", "lbfgs"}) {
+    const fs::path json = dir / (h + ".json");
+    ASSERT_EQ(run({"optimize", design, "--substrate", "snow", "--solver", "ipopt", "--hessian", h, "--json"}, json), 0) << read(json);
+    iterations[h] = field(read(json), "iterations");
+    EXPECT_EQ(field(by_value["hessian=\"" + h + "\""], "iterations"), iterations[h]) << h;
+  }
+  EXPECT_NE(iterations["exact"], iterations["lbfgs"]);
+  const double exact = std::stod(field(by_value["hessian=\"exact\""], "max_payload_kg"));
+  const double lbfgs = std::stod(field(by_value["hessian=\"lbfgs\""], "max_payload_kg"));
+  EXPECT_NEAR(lbfgs, exact, 1e-5 * exact);
+
+  // Mistakes name the manifest and the key.
+  const std::string head = "studies: [{name: a, kind: optimize, problems: [" + design + "], substrates: [snow], ";
+  const std::vector<std::pair<std::string, std::string>> bad{
+      {head + "parameters: {optimize.hessian: [exact, newton]}}]", "optimize.hessian: 'newton' is not one of exact | lbfgs"},
+      {head + "parameters: {optimize.hessian: {range: [1, 2, 2]}}}]", "'optimize.hessian' is none"},
+      {head + "parameters: {optimize.solver: [slsqp, simplex]}}]", "'simplex' is not one of"},
+      {head + "solvers: [ipopt], parameters: {optimize.solver: [slsqp]}}]", "studies.a.solvers"},
+      {head + "parameters: {optimize.starts: [1, 0]}}]", "studies.a.parameters.optimize.starts"},
+      {head + "parameters: {optimize.hesian: [exact]}}]", "did you mean 'optimize.hessian'"},
+  };
+  for (const auto& [text, expected] : bad) {
+    fs::remove_all(out);
+    write(m, text + "\n");
+    EXPECT_EQ(run({"batch", m.string(), "--out", out.string(), "--quiet"}, log), 2) << text;
+    EXPECT_NE(read(log).find(expected), std::string::npos) << read(log);
+    EXPECT_NE(read(log).find(m.string()), std::string::npos) << read(log);
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Manifest, TradeoffCaseIdsHashTheirFront) {
   using namespace screwprop;
   const fs::path dir = scratch("tradeoff_ids");
