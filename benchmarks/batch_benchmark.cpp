@@ -1,8 +1,8 @@
 // Benchmarks of batch runs through the same runner as `screwprop batch`, journal and tables written; payload
 // and sweep runs count the CPU time of the whole process, all threads, and per_case from it (issue 12 targets:
 // a 10^4-case payload batch within 2x the CPU of a sweep of the same designs, a 10^5-case payload batch under
-// 60 MB RSS, a 1 000-case Ipopt batch with -j 2 at least 1.7x faster than with -j 1). Whole-process
-// figures are in docs/batch.md#speed; these are the in-process parts, compared within one run.
+// 60 MB RSS, a 1 000-case Ipopt batch with -j 2 at least 1.7x faster than with -j 1): the in-process parts,
+// compared within one run; docs/batch.md#speed shows the stored run (scripts/benchmark_report.py).
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 

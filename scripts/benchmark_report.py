@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""docs/benchmarks.md's tables (and those of docs/batch.md "Speed" and docs/performance.md), written from a stored benchmark run (results/benchmarks/), never typed.
+"""docs/benchmarks.md's tables, and those of docs/batch.md "Speed" and docs/performance.md "Measured", written
+from a stored benchmark run (results/benchmarks/), never typed.
 
 usage: /usr/bin/python3 scripts/benchmark_report.py --run [--repetitions 3] [--build build/release]
            run every Google Benchmark program and the peers' comparison, store their JSON under

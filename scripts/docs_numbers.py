@@ -265,7 +265,7 @@ def paper_shell_mass():
     shell = (2 * math.pi * rb * length + 2 * math.pi * rb * rb) * drive["shell_thickness"]
     blade = length / pitch * turn * drive["blade_thickness"]
     mass = drive["fittings_mass"] + drive["material_density"] * (shell + blade)
-    return f"{mass:.1f} kg against the paper's fixed {d['drive.mass']:g} kg"
+    return f"{mass:.2f} kg against the paper's fixed {d['drive.mass']:g} kg"
 
 
 FIGURES = {

@@ -14,8 +14,6 @@
 #include "screwprop/batch/limits.hpp"
 #include "screwprop/batch/manifest.hpp"
 #include "screwprop/config/numeric_keys.hpp"
-#include "screwprop/config/choices.hpp"
-#include "screwprop/config/distribution.hpp"
 #include "screwprop/config/errors.hpp"
 #include "screwprop/config/optimize_section.hpp"
 #include "screwprop/config/problem_file.hpp"
@@ -39,25 +37,11 @@ std::optional<std::string> option_choices(const std::string& key, const std::str
   return names;
 }
 
-// A key of the optimize: section that is not a numeric limit (optimize.hessian, optimize.solver, optimize.starts,
-// ...; `screwprop keys`): its choices are checked here, by name; every value is read with the problem (the
-// optimize-section reader, in validate_manifest).
-bool check_optimize_key(const std::string& origin, const std::string& key, const std::string& value) {
+// A key of the optimize: section (`screwprop keys`): its values are read with the problem, by the section's
+// own reader (validate_manifest), not here.
+bool is_optimize_key(const std::string& key) {
   const auto& keys = optimize_section_keys();
-  if (std::none_of(keys.begin(), keys.end(), [&](const SectionKeyDoc& d) { return d.key == key; })) return false;
-  std::optional<std::string> names;
-  bool ok = true;
-  auto choice = [&]<class E>(E, std::string_view enum_key) {
-    if (key != enum_key) return;
-    ok = parse_enum<E>(value).has_value();
-    names = enum_names<E>();
-  };
-  choice(Formulation{}, EnumTable<Formulation>::key);
-  choice(HessianChoice{}, EnumTable<HessianChoice>::key);
-  choice(Sampling{}, "optimize.reliability." + std::string(EnumTable<Sampling>::key));
-  if (key == "optimize.solver") ok = parse_solver(value).has_value(), names = solver_names();
-  if (!ok) throw ConfigError(origin, key, 0, fmt::format("'{}' is not one of {}", value, *names));
-  return true;
+  return std::any_of(keys.begin(), keys.end(), [&](const SectionKeyDoc& d) { return d.key == key; });
 }
 
 // One parameter value of a problem study: the key exists, the value reads with its unit and lies in range.
@@ -102,7 +86,7 @@ void check_problem_parameter(const std::string& manifest, const std::string& whe
     const std::string guess = closest_match(key, names);
     throw ConfigError(origin, key, 0, guess.empty() ? "unknown substrate key" : fmt::format("unknown substrate key; did you mean '{}'?", guess));
   }
-  if (check_optimize_key(origin, key, value)) return;
+  if (is_optimize_key(key)) return;
   auto names = all_problem_key_names();
   for (const auto& d : optimize_section_keys()) names.push_back(d.key);
   const std::string guess = closest_match(key, names);

@@ -840,19 +840,18 @@ TEST(Manifest, NonNumericOptimizeKeysVaryAsLists) {
            "  - {name: solver, kind: optimize, problems: [" + design + "], substrates: [snow],"
            " parameters: {optimize.solver: [slsqp, ipopt]}}\n");
   ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--quiet"}, log), 0) << read(log);
-  std::map<std::string, std::string> by_value;  // "study=value": the record
+  std::map<std::string, std::string> by_value;  // the case's parameter set ("KEY=VALUE"): its record
   for (const auto& [id, line] : case_files(out)) {
-    const bool hessian = line.find("\"study\":\"hessian\"") != std::string::npos;
-    const std::string value = field(line, hessian ? "optimize.hessian" : "optimize.solver");
-    by_value[(hessian ? "hessian=" : "solver=") + value] = line;
+    const std::string set = field(line, "parameters");
+    by_value[set.substr(1, set.size() - 2)] = line;
     EXPECT_EQ(field(line, "status"), "\"converged\"") << line;
   }
   ASSERT_EQ(by_value.size(), 4u) << read(log);
-  for (const char* k : {"hessian=\"exact\"", "hessian=\"lbfgs\"", "solver=\"slsqp\"", "solver=\"ipopt\""})
+  for (const char* k : {"optimize.hessian=exact", "optimize.hessian=lbfgs", "optimize.solver=slsqp", "optimize.solver=ipopt"})
     ASSERT_TRUE(by_value.count(k)) << k;
   // The solver the optimum reports is the parameter's.
-  EXPECT_NE(by_value["solver=\"slsqp\""].find("\"solver\":\"slsqp\""), std::string::npos) << by_value["solver=\"slsqp\""];
-  EXPECT_NE(by_value["solver=\"ipopt\""].find("\"solver\":\"ipopt\""), std::string::npos) << by_value["solver=\"ipopt\""];
+  EXPECT_NE(by_value["optimize.solver=slsqp"].find("\"solver\":\"slsqp\""), std::string::npos) << by_value["optimize.solver=slsqp"];
+  EXPECT_NE(by_value["optimize.solver=ipopt"].find("\"solver\":\"ipopt\""), std::string::npos) << by_value["optimize.solver=ipopt"];
   // The Hessian reached Ipopt: each case's iterations are those of `screwprop optimize --hessian` with that
   // choice (which differ: Newton steps against a quasi-Newton approximation), at the same optimum.
   std::map<std::string, std::string> iterations;
@@ -860,11 +859,11 @@ TEST(Manifest, NonNumericOptimizeKeysVaryAsLists) {
     const fs::path json = dir / (h + ".json");
     ASSERT_EQ(run({"optimize", design, "--substrate", "snow", "--solver", "ipopt", "--hessian", h, "--json"}, json), 0) << read(json);
     iterations[h] = field(read(json), "iterations");
-    EXPECT_EQ(field(by_value["hessian=\"" + h + "\""], "iterations"), iterations[h]) << h;
+    EXPECT_EQ(field(by_value["optimize.hessian=" + h], "iterations"), iterations[h]) << h;
   }
   EXPECT_NE(iterations["exact"], iterations["lbfgs"]);
-  const double exact = std::stod(field(by_value["hessian=\"exact\""], "max_payload_kg"));
-  const double lbfgs = std::stod(field(by_value["hessian=\"lbfgs\""], "max_payload_kg"));
+  const double exact = std::stod(field(by_value["optimize.hessian=exact"], "max_payload_kg"));
+  const double lbfgs = std::stod(field(by_value["optimize.hessian=lbfgs"], "max_payload_kg"));
   EXPECT_NEAR(lbfgs, exact, 1e-5 * exact);
 
   // Mistakes name the manifest and the key.
