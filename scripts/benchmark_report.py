@@ -209,8 +209,10 @@ def batch_speed():
         rows.append(f"| {name.split('/iterations')[0]}{label} | {describe(name)[0]} | {seconds(b['cpu_time'] * scale)} | "
                     f"{seconds(b['real_time'] * scale)} | {per} | {rss} |")
     text = (f"`batch_benchmark` in the stored run (results/benchmarks/batch.json, {run_started(data)}), medians; "
-            "CPU of all threads of the process, the manifest already read, journal and tables written:\n\n"
-            "| benchmark (/-j) | what | CPU | wall | per case (CPU) | peak RSS of the process so far |\n"
+            "CPU of all threads of the process, the manifest already read, journal and tables written; per case "
+            "of the CPU, or of the wall time for `BM_Optimize1000`, whose Ipopt cases run in worker processes "
+            "that the CPU column does not count:\n\n"
+            "| benchmark (/-j) | what | CPU | wall | per case | peak RSS of the process so far |\n"
             "|---|---|---|---|---|---|\n" + "\n".join(rows))
     batch, sweep = named(data, "BM_Payload10000/1/"), named(data, "BM_Sweep10000")
     notes = []
