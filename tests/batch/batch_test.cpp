@@ -746,6 +746,20 @@ TEST(Manifest, CaseIdsAreTheHashesOfTheirDocumentedText) {
 
 // ---- Study kind tradeoff, 1-D sweeps and ranges on any numeric key (issue 14 items 2 and 5) ----
 
+namespace {
+// Each (manifest text, expected message) of `bad`, written to `m`: exit 2, the message, and the manifest named.
+void expect_bad_manifests(const fs::path& m, const fs::path& out, const fs::path& log,
+                          const std::vector<std::pair<std::string, std::string>>& bad) {
+  for (const auto& [text, expected] : bad) {
+    fs::remove_all(out);
+    write(m, text + "\n");
+    EXPECT_EQ(run({"batch", m.string(), "--out", out.string(), "--quiet"}, log), 2) << text;
+    EXPECT_NE(read(log).find(expected), std::string::npos) << read(log);
+    EXPECT_NE(read(log).find(m.string()), std::string::npos) << read(log);  // names the manifest
+  }
+}
+}  // namespace
+
 TEST(Manifest, TradeoffStudiesOneAxisSweepsAndRangesOnAnyNumericKey) {
   const fs::path dir = scratch("tradeoff");
   const std::string design = std::string(SCREWPROP_SOURCE_DIR) + "/problems/maarco_design.yaml";
@@ -808,13 +822,7 @@ TEST(Manifest, TradeoffStudiesOneAxisSweepsAndRangesOnAnyNumericKey) {
       {head + "tradeoff, problems: [" + design + "], vary: drive.lenght=0.8x:1.2x:3}]", "drive.lenght"},
       {head + "tradeoff, problems: [" + design + "], vary: drive.length=0.8x:1.2x:3, points: 4}]", "studies.a.points"},
   };
-  for (const auto& [text, expected] : bad) {
-    fs::remove_all(out);
-    write(m, text + "\n");
-    EXPECT_EQ(run({"batch", m.string(), "--out", out.string(), "--quiet"}, log), 2) << text;
-    EXPECT_NE(read(log).find(expected), std::string::npos) << read(log);
-    EXPECT_NE(read(log).find(m.string()), std::string::npos) << read(log);  // names the manifest
-  }
+  expect_bad_manifests(m, out, log, bad);
   fs::remove_all(dir);
 }
 
@@ -876,13 +884,7 @@ TEST(Manifest, NonNumericOptimizeKeysVaryAsLists) {
       {head + "parameters: {optimize.starts: [1, 0]}}]", "studies.a.parameters.optimize.starts"},
       {head + "parameters: {optimize.hesian: [exact]}}]", "did you mean 'optimize.hessian'"},
   };
-  for (const auto& [text, expected] : bad) {
-    fs::remove_all(out);
-    write(m, text + "\n");
-    EXPECT_EQ(run({"batch", m.string(), "--out", out.string(), "--quiet"}, log), 2) << text;
-    EXPECT_NE(read(log).find(expected), std::string::npos) << read(log);
-    EXPECT_NE(read(log).find(m.string()), std::string::npos) << read(log);
-  }
+  expect_bad_manifests(m, out, log, bad);
   fs::remove_all(dir);
 }
 
