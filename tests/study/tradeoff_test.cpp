@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "screwprop/model/check.hpp"
+#include "screwprop/optimize/design_problem.hpp"
 
 using namespace screwprop;
 
@@ -19,6 +20,17 @@ std::string error_key(const std::string& vary) {
     return e.key();
   }
   return "(no error)";
+}
+
+// The '+'-joined names of `binding`.
+std::vector<std::string> binding_names(const std::string& binding) {
+  std::vector<std::string> out;
+  for (std::size_t at = 0; at <= binding.size();) {
+    const std::size_t plus = std::min(binding.find('+', at), binding.size());
+    out.push_back(binding.substr(at, plus - at));
+    at = plus + 1;
+  }
+  return out;
 }
 }  // namespace
 
@@ -213,4 +225,35 @@ TEST(Pareto, TierFrontsBoundTheCostOfTransportOnEverySubstrate) {
     EXPECT_LE(most, pt.epsilon * (1 + 1e-6));
     EXPECT_NEAR(pt.objective, most, 1e-9 * most);
   }
+}
+
+// What binds on a tier front is an active inequality row, never an equality: the rows' own kinds
+// (ConstraintRow::equality(): eq 50-51, the Bekker and Janosi balances) say which rows those are, whatever
+// their names ("janosi_thrust.snow" has no "balance" in it). The equalities are active at every point, so a
+// binding set that let one through would show it here.
+TEST(Tradeoff, NoEqualityRowBindsOnATierFront) {
+  const std::string tier = std::string(SCREWPROP_SOURCE_DIR) + "/problems/maarco_terramechanics.yaml";
+  const Problem p = load_problem(tier);
+  const DesignProblem problem(p.vehicle, select_substrates(p, {"snow"}), read_optimize_section(p).spec);
+  std::vector<std::string> equalities, inequalities;
+  for (const auto& row : problem.rows()) (row.equality() ? equalities : inequalities).push_back(row.name);
+  ASSERT_NE(std::find(equalities.begin(), equalities.end(), "janosi_thrust.snow"), equalities.end());
+  TradeoffRequest req;
+  req.problem = tier;
+  req.substrates = {"snow"};
+  const auto fronts = run_tradeoff(req, parse_tradeoff_axis("optimize.motor_torque_max=2 N m:5 N m:3", p, "--vary"));
+  ASSERT_EQ(fronts.size(), 1u);
+  int equalities_active = 0;
+  for (const auto& pt : fronts[0].points) {
+    ASSERT_EQ(pt.result.solve.status, SolveStatus::converged) << pt.value << ": " << pt.result.solve.message;
+    for (const auto& a : pt.result.active)
+      equalities_active += std::find(equalities.begin(), equalities.end(), a.name) != equalities.end();
+    const std::string binding = binding_constraint(pt.result);
+    ASSERT_NE(binding, "bounds") << pt.value;
+    for (const auto& name : binding_names(binding)) {
+      EXPECT_EQ(std::find(equalities.begin(), equalities.end(), name), equalities.end()) << name << " at " << pt.value;
+      EXPECT_NE(std::find(inequalities.begin(), inequalities.end(), name), inequalities.end()) << name << " at " << pt.value;
+    }
+  }
+  EXPECT_GT(equalities_active, 0);  // the check above had equalities to leave out
 }
