@@ -80,6 +80,16 @@ def fresh(path):
     return path
 
 
+def optimum(problem, folder, what):
+    """`screwprop optimize problem --out folder`: its optimize.json, which must have converged."""
+    run(BIN, "optimize", problem, "--out", fresh(folder))
+    with open(os.path.join(ROOT, folder, "optimize.json")) as f:
+        opt = json.load(f)
+    if opt["results"][0]["status"] != "converged":
+        raise SystemExit(f"design_study: {what} did not converge ({opt['results'][0]['message']})")
+    return opt
+
+
 def read_front(folder):
     with open(os.path.join(ROOT, folder, "tradeoff.csv"), newline="") as f:
         rows = list(csv.DictReader(f))
@@ -206,12 +216,8 @@ def main():
     os.makedirs(os.path.join(ROOT, out), exist_ok=True)
 
     # 1. The optimum, and what binds there.
-    run(BIN, "optimize", PROBLEM, "--out", fresh(os.path.join(out, "optimize")))
-    with open(os.path.join(ROOT, out, "optimize", "optimize.json")) as f:
-        opt = json.load(f)
+    opt = optimum(PROBLEM, os.path.join(out, "optimize"), "the optimum")
     r = opt["results"][0]
-    if r["status"] != "converged":
-        raise SystemExit(f"design_study: the optimum did not converge ({r['message']})")
     plot_optimum.plot(os.path.join(ROOT, out, "optimize", "optimize.json"), os.path.join(ROOT, PROBLEM),
                       out=os.path.join(ROOT, out, "optimum.png"))
     d = r["design"]
@@ -244,12 +250,7 @@ def main():
     # 4. (run first: 3.'s batch checks its design too) The reliability-based design on the same scatter.
     rproblem = os.path.join(out, "snow_designer_reliability.yaml")
     write_reliability_problem(rproblem)
-    run(BIN, "optimize", rproblem, "--out", fresh(os.path.join(out, "optimize_reliability")))
-    with open(os.path.join(ROOT, out, "optimize_reliability", "optimize.json")) as f:
-        ropt = json.load(f)
-    rr = ropt["results"][0]
-    if rr["status"] != "converged":
-        raise SystemExit(f"design_study: the reliability-based optimum did not converge ({rr['message']})")
+    rr = optimum(rproblem, os.path.join(out, "optimize_reliability"), "the reliability-based optimum")["results"][0]
     rd, rcheck = rr["design"], rr["reliability"]["snow"]
     r_active = [a["name"] for a in rr["active_constraints"] if not a["name"].startswith(("eq50_", "eq51_"))]
     # The band the fresh check is judged in: the fixed sample's and the fresh sample's binomial errors.
