@@ -1,7 +1,7 @@
 # An amphibious MAARCO design study: the paper's rover with longer drives whose mass follows their size,
 # a motor torque limit, and the flotation the hollow ballasts must give on open water.
 # The figures (see docs/optimize.md for the reasoning):
-#  - drives 0.6 m long (the paper's 0.319 m cannot float a 4.5 kg rover: 2 rho_w pi R_b^2 L = 1.15 kg at D = 48 mm);
+#  - drives 0.6 m long (the paper's 0.319 m cannot float this rover: its two drives displace 2 rho_w pi R_b^2 L of water at D = 48 mm, less than their own mass);
 #  - shell mass model: HDPE (950 kg/m^3), 2.5 mm shell and end caps, 2 mm blade, 1.6 kg of motor and bearings;
 #  - a 5 N m motor (per drive), flotation reserve 1.25, an envelope D + 2h <= 185 mm, safety factor 1.2.
 # Torque grows with the effective radius (tau = r N / sin phi), the substrate limit and flotation shrink with
