@@ -378,7 +378,7 @@ void expand(Study&& s, const YAML::Node& st, const Origin& o, Manifest& m) {
         ((canon += '|') += solver) += s.all_terrain ? "|true|" : "|false|";
         const std::uint64_t before = fnv1a_extend(kFnv1aOffset, canon);
         std::string after = "|" + s.sweep_x + "|" + s.sweep_y;
-        if (s.kind == StudyKind::tradeoff) after += "|" + s.tradeoff.text();  // other kinds' ids as before
+        if (s.kind == StudyKind::tradeoff) (after += '|') += s.tradeoff.text();  // other kinds' ids as before
         const std::size_t width = table->keys.size();
         for (std::size_t r = 0; r < table->rows; ++r) {
           BatchCase c;

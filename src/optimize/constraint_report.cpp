@@ -30,7 +30,8 @@ const char* unit_of(ConstraintKind kind) {
   switch (kind) {
     case ConstraintKind::motor_torque_max: return "N m";
     case ConstraintKind::motor_power_max: return "W";
-    case ConstraintKind::flotation: return "kg";
+    case ConstraintKind::flotation:
+    case ConstraintKind::drive_mass_max: return "kg";
     case ConstraintKind::envelope_max:
     case ConstraintKind::buried: return "m";
     default: return "-";
@@ -134,6 +135,11 @@ std::vector<ConstraintValue> ConstraintReport::at(const DesignValues& design, do
       case ConstraintKind::motor_power_max: fixed_limit(*spec.motor_power_max); break;
       case ConstraintKind::envelope_max: fixed_limit(*spec.envelope_max); break;
       case ConstraintKind::max_slip: fixed_limit(v.options.max_slip); break;
+      case ConstraintKind::cost_of_transport_max: fixed_limit(*spec.cost_of_transport_max); break;
+      case ConstraintKind::drive_mass_max: fixed_limit(*spec.drive_mass_max); break;
+      case ConstraintKind::reliability:  // q <= 0, q the smoothed target-quantile of ln(SF U): as U <= 1/SF
+        value = std::exp(res) / SF, limit = 1 / SF;
+        break;
       case ConstraintKind::flotation:  // k m - displaced water <= 0
         value = *spec.flotation_reserve * mass, limit = value - res;
         break;

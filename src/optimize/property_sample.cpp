@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
@@ -93,6 +94,12 @@ double variate_quantile(const Distribution& d, double u) {
 PropertySampler::PropertySampler(PropertyDistributions dists, PropertyValues nominal, std::size_t n, std::uint64_t seed,
                                  Sampling sampling, int max_redraws)
     : dists_(dists), nominal_(nominal), n_(n), sampling_(sampling), max_redraws_(max_redraws), rng_(seed) {
+  // A lognormal scatters a positive value by a factor: around 0 (a cohesionless soil) it has no meaning, and its
+  // formulas give NaN draws, which would reach the model as values.
+  for (int q = 0; q < kUncertainCount; ++q)
+    if (dists_[q] && dists_[q]->shape == Distribution::Shape::lognormal && !(nominal_[q] > 0))
+      throw std::runtime_error(fmt::format("{}: a lognormal distribution needs a positive nominal value (it is {}): "
+                                           "use normal or uniform", kUncertainProperties[q], nominal_[q]));
   if (sampling_ != Sampling::latin_hypercube) return;
   double kept = 1;
   for (int q = 0; q < kUncertainCount; ++q) {
@@ -130,6 +137,9 @@ void PropertySampler::next(PropertyValues& values, PropertyValues& variates) {
     values[1] = std::clamp(values[1], std::nextafter(0.0, 1.0), std::nextafter(std::numbers::pi / 2, 0.0));
     for (int q : {0, 3, 4}) values[q] = std::max(values[q], 0.0);
     values[2] = std::max(values[2], std::numeric_limits<double>::min());
+    for (int q = 0; q < kUncertainCount; ++q)
+      if (!std::isfinite(values[q]))
+        throw std::runtime_error(fmt::format("{}: a draw is not a finite number", kUncertainProperties[q]));
     return;
   }
   for (int attempt = 0;; ++attempt) {

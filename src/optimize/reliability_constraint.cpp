@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <optional>
 #include <limits>
 #include <numbers>
 
@@ -15,8 +16,8 @@ namespace screwprop {
 
 namespace {
 constexpr double kInvSqrt2Pi = 0.3989422804014327;
-constexpr double kSpreadFloor = 1e-9;
-constexpr double kMaxOutsideDomain = 0.2;  // the share of draws outside the model's domain a sample may lose  // s of smoothed_quantile: a sample without scatter still has a bandwidth
+constexpr double kSpreadFloor = 1e-9;  // s of smoothed_quantile: a sample without scatter still has a bandwidth
+constexpr double kMaxOutsideDomain = 0.2;  // the share of draws outside the model's domain a sample may lose
 
 template <class T>
 double value_of_t(const T& x) {
@@ -55,7 +56,8 @@ T smoothed_quantile(const std::vector<T>& y, double level) {
   for (const T& v : y) var += (v - mean) * (v - mean);
   var /= n;
   const double b = std::pow(n, -1.0 / 3.0), shrink = 1 / std::sqrt(1 + b * b);
-  const T h = b * sqrt(var + kSpreadFloor * kSpreadFloor);
+  // Shrunk values (variance s^2/(1+b^2)) plus the kernel (h^2 = b^2 s^2/(1+b^2)) give the sample's s^2 exactly.
+  const T h = b * shrink * sqrt(var + kSpreadFloor * kSpreadFloor);
   std::vector<T> ys(y.size());
   for (std::size_t i = 0; i < y.size(); ++i) ys[i] = mean + (y[i] - mean) * shrink;
   // The root in double: F(q) = mean Phi((q - y'_i)/h) - level is increasing; bisection, then Newton.
@@ -129,13 +131,15 @@ ReliabilityConstraint::ReliabilityConstraint(ReliabilitySpec spec, const std::ve
                         fmt::format("no property of substrate {} is uncertain: name at least one of {}", s.name,
                                     fmt::join(kUncertainProperties, " | ")));
     const PropertyValues nominal{s.cohesion, s.friction_angle, s.density, contact.mu_drive, contact.mu_substrate};
-    PropertySampler sampler(d, nominal, static_cast<std::size_t>(spec_.samples), spec_.seed, spec_.sampling);
     std::vector<PropertyValues> xi(spec_.samples), x(spec_.samples);
+    std::optional<PropertySampler> made;
     try {
-      for (int i = 0; i < spec_.samples; ++i) sampler.next(x[i], xi[i]);
+      made.emplace(d, nominal, static_cast<std::size_t>(spec_.samples), spec_.seed, spec_.sampling);
+      for (int i = 0; i < spec_.samples; ++i) made->next(x[i], xi[i]);
     } catch (const std::runtime_error& e) {
       throw DesignError("optimize.reliability.distributions", fmt::format("substrate {}: {}", s.name, e.what()));
     }
+    PropertySampler& sampler = *made;
     // The uncertainty study's limit (batch/limits.hpp, kMaxRejectionRate): beyond it the sample would describe
     // the redraw rule rather than the distributions.
     const double rate = spec_.sampling == Sampling::latin_hypercube

@@ -160,7 +160,7 @@ MotionReport motion_report(const ReplayResult& r, const std::array<MotorCommand,
   m.final_x = last.state[planar::x];
   m.final_y = last.state[planar::y];
   m.final_slip = std::max(std::abs(last.slip[0]), std::abs(last.slip[1]));
-  m.torque_limited_fraction = r.samples.empty() ? 0.0 : static_cast<double>(limited) / r.samples.size();
+  m.torque_limited_fraction = r.samples.empty() ? 0.0 : static_cast<double>(limited) / static_cast<double>(r.samples.size());
   if (m.commanded_speed) m.reached = m.time_to_speed && std::abs(m.final_speed - *m.commanded_speed) <= 0.01 * *m.commanded_speed;
   return m;
 }

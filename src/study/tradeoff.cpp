@@ -172,8 +172,11 @@ ParetoSpec parse_pareto(const std::string& objectives, const std::string& eps, i
   ParetoSpec spec;
   spec.objective = parse_objectives(objectives, objectives_option);
   spec.points = points;
-  if (points < 2 || points > 10000)
-    throw ConfigError(objectives_option, std::to_string(points), 0, "the number of points must be from 2 to 10000");
+  if (points < 2 || points > 10000) {
+    // --objectives goes with --points, a manifest's studies.S.objectives with studies.S.points.
+    const std::string points_option = objectives_option.substr(0, objectives_option.rfind("objectives")) + "points";
+    throw ConfigError(points_option, std::to_string(points), 0, "the number of points must be from 2 to 10000");
+  }
   if (eps.empty()) return spec;
   const auto c1 = eps.find(':'), c2 = eps.rfind(':');
   if (c1 == std::string::npos || c1 == c2) throw ConfigError(eps_option, eps, 0, "is not LO:HI:N");

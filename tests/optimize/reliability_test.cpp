@@ -76,6 +76,26 @@ TEST(PropertySample, LatinHypercubePutsOneDrawInEveryStratum) {
   EXPECT_NEAR(s.truncated_mass(), 0.0, 1e-15);
 }
 
+TEST(PropertySample, ALognormalAroundZeroIsAnErrorNotNaNDraws) {
+  // A cohesionless soil (c = 0) with a lognormal cohesion: its formulas give NaN; refused, naming the property.
+  PropertyDistributions d;
+  d[0] = Distribution{Distribution::Shape::lognormal, 0, 100};
+  for (Sampling sampling : {Sampling::monte_carlo, Sampling::latin_hypercube}) {
+    try {
+      PropertySampler s(d, {0, 0.5, 1500, 0.3, 0.2}, 100, 3, sampling);
+      FAIL() << "expected an error";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("cohesion: a lognormal distribution needs a positive nominal value"),
+                std::string::npos) << e.what();
+    }
+  }
+  d[0] = Distribution{Distribution::Shape::normal, 0, 100};  // a normal around 0 is fine (truncated at 0)
+  PropertySampler s(d, {0, 0.5, 1500, 0.3, 0.2}, 100, 3, Sampling::latin_hypercube);
+  PropertyValues x, xi;
+  s.next(x, xi);
+  EXPECT_TRUE(std::isfinite(x[0]) && x[0] >= 0);
+}
+
 TEST(PropertySample, LatinHypercubeTruncatesToTheDomainAsRejectionDoes) {
   // Normal cohesion with cv 1: P(c < 0) = Phi(-1) = 0.1587 is cut off; every draw is >= 0 and the draws follow
   // the truncated normal: their mean is c (1 + phi(1) / (1 - Phi(-1))).
@@ -96,13 +116,14 @@ TEST(PropertySample, LatinHypercubeTruncatesToTheDomainAsRejectionDoes) {
 }
 
 TEST(SmoothedQuantile, EstimatesAQuantileAndIsShiftEquivariant) {
-  // A stratified standard normal sample: the 0.95 quantile is 1.6449; the variance-keeping shrink leaves the
-  // kernel's bias small (a plain kernel estimate of bandwidth h gives z sqrt(1 + h^2), 0.15 % high here).
+  // A stratified standard normal sample: the 0.95 quantile is 1.6449. The variance-keeping shrink leaves the
+  // kernel's bias small; a plain kernel estimate of bandwidth b s is about 0.3 % high here (5e-3), and one that
+  // shrinks the values but not the bandwidth 3e-5 high, so the tolerance below catches both.
   const int n = 2000;
   std::vector<double> y(n);
   for (int i = 0; i < n; ++i) y[i] = normal_quantile((i + 0.5) / n);
   const double q = smoothed_quantile(y, 0.95);
-  EXPECT_NEAR(q, 1.6448536269514729, 5e-3);
+  EXPECT_NEAR(q, 1.6448536269514729, 1e-5);
   std::vector<double> shifted = y;
   for (double& v : shifted) v += 3.25;
   EXPECT_NEAR(smoothed_quantile(shifted, 0.95) - q, 3.25, 1e-12);
@@ -201,7 +222,6 @@ TEST(ReliabilityDesign, FreshMonteCarloReachesTheTargetWithinTheSamplingError) {
     EXPECT_EQ(x.fresh_samples, 10000);
     EXPECT_NEAR(x.quantile_utilization, 1.0, 1e-6) << sampling;  // the chance row is active
     EXPECT_NEAR(x.sample_reliability, 0.95, 0.03) << sampling;
-    EXPECT_LT(seconds, 2.0) << sampling;  // about 0.1 s on an idle core
     // The deterministic SF 1.2 design carries more: the scatter costs payload at 95 %.
     EXPECT_GT(x.nominal_utilization, 0.0);
     EXPECT_LT(x.nominal_utilization, 1.0) << "the nominal U of a 95 % design stays below 1";

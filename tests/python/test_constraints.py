@@ -114,3 +114,24 @@ def test_a_key_that_is_no_variable_is_refused():
     assert e.value.key == "drive.length"
     with pytest.raises(screwprop.DesignError):
         screwprop.constraint_grid(p, {"drive.ballast_diameter": [0.1], "drive.length": [0.5]}, substrates=["snow"])
+
+
+def test_pareto_and_reliability_rows_are_reported_in_their_units():
+    # The epsilon rows of a Pareto front and the chance row of a reliability-based design: values and limits in
+    # physical units (kg, the cost of transport, U against 1/SF), holding at their optima, active where they bind.
+    p = screwprop.load(DESIGN).set("optimize.drive_mass_max", "2.3 kg").set("optimize.cost_of_transport_max", "5")
+    r, design = optimum(p, ["snow"])
+    rows = {c["name"]: c for c in screwprop.constraints(p, design, r["max_payload_kg"], substrates=["snow"])}
+    mass, cot = rows["drive_mass_max"], rows["cost_of_transport_max"]
+    assert mass["unit"] == "kg" and mass["limit"] == pytest.approx(2.3, rel=1e-12)
+    assert mass["value"] == pytest.approx(r["design"]["drive_mass_kg"], rel=1e-9)
+    assert mass["holds"] and abs(mass["value"] - 2.3) <= 1e-6 * 2.3  # the 2.3 kg drive binds (18 kg wants 2.5)
+    assert cot["limit"] == pytest.approx(5.0, rel=1e-12) and cot["holds"] and cot["value"] < 5.0
+    rel = screwprop.load(str(DESIGN).replace("maarco_design.yaml", "maarco_design_reliability.yaml"))
+    r, design = optimum(rel, ["snow"])
+    row = next(c for c in screwprop.constraints(rel, design, r["max_payload_kg"], substrates=["snow"])
+               if c["name"] == "reliability.snow")
+    check = r["reliability"]["snow"]
+    assert row["holds"] and row["limit"] == pytest.approx(1 / r["safety_factor"], rel=1e-12)
+    assert row["value"] == pytest.approx(check["quantile_utilization"] / r["safety_factor"], rel=1e-6)
+

@@ -34,9 +34,9 @@ struct ReliabilitySpec {
 PropertyDistributions distributions_for(const ReliabilitySpec& spec, const std::string& name);
 
 /// The kernel-smoothed upper quantile at `level` of the values y: the root q of
-///   (1/N) sum_i Phi((q - y'_i) / h) = level,   y'_i = m + (y_i - m) / sqrt(1 + b^2),   h = b s,
+///   (1/N) sum_i Phi((q - y'_i) / h) = level,   y'_i = m + (y_i - m) / sqrt(1 + b^2),   h = b s / sqrt(1 + b^2),
 /// m and s^2 the sample's mean and variance (s floored at 1e-9), b = N^(-1/3). The shrink of y'_i towards m
-/// keeps the smoothed distribution's variance equal to the sample's (a plain kernel estimate adds h^2 and
+/// and the bandwidth together keep the smoothed distribution's variance equal to the sample's (s^2/(1+b^2) + h^2 = s^2) (a plain kernel estimate adds h^2 and
 /// biases an upper quantile upwards). Smooth in the y_i; on AutoDiff types its derivatives are exact: the root
 /// is found in double, then two Newton steps in T give its first and second derivatives (each Newton step
 /// doubles the number of correct Taylor orders).
