@@ -268,7 +268,50 @@ def paper_shell_mass():
     return f"{mass:.2f} kg against the paper's fixed {d['drive.mass']:g} kg"
 
 
+def reliability_optima():
+    """docs/optimize.md "Reliability-based design": the 95 % optima of problems/maarco_design_reliability.yaml
+    beside maarco_design's SF 1.2 optima (results/optimize/), and what the reliable design changed."""
+    reliable = read_json("optimize", "maarco_design_reliability", "optimize.json")["results"]
+    sf = {r["substrate"]: r for r in read_json("optimize", "maarco_design", "optimize.json")["results"]}
+    rows, moves = [], []
+    for r in reliable:
+        name, d = r["substrate"], r["design"]
+        x = r["reliability"][name]
+        base = sf[name]
+        rows.append(f"| {name} | {r['max_payload_kg']:.2f} ({base['max_payload_kg']:.2f}) | {1e3 * d['ballast_diameter_m']:.1f} | "
+                    f"{1e3 * d['blade_height_m']:.2f} | {d['pitch_angle_deg']:.2f} | {x['nominal_utilization']:.3f} | "
+                    f"{x['sample_reliability']:.3f} ± {x['sample_standard_error']:.3f} | "
+                    f"{x['fresh_reliability']:.4f} ± {x['fresh_standard_error']:.4f} | {'yes' if x['within_sampling_error'] else 'NO'} |")
+        cost = base["max_payload_kg"] - r["max_payload_kg"]
+        moves.append(f"{name.replace('_', ' ')}: φ {base['design']['pitch_angle_deg']:.1f}° → {d['pitch_angle_deg']:.1f}°, "
+                     f"{cost:.2f} kg ({100 * cost / base['max_payload_kg']:.1f} %) less payload")
+    head = ("| substrate | payload [kg] (SF 1.2 optimum) | D [mm] | h [mm] | φ [deg] | nominal U | fixed sample holds | "
+            "fresh Monte Carlo | within |\n|---|---|---|---|---|---|---|---|---|\n")
+    return head + "\n".join(rows) + "\n\nWhat the chance row changed against the SF 1.2 optimum: " + "; ".join(moves) + "."
+
+
+def reliability_seed_survey():
+    """The table `scripts/reliability_survey.py` printed into results/optimize/maarco_design_reliability/seed_survey.md."""
+    with open(os.path.join(ROOT, "results", "optimize", "maarco_design_reliability", "seed_survey.md"), encoding="utf-8") as f:
+        return "".join(line for line in f if line.startswith("|")).rstrip("\n")
+
+
+def sobol_ranges():
+    """docs/batch.md: the range over substrates of each property's first-order Sobol index of m* in the
+    reliability study of results/batch/results.csv (the uncertainty rows with Sobol columns)."""
+    import csv
+    with open(os.path.join(ROOT, "results", "batch", "results.csv"), newline="", encoding="utf-8") as f:
+        rows = [r for r in csv.DictReader(f) if r.get("sobol.cohesion.first_order")]
+    def span(prop):
+        v = [100 * float(r[f"sobol.{prop}.first_order"]) for r in rows]
+        lo, hi = round(min(v)), round(max(v))
+        return "nothing" if hi <= 0 else (f"{lo} %" if lo == hi else f"{lo}–{hi} %")
+    return (f"the cohesion (lognormal, cv 0.3) explains {span('cohesion')} of Var(m*) alone, μ1 (uniform ±15 %) "
+            f"{span('mu_drive')}, φ_F (sd 2°) {span('friction_angle')}, ρ {span('density')} and μ2 {span('mu_substrate')}")
+
+
 FIGURES = {
+    "batch.sobol_ranges": sobol_ranges,
     "optimize.paper_shell_mass": paper_shell_mass,
     "replay.snow_growth_per_50s": lambda: f"{math.exp(50 * yaw_mode('snow')['lambda']):.0f}",
     "replay.snow_knife_edge": lambda: f"{yaw_mode('snow')['a']:.2f} m on snow",
@@ -289,6 +332,8 @@ FIGURES = {
 }
 BLOCKS = [("docs/model.md", "docs_numbers: what binds", what_binds),
           ("docs/optimize.md", "docs_numbers: tier optima", tier_optima),
+          ("docs/optimize.md", "docs_numbers: reliability optima", reliability_optima),
+          ("docs/optimize.md", "docs_numbers: reliability seed survey", reliability_seed_survey),
           ("docs/replay.md", "docs_numbers: yaw modes", yaw_table)]
 DOCS = ["README.md", "docs/model.md", "docs/optimize.md", "docs/traction.md", "docs/replay.md", "docs/batch.md"]
 

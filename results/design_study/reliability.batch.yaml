@@ -24,9 +24,9 @@ studies:
     kind: uncertainty
     problems: [../../problems/snow_designer.yaml]
     parameters:
-      drive.ballast_diameter: [0.1350311185966726 m]
-      drive.blade_height: [0.024984440701665472 m]
-      drive.pitch_angle: [7.067983526465914 deg]
+      drive.ballast_diameter: [0.13503832352775708 m]
+      drive.blade_height: [0.024980838236121676 m]
+      drive.pitch_angle: [7.0665910243388295 deg]
     uncertainty:
       samples: 4000
       seed: 2026
