@@ -153,10 +153,12 @@ Eigen::VectorXd payload_parameter_derivatives(const DesignProblem& problem, cons
   const int na = static_cast<int>(s.rows.size()), nb = static_cast<int>(s.bound_vars.size());
   if (active) {
     active->clear();
-    for (int a = 0; a < na; ++a) active->push_back({problem.constraint_name(s.rows[a]), s.lambda[a]});
+    using Kind = ActiveConstraint::Kind;
+    for (int a = 0; a < na; ++a)
+      active->push_back({problem.constraint_name(s.rows[a]), s.lambda[a], s.row_side[a] == 0 ? Kind::equality : Kind::inequality});
     for (int b = 0; b < nb; ++b)
       active->push_back({problem.variable_name(s.bound_vars[b]) + (s.bound_sign[b] > 0 ? " (upper bound)" : " (lower bound)"),
-                         s.lambda[na + b]});
+                         s.lambda[na + b], Kind::bound});
   }
   // Envelope theorem: d f*/dp = lambda' dg_A/dp, and m* = -payload_scale f*.
   const Eigen::MatrixXd dg = problem.constraint_parameter_jacobian(z);

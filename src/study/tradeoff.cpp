@@ -108,18 +108,11 @@ SolverKind tradeoff_solver(const TradeoffRequest& req, const OptimizeSection& se
 }
 
 std::string binding_constraint(const DesignResult& r) {
-  // The equalities (eq 50-51, the tier's Bekker and Janosi balances: ConstraintRow::equality()) are active at
-  // every point, and bounds are reported as such: what sets the payload are the active inequality limits.
-  // An active row is an equality when its verification row is one: value against a target, lower == upper
-  // (verify_design writes every equality so, and every inequality with an infinite side), whatever its name.
-  auto equality = [&](const std::string& name) {
-    return std::any_of(r.verification.begin(), r.verification.end(),
-                       [&](const VerifiedRow& v) { return v.name == name && v.lower == v.upper; });
-  };
+  // The equalities (eq 50-51, the tier's Bekker and Janosi balances) are active at every point, and bounds are
+  // reported as such: what sets the payload are the active inequality limits (the kind the active set gave).
   std::string out;
   for (const auto& a : r.active)
-    if (!equality(a.name) && !a.name.ends_with("(lower bound)") && !a.name.ends_with("(upper bound)"))
-      out += (out.empty() ? "" : "+") + a.name;
+    if (a.kind == ActiveConstraint::Kind::inequality) out += (out.empty() ? "" : "+") + a.name;
   return out.empty() ? "bounds" : out;
 }
 

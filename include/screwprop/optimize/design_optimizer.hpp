@@ -11,8 +11,12 @@
 namespace screwprop {
 
 struct ActiveConstraint {
+  /// What the entry is: an equality (eq 50-51, the tier's balances: active at every point), an inequality
+  /// limit at its bound, or a variable at one of its bounds (the name then ends "(lower bound)"/"(upper bound)").
+  enum class Kind { equality, inequality, bound };
   std::string name;
   double multiplier;  ///< KKT multiplier of the scaled constraint (>= 0 for an active upper bound)
+  Kind kind = Kind::inequality;
 };
 
 struct Sensitivity {
