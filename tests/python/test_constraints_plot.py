@@ -85,3 +85,23 @@ def test_an_infeasible_panel_has_no_colour_bar(tmp_path):
     path.write_text(json.dumps(screwprop.optimize(p, substrates=["snow"])))
     plot_optimum.main([str(path), DESIGN, "--out", str(tmp_path / "infeasible.png")])
     assert (tmp_path / "infeasible.png").stat().st_size > 10_000
+
+
+def test_an_optimum_at_the_corner_of_the_bounds_is_drawn_inside_the_axes():
+    # paper_maarco's optima sit at the upper bounds of D and h (issue 14: the star was clipped into the corner):
+    # the axes reach past the bounds, so the star lies strictly inside them, with room for its marker.
+    problem = str(SOURCE / "problems" / "paper_maarco.yaml")
+    p = screwprop.load(problem)
+    o = screwprop.optimize(p, substrates=["dry_sand"])
+    r = o["results"][0]
+    with open(problem) as f:
+        spec = plot_optimum.yaml.safe_load(f)["optimize"]
+    fig, ax = plot_optimum.plt.subplots()
+    plot_optimum.panel(ax, fig, p, spec, r, o["safety_factor"], 1)
+    d = r["design"]
+    x, y = d["ballast_diameter_m"] * 1e3, d["blade_height_m"] * 1e3
+    assert any(n.endswith("(upper bound)") for n in (a["name"] for a in r["active_constraints"]))  # at a corner
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    assert x0 + 0.02 * (x1 - x0) < x < x1 - 0.02 * (x1 - x0), (x, x0, x1)
+    assert y0 + 0.02 * (y1 - y0) < y < y1 - 0.02 * (y1 - y0), (y, y0, y1)
+    plot_optimum.plt.close(fig)
