@@ -11,6 +11,7 @@ usage: /usr/bin/python3 scripts/benchmark_report.py --run [--repetitions 3] [--b
 Stored: results/benchmarks/NAME.json (`build/release/bin/NAME_benchmark --benchmark_format=json
 --benchmark_repetitions=R --benchmark_report_aggregates_only=true`, the single-thread programs pinned to one
 core with taskset), results/benchmarks/peers.json (benchmarks/peers/compare.py --json) and
+results/benchmarks/batch_vs_sweep.json (benchmarks/batch_vs_sweep.py --json: the batch target on whole processes),
 results/benchmarks/machine.json (lscpu's model, cores, memory, the compiler, the load average before and after
 the run, the date and the git revision). The solver survey's table is rendered from
 results/solver_survey/survey.json (scripts/solver_survey.py makes it).
@@ -130,6 +131,9 @@ def run_all(build, repetitions, only):
         subprocess.run([sys.executable, os.path.join(ROOT, "benchmarks", "peers", "compare.py"), "--build", build,
                         "--repeat", str(repetitions), "--json", os.path.join(STORE, "peers.json")], check=True,
                        env=dict(os.environ, PYTHONPATH=os.path.join(build, "python"), PYTHONDONTWRITEBYTECODE="1"))
+    if not only or "batch_vs_sweep" in only:
+        subprocess.run([sys.executable, os.path.join(ROOT, "benchmarks", "batch_vs_sweep.py"), "--build", build,
+                        "--pairs", str(7 * repetitions), "--json", os.path.join(STORE, "batch_vs_sweep.json")], check=True)
     with open(os.path.join(STORE, "machine.json"), "w") as f:
         json.dump(machine(build, load_before), f, indent=1)
 
@@ -220,6 +224,13 @@ def batch_speed():
         notes.append(f"In process a payload case costs {batch['per_case'] / sweep['per_case']:.1f}x a point of the "
                      "sweep over the same designs (the journal record, the table rows and the bookkeeping; the target "
                      "of 2x is on whole processes, which share the start-up).")
+    if os.path.exists(os.path.join(STORE, "batch_vs_sweep.json")):
+        w = load("batch_vs_sweep")
+        notes.append(f"On whole processes (benchmarks/batch_vs_sweep.py, {w['date']}, load average "
+                     f"{w['load_average'][0]:.1f}): the 10^4-case payload batch takes {w['median_batch_cpu_s'] * 1e3:.0f} ms "
+                     f"of CPU and `screwprop sweep` over the same designs, CSV written, {w['median_sweep_cpu_s'] * 1e3:.0f} ms; "
+                     f"batch/sweep {w['median_ratio_cpu']:.2f}x, the median of {len(w['pairs'])} pairs run in turn "
+                     f"({w['min_ratio_cpu']:.2f}-{w['max_ratio_cpu']:.2f}; target 2x: {verdict(w['median_ratio_cpu'] <= 2)}).")
     big = named(data, "BM_Payload100000/")
     if big:
         notes.append(f"The 10^5-case batch's process peaks at {big['peak_rss_mb']:.0f} MB, all benchmarks before it "
@@ -323,7 +334,7 @@ def main():
     ap = arguments(__doc__, ("run", "write", "check"))
     ap.add_argument("--build", default=os.path.join(ROOT, "build", "release"))
     ap.add_argument("--repetitions", type=int, default=3)
-    ap.add_argument("--only", nargs="+", choices=[name for name, _ in PROGRAMS] + ["peers"],
+    ap.add_argument("--only", nargs="+", choices=[name for name, _ in PROGRAMS] + ["peers", "batch_vs_sweep"],
                     help="with --run: run only these (the others' stored JSON stays)")
     args = ap.parse_args()
     if args.run:

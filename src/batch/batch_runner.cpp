@@ -92,9 +92,11 @@ bool numeric_key(const std::string& k) { return find_problem_key(k) && k != "dri
 
 // Problems parsed once per distinct content: keyed by the hashes of the files the case reads (the problem
 // file and its substrate files) and the overrides that are not numeric keys (options such as
-// optimize.hessian), which go through the parser. Shared by the worker threads.
+// optimize.hessian), which go through the parser. Shared by the worker threads. A case without such
+// overrides takes the parse that addressed it (Manifest::problems), whose text its id's hashes are of.
 class ProblemCache {
  public:
+  explicit ProblemCache(const ParsedProblems& parsed = {}) : parsed_(parsed) {}
   static std::string key(const BatchCase& c) {
     std::string k = c.file();
     if (c.input_files())
@@ -112,7 +114,10 @@ class ProblemCache {
     std::vector<std::string> other;
     for (std::size_t j = 0; j < c.set_count(); ++j)
       if (!numeric_key(c.key(j))) (other.emplace_back(c.key(j)) += "=") += c.value(j);
-    auto p = std::make_shared<const Problem>(load_problem(c.file(), other));  // a ConfigError is the case's error
+    const auto parsed = other.empty() ? parsed_.find(c.file()) : parsed_.end();
+    auto p = parsed != parsed_.end() && parsed_text_is_hashed(*parsed->second, c)
+                 ? parsed->second
+                 : std::make_shared<const Problem>(load_problem(c.file(), other));  // a ConfigError is the case's error
     std::lock_guard<std::mutex> g(m_);
     return cache_.try_emplace(k, std::move(p)).first->second;
   }
@@ -126,6 +131,18 @@ class ProblemCache {
   }
 
  private:
+  // Whether the case's input hashes are those of the text `p` parsed (always, but for a file that changed
+  // between two reads of the preparation).
+  static bool parsed_text_is_hashed(const Problem& p, const BatchCase& c) {
+    if (!c.input_files() || p.source_fnv1a.size() != p.sources.size()) return false;
+    for (const auto& [f, h] : *c.input_files()) {
+      const auto at = std::find(p.sources.begin(), p.sources.end(), f);
+      if (at == p.sources.end() || fmt::format("{:016x}", p.source_fnv1a[static_cast<std::size_t>(at - p.sources.begin())]) != h) return false;
+    }
+    return true;
+  }
+
+  const ParsedProblems& parsed_;
   std::mutex m_;
   std::map<std::string, std::shared_ptr<const Problem>> cache_;
 };
@@ -314,10 +331,27 @@ std::vector<fs::path> journal_files(const fs::path& out) {
 
 // Every record of a folder's journals, validated; a record given twice (a compaction killed between its
 // rename and its deletes) counts once.
-struct JournalScan {
-  std::vector<std::pair<CaseRecord, std::string>> records;  ///< with the line, kept verbatim on compaction
-  std::vector<std::string> problems;                          ///< "<file>:<line> (<why>)"
+struct ScannedRecord {
+  CaseRecord record;
+  std::string line;                           ///< kept verbatim on compaction and merge
+  std::shared_ptr<const std::string> inputs;  ///< the inputs line it takes its files from (null: its own)
 };
+struct JournalScan {
+  std::vector<ScannedRecord> records;
+  std::vector<std::string> problems;  ///< "<file>:<line> (<why>)"
+};
+
+// A record appended to a journal being rewritten (a compaction, a merge), after its inputs line unless that
+// is the last one written; `last` tracks it.
+void append_scanned(std::string& out, const ScannedRecord& r, const std::string*& last) {
+  if (r.inputs && r.inputs.get() != last) {
+    out += *r.inputs;
+    out += '\n';
+    last = r.inputs.get();
+  }
+  out += r.line;
+  out += '\n';
+}
 JournalScan scan_journals(const fs::path& out) {
   JournalScan scan;
   std::set<std::string> seen;
@@ -329,14 +363,21 @@ JournalScan scan_journals(const fs::path& out) {
       scan.problems.push_back(fmt::format("{} ({})", f.filename().string(), e.what()));
       continue;
     }
+    std::optional<InputFiles> inputs;  // of the last inputs line: the files of the records after it
+    std::shared_ptr<const std::string> inputs_text;
     for (std::size_t k = 0; k < jl.lines.size(); ++k) {
-      CaseRecordCheck check = read_case_record(jl.lines[k]);
+      CaseRecordCheck check = read_case_record(jl.lines[k], inputs ? &*inputs : nullptr);
+      if (check.inputs) {
+        inputs = std::move(check.inputs);
+        inputs_text = std::make_shared<const std::string>(std::move(jl.lines[k]));
+        continue;
+      }
       if (!check.record) {
         scan.problems.push_back(fmt::format("{}:{} ({})", f.filename().string(), k + 1, check.problem));
         continue;
       }
       if (!seen.insert(check.record->description.id()).second) continue;
-      scan.records.emplace_back(std::move(*check.record), std::move(jl.lines[k]));
+      scan.records.push_back({std::move(*check.record), std::move(jl.lines[k]), check.own_inputs ? nullptr : inputs_text});
     }
     if (jl.torn) scan.problems.push_back(fmt::format("{}:{} (torn last record: the write a kill cut short)", f.filename().string(), jl.lines.size() + 1));
   }
@@ -503,13 +544,14 @@ std::vector<Outcome> resume_journal(const fs::path& out, const std::vector<const
   std::set<std::string> done_ids;
   std::map<std::string, int> reasons;
   std::string compacted;
-  for (auto& [rec, line] : scan.records) {
+  const std::string* last_inputs = nullptr;
+  for (ScannedRecord& r : scan.records) {
+    CaseRecord& rec = r.record;
     const std::string& id = rec.description.id();
     const auto it = by_id.find(id);
     if (it != by_id.end() && rec.outcome.index == it->second->index) {
       done_ids.insert(id);
-      compacted += line;
-      compacted += '\n';
+      append_scanned(compacted, r, last_inputs);
       done.push_back(std::move(rec.outcome));
       continue;
     }
@@ -591,11 +633,6 @@ std::string unit_suffix(const KeySpec& spec) {
   return "";
 }
 
-void put_number(std::string& out, double x) {
-  if (std::isfinite(x)) fmt::format_to(std::back_inserter(out), "{}", x);
-  else if (!std::isnan(x)) out += x > 0 ? "inf" : "-inf";
-}
-
 // results.csv: index, id, study, kind, file, substrate, solver, status, one column per parameter key (numeric
 // keys in SI with the unit in the name, angles in degrees; option keys as text), one per output (flattened,
 // docs/batch.md#output), error. Columns are ordered by first appearance in index order, so the table is the
@@ -607,6 +644,11 @@ struct TextHash {
 };
 template <class V>
 using TextMap = std::unordered_map<std::string, V, TextHash, std::equal_to<>>;
+
+// Whether two rows are cases of one group (so share study, kind, file, substrates, solver and keys); a
+// journal record knows no group.
+bool same_group(const BatchCase& a, const BatchCase& b) { return a.group == b.group; }
+bool same_group(const CaseDescription&, const CaseDescription&) { return false; }
 
 template <class Case>
 std::string id_text(const Case& c) {
@@ -653,10 +695,14 @@ void write_tables_from(const fs::path& dir, std::vector<std::pair<const Case*, c
   }
   results += ",error\n";
   std::string timings = "index,id,seconds\n";
-  // Streamed through temporaries and renamed into place: memory of a megabyte, not of the table.
+  // Streamed through temporaries and renamed into place: memory of a quarter megabyte, not of the table;
+  // each piece is handed to write(2) as it is (the writers copy none of this size).
+  constexpr std::size_t kSpill = std::size_t{1} << 18;
+  results.reserve(kSpill + (std::size_t{1} << 16));
+  timings.reserve(kSpill / 2);
   std::optional<AtomicFileWriter> results_file, timings_file;
   auto spill = [&](bool last) {
-    if (!last && results.size() < (1u << 20)) return;
+    if (!last && results.size() < kSpill) return;
     results_file->append(results);
     timings_file->append(timings);
     results.clear();
@@ -670,27 +716,30 @@ void write_tables_from(const fs::path& dir, std::vector<std::pair<const Case*, c
   // The descriptive cells of a row repeat along a study: formatted once per run of equal ones; so do the
   // columns of its keys.
   const Case* last = nullptr;
-  std::string describe;
+  std::string describe, seconds_cell;
+  double last_seconds = 0;
   std::vector<std::size_t> columns_of_keys;
   for (const auto& [c, o] : rows) {
-    if (!last || c->study() != last->study() || c->file() != last->file() || c->substrates() != last->substrates() ||
-        c->solver() != last->solver() || c->kind() != last->kind()) {
+    const bool group_as_last = last && same_group(*c, *last);  // then the same description and keys
+    if (!last || (!group_as_last && (c->study() != last->study() || c->file() != last->file() || c->substrates() != last->substrates() ||
+                                     c->solver() != last->solver() || c->kind() != last->kind()))) {
       describe = fmt::format("{},{},{},{},{},", csv_field(c->study()), study_kind_name(c->kind()), csv_field(c->file()),
                              csv_field(c->substrate_label()), c->solver_name());
-      last = c;
     }
-    fmt::format_to(std::back_inserter(results), "{},", c->index);
+    put_index(results, c->index);
+    results += ',';
     put_id(results, *c);
     results += ',';
     results += describe;
     results += csv_field(o->status);
     std::fill(values.begin(), values.end(), std::nullopt);
-    bool same_keys = columns_of_keys.size() == c->set_count();
-    for (std::size_t j = 0; same_keys && j < c->set_count(); ++j) same_keys = inputs[columns_of_keys[j]].key == c->key(j);
+    bool same_keys = group_as_last || columns_of_keys.size() == c->set_count();  // columns_of_keys: of `last`
+    for (std::size_t j = 0; same_keys && !group_as_last && j < c->set_count(); ++j) same_keys = inputs[columns_of_keys[j]].key == c->key(j);
     if (!same_keys) {
       columns_of_keys.clear();
       for (std::size_t j = 0; j < c->set_count(); ++j) columns_of_keys.push_back(input_at.find(c->key(j))->second);
     }
+    last = c;
     for (std::size_t j = 0; j < c->set_count(); ++j) values[columns_of_keys[j]] = c->value(j);
     for (std::size_t k = 0; k < inputs.size(); ++k) {
       results += ',';
@@ -725,9 +774,16 @@ void write_tables_from(const fs::path& dir, std::vector<std::pair<const Case*, c
     results += ',';
     results += csv_field(o->error);
     results += '\n';
-    fmt::format_to(std::back_inserter(timings), "{},", c->index);
+    put_index(timings, c->index);
+    timings += ',';
     put_id(timings, *c);
-    fmt::format_to(std::back_inserter(timings), ",{:.6f}\n", o->seconds);
+    if (o->seconds != last_seconds || seconds_cell.empty()) {  // the cases of a chunk share theirs
+      last_seconds = o->seconds;
+      seconds_cell = ",";
+      put_fixed6(seconds_cell, o->seconds);
+      seconds_cell += '\n';
+    }
+    timings += seconds_cell;
     spill(false);
   }
   spill(true);
@@ -824,11 +880,11 @@ std::vector<Unit> plan_units(const std::vector<const BatchCase*>& todo) {
   return units;
 }
 
-std::string payload_outputs(const PayloadResult& r) {
-  std::string out = "{\"max_payload_kg\":";
+void put_payload_outputs(std::string& out, const PayloadResult& r) {
+  out = "{\"max_payload_kg\":";
   if (r.status == PayloadStatus::ok && std::isfinite(r.max_payload)) put_number(out, r.max_payload);
   else out += "null";
-  return out + "}";
+  out += '}';
 }
 
 // What the workers of a batch share: in the process's memory for threads, in a shared mapping for the worker
@@ -857,13 +913,19 @@ class Runner {
     JournalWriter journal;
     auto record = [&](const std::string& lines) {
       try {
-        if (!journal.is_open()) journal = JournalWriter((out_ / "journal" / (name + ".jsonl")).string());
+        if (!journal.is_open()) {
+          // The journal's first write: its inputs line and the first records, in one write(2).
+          journal = JournalWriter((out_ / "journal" / (name + ".jsonl")).string());
+          journal.append(inputs_line(run_inputs()) + lines);
+          return;
+        }
         journal.append(lines);
       } catch (const std::exception& e) {
         throw BatchOutputError(e.what());
       }
     };
     auto cache = std::shared_ptr<ProblemCache>(&cache_, [](ProblemCache*) {});
+    std::string lines;  // a chunk's records, the buffer kept from chunk to chunk
     try {
       for (;;) {
         if (batch_stop_flag().load() || sh_.halt.load()) break;
@@ -871,7 +933,7 @@ class Runner {
         if (k >= units_.size()) break;
         const Unit& u = units_[k];
         if (u.chunk) {
-          run_chunk(u, record, outcomes);
+          run_chunk(u, record, outcomes, lines);
         } else if (!run_single(u.begin, cache, record, outcomes)) {
           break;
         }
@@ -885,6 +947,19 @@ class Runner {
   }
 
  private:
+  // The input files of every case this run may take, with their hashes: a journal's inputs line.
+  InputFiles run_inputs() const {
+    InputFiles files;
+    const CaseGroup* last = nullptr;
+    for (const BatchCase* c : todo_) {
+      if (c->group == last) continue;
+      last = c->group;
+      if (const auto& list = c->input_files())
+        for (const auto& [f, h] : *list) files.emplace(f, h);
+    }
+    return files;
+  }
+
   void count(const Outcome& o, std::vector<Outcome>* outcomes, std::size_t pos, Outcome&& moved) {
     const bool bad = o.status == "error";
     (bad ? sh_.failed : sh_.ok)++;
@@ -913,7 +988,7 @@ class Runner {
   // design outside the model's domain) runs alone through the parser's path, for the same message as
   // `screwprop payload`.
   template <class Record>
-  void run_chunk(const Unit& u, Record& record, std::vector<Outcome>* outcomes) {
+  void run_chunk(const Unit& u, Record& record, std::vector<Outcome>* outcomes, std::string& lines) {
     const auto t0 = std::chrono::steady_clock::now();
     const std::size_t n = u.end - u.begin;
     const BatchCase& c0 = *todo_[u.begin];
@@ -933,17 +1008,18 @@ class Runner {
       for (std::size_t j = 0; j < c0.set_count(); ++j)
         if (numeric_key(c0.key(j))) keys.push_back(*batch_key(c0.key(j))), at.push_back(j);
       std::vector<std::vector<double>> values(keys.size(), std::vector<double>(n));
-      std::vector<std::unordered_map<std::string_view, double>> parsed(keys.size());  // a grid repeats its values
+      // By the value's number in the study's table: a grid repeats its values, each is parsed once.
+      std::vector<std::unordered_map<std::uint32_t, double>> parsed(keys.size());
       for (std::size_t i = 0; i < n; ++i) {
         const BatchCase& c = *todo_[u.begin + i];
         for (std::size_t k = 0; k < keys.size(); ++k) {
-          const std::string_view v = c.value(at[k]);  // in the manifest's arena: outlives the map
+          const std::uint32_t v = c.value_number(at[k]);
           if (const auto it = parsed[k].find(v); it != parsed[k].end()) {
             values[k][i] = it->second;
           } else {
             const std::string& name = c.key(at[k]);
             try {
-              values[k][i] = parsed[k][v] = parse_value(name, std::string(v), c0.file());
+              values[k][i] = parsed[k][v] = parse_value(name, std::string(c.value(at[k])), c0.file());
             } catch (const std::exception&) {
               alone[i] = true;
               values[k][i] = get_value(base->vehicle, name);
@@ -957,9 +1033,10 @@ class Runner {
       payload_batch(batch, 0, n, points.data());
     }
     const double each = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / static_cast<double>(n);
-    std::string lines;
-    lines.reserve(n * 640);
+    lines.clear();
+    lines.reserve(n * 400);
     RecordParts parts;
+    std::string outputs;
     std::atomic<bool> no_cancel{false};
     for (std::size_t i = 0; i < n; ++i) {
       const BatchCase& c = *todo_[u.begin + i];
@@ -985,7 +1062,8 @@ class Runner {
       o.status = std::string(status_name(r.status));
       o.seconds = each;
       if (r.status == PayloadStatus::ok && std::isfinite(r.max_payload)) o.cells.push_back({max_payload_column(), false, r.max_payload, {}});
-      append_case_record(lines, c, parts, o.status, payload_outputs(r), "", each);
+      put_payload_outputs(outputs, r);  // into a buffer kept across the chunk: no allocation a case
+      append_case_record(lines, c, parts, o.status, outputs, "", each);
       const Outcome& ref = o;
       count(ref, outcomes, u.begin + i, std::move(o));
     }
@@ -1207,7 +1285,7 @@ BatchSummary run_batch(const Manifest& m, const BatchOptions& o) {
   write_output(out / "provenance.json", provenance(m, o, s.selected).dump(2) + "\n", true);
 
   Shared shared;
-  ProblemCache cache;
+  ProblemCache cache(m.problems);
   std::vector<Outcome> ran;
   {
     Progress progress(static_cast<int>(threaded.size() + forked.size()), o.quiet);
@@ -1235,8 +1313,12 @@ BatchSummary run_batch(const Manifest& m, const BatchOptions& o) {
       for (const fs::path& f : journal_files(out)) {
         if (f.filename().string().rfind('p', 0) != 0) continue;
         try {
-          for (const auto& line : read_journal(f.string()).lines)
-            if (CaseRecordCheck check = read_case_record(line); check.record) outcomes.push_back(std::move(check.record->outcome));
+          std::optional<InputFiles> inputs;
+          for (const auto& line : read_journal(f.string()).lines) {
+            CaseRecordCheck check = read_case_record(line, inputs ? &*inputs : nullptr);
+            if (check.inputs) inputs = std::move(check.inputs);
+            else if (check.record) outcomes.push_back(std::move(check.record->outcome));
+          }
         } catch (const std::exception& e) {
           shared.fail(e.what());
         }
@@ -1284,7 +1366,7 @@ int write_tables(const std::string& dir) {
   const JournalScan scan = scan_journals(dir);
   if (!scan.problems.empty()) throw ConfigError(dir, "", 0, fmt::format("invalid journal records: {}", fmt::join(scan.problems, ", ")));
   std::vector<std::pair<const CaseDescription*, const Outcome*>> rows;
-  for (const auto& [rec, line] : scan.records) rows.emplace_back(&rec.description, &rec.outcome);
+  for (const ScannedRecord& r : scan.records) rows.emplace_back(&r.record.description, &r.record.outcome);
   write_tables_from(dir, rows);
   return static_cast<int>(rows.size());
 }
@@ -1344,10 +1426,10 @@ MergeResult merge_batches(const std::vector<std::string>& dirs, const std::strin
   std::string merged;
   std::vector<std::pair<const CaseDescription*, const Outcome*>> rows;
   for (std::size_t k = 0; k < dirs.size(); ++k) {
-    for (const auto& [rec, line] : scans[k].records) {
-      merged += line;
-      merged += '\n';
-      rows.emplace_back(&rec.description, &rec.outcome);
+    const std::string* last_inputs = nullptr;  // each shard's records after their own inputs lines
+    for (const ScannedRecord& r : scans[k].records) {
+      append_scanned(merged, r, last_inputs);
+      rows.emplace_back(&r.record.description, &r.record.outcome);
     }
     const fs::path d(dirs[k]);
     for (const char* sub : kCsvFolders)

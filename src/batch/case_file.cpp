@@ -1,5 +1,6 @@
 #include "case_file.hpp"
 
+#include <fmt/compile.h>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
@@ -132,12 +133,29 @@ std::string CaseDescription::label() const {
 std::string CaseDescription::substrate_label() const { return fmt::format("{}", fmt::join(substrate_names, "+")); }
 std::string CaseDescription::solver_name() const { return solver_value ? std::string(solver_info(*solver_value).name) : ""; }
 
+void put_number(std::string& out, double x) {
+  if (std::isfinite(x)) {
+    char buf[40];
+    out.append(buf, fmt::format_to(buf, FMT_COMPILE("{}"), x));
+  } else if (!std::isnan(x)) {
+    out += x > 0 ? "inf" : "-inf";
+  }
+}
+void put_index(std::string& out, long long i) {
+  const fmt::format_int f(i);
+  out.append(f.data(), f.size());
+}
+void put_fixed6(std::string& out, double x) {
+  char buf[400];  // a finite double in %.6f: at most 309 digits before the point
+  out.append(buf, fmt::format_to_n(buf, sizeof buf, FMT_COMPILE("{:.6f}"), x).out);
+}
+
 void put_id(std::string& out, const BatchCase& c) { c.append_id(out); }
 
 void append_case_record(std::string& out, const BatchCase& c, RecordParts& parts, std::string_view status, std::string_view outputs,
                         std::string_view error, double seconds) {
   if (parts.group != c.group) {
-    // What every record of the group repeats: study, kind, file, substrates, solver; then its input files.
+    // What every record of the group repeats: study, kind, file, substrates, solver.
     parts.group = c.group;
     std::string& mid = parts.middle;
     mid = "\",\"study\":";
@@ -146,67 +164,45 @@ void append_case_record(std::string& out, const BatchCase& c, RecordParts& parts
     put_string(mid, study_kind_name(c.kind()));
     mid += ",\"file\":";
     put_string(mid, c.file());
+    mid += ",\"substrates\":[";
     const auto& substrates = c.substrates();
-    mid += ",\"substrate\":\"";
-    for (std::size_t k = 0; k < substrates.size(); ++k) {
-      if (k) mid += '+';
-      put_raw(mid, substrates[k]);
-    }
-    mid += "\",\"substrates\":[";
     for (std::size_t k = 0; k < substrates.size(); ++k) {
       if (k) mid += ',';
       put_string(mid, substrates[k]);
     }
     mid += "],\"solver\":";
     put_string(mid, c.solver() ? solver_info(*c.solver()).name : std::string_view());
-    mid += ",\"parameters\":\"";
-    std::string& in = parts.inputs;
-    in = "],\"inputs\":{";
-    if (const auto& files = c.input_files())
-      for (std::size_t k = 0; k < files->size(); ++k) {
-        if (k) in += ',';
-        put_string(in, (*files)[k].first);
-        in += ':';
-        put_string(in, (*files)[k].second);
-      }
-    in += "},\"status\":";
+    mid += ",\"overrides\":[";
   }
-  out.reserve(out.size() + 384 + outputs.size() + error.size());
-  fmt::format_to(std::back_inserter(out), "{{\"index\":{},\"id\":\"", c.index);
+  out.reserve(out.size() + 256 + outputs.size() + error.size());
+  out += "{\"index\":";
+  put_index(out, c.index);
+  out += ",\"id\":\"";
   put_id(out, c);  // hex digits and dashes: nothing to escape
   out += parts.middle;
-  // The parameter set twice: as "k=v;k=v" and as a list of "k=v"; each pair escaped once.
-  std::size_t begins[16], ends[16];
-  const std::size_t n = c.set_count();
-  for (std::size_t k = 0; k < n; ++k) {
-    if (k) out += ';';
-    const std::size_t b = out.size();
+  for (std::size_t k = 0; k < c.set_count(); ++k) {
+    if (k) out += ',';
+    out += '"';
     put_raw(out, c.key(k));
     out += '=';
     put_raw(out, c.value(k));
-    if (k < 16) begins[k] = b, ends[k] = out.size();
-  }
-  out += "\",\"overrides\":[";
-  for (std::size_t k = 0; k < n; ++k) {
-    if (k) out += ',';
-    out += '"';
-    if (k < 16) {
-      out.append(out, begins[k], ends[k] - begins[k]);
-    } else {
-      put_raw(out, c.key(k));
-      out += '=';
-      put_raw(out, c.value(k));
-    }
     out += '"';
   }
-  out += parts.inputs;
+  out += "],\"status\":";
   put_string(out, status);
   out += ",\"outputs\":";
   out += outputs;
   out += ",\"error\":";
   if (error.empty()) out += "null";
   else put_string(out, error);
-  fmt::format_to(std::back_inserter(out), ",\"seconds\":{}}}\n", std::isfinite(seconds) && seconds >= 0 ? seconds : 0.0);
+  if (!(std::isfinite(seconds) && seconds >= 0)) seconds = 0;
+  if (seconds != parts.seconds) {
+    parts.seconds = seconds;
+    parts.seconds_text = ",\"seconds\":";
+    put_number(parts.seconds_text, seconds);
+    parts.seconds_text += "}\n";
+  }
+  out += parts.seconds_text;
 }
 
 std::string case_record_line(const BatchCase& c, std::string_view status, std::string_view outputs, std::string_view error,
@@ -217,16 +213,44 @@ std::string case_record_line(const BatchCase& c, std::string_view status, std::s
   return out;
 }
 
-CaseRecordCheck read_case_record(const std::string& line) {
+std::string inputs_line(const InputFiles& files) {
+  std::string out = "{\"inputs\":{";
+  bool first = true;
+  for (const auto& [file, hash] : files) {
+    if (!first) out += ',';
+    first = false;
+    put_string(out, file);
+    out += ':';
+    put_string(out, hash);
+  }
+  return out + "}}\n";
+}
+
+namespace {
+InputFiles read_inputs(const json& j) {
+  InputFiles files;
+  for (const auto& [file, hash] : member(j, "inputs", json::value_t::object).items()) {
+    if (!hash.is_string()) throw Invalid{fmt::format("input hash of {} is not a string", file)};
+    files[file] = hash.get<std::string>();
+  }
+  return files;
+}
+}  // namespace
+
+CaseRecordCheck read_case_record(const std::string& line, const InputFiles* inputs_before) {
   CaseRecordCheck out;
   json j;
   try {
     j = json::parse(line);
   } catch (const std::exception&) {
-    return {std::nullopt, "not JSON (truncated?)"};
+    return {std::nullopt, std::nullopt, false, "not JSON (truncated?)"};
   }
   try {
     if (!j.is_object()) throw Invalid{"not a JSON object"};
+    if (j.size() == 1 && j.contains("inputs")) {
+      out.inputs = read_inputs(j);
+      return out;
+    }
     CaseRecord rec;
     CaseDescription& c = rec.description;
     Outcome& o = rec.outcome;
@@ -250,7 +274,9 @@ CaseRecordCheck read_case_record(const std::string& line) {
       if (!s.is_string()) throw Invalid{"'substrates' holds a non-string"};
       c.substrate_names.push_back(s.get<std::string>());
     }
-    if (c.substrate_label() != text(j, "substrate")) throw Invalid{"'substrate' does not join 'substrates'"};
+    // "substrate" and "parameters" are of the earlier layout, which repeated what "substrates" and
+    // "overrides" say: checked where present.
+    if (j.contains("substrate") && c.substrate_label() != text(j, "substrate")) throw Invalid{"'substrate' does not join 'substrates'"};
     const std::string solver = text(j, "solver");
     if (!solver.empty()) {
       c.solver_value = parse_solver(solver);
@@ -263,7 +289,7 @@ CaseRecordCheck read_case_record(const std::string& line) {
       if (eq == std::string::npos || eq == 0) throw Invalid{fmt::format("override '{}' is not key=value", kv)};
       c.sets.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
     }
-    if (c.label() != text(j, "parameters")) throw Invalid{"'parameters' does not match 'overrides'"};
+    if (j.contains("parameters") && c.label() != text(j, "parameters")) throw Invalid{"'parameters' does not match 'overrides'"};
     o.status = text(j, "status");
     const json& outputs = member(j, "outputs", json::value_t::object);
     const auto err = j.find("error");
@@ -273,10 +299,11 @@ CaseRecordCheck read_case_record(const std::string& line) {
     if (o.status == "error" && o.error.empty()) throw Invalid{"status 'error' without an error"};
     o.seconds = member(j, "seconds", json::value_t::number_float).get<double>();
     if (!(o.seconds >= 0)) throw Invalid{"'seconds' is negative"};
-    for (const auto& [file, hash] : member(j, "inputs", json::value_t::object).items()) {
-      if (!hash.is_string()) throw Invalid{fmt::format("input hash of {} is not a string", file)};
-      rec.input_files[file] = hash.get<std::string>();
-    }
+    // The files it read: its own "inputs" (the earlier layout), or those of the inputs line before it.
+    out.own_inputs = j.contains("inputs");
+    if (out.own_inputs) rec.input_files = read_inputs(j);
+    else if (inputs_before) rec.input_files = *inputs_before;
+    else throw Invalid{"missing key 'inputs', and no inputs line before it"};
     flatten_outputs(outputs, o.cells);
     out.record = std::move(rec);
   } catch (const Invalid& e) {

@@ -64,24 +64,42 @@ struct CaseDescription {
   std::string solver_name() const;
 };
 
+/// Numbers of the journal and the tables, appended without fmt's runtime format parsing (a few of them a
+/// case): the characters of fmt's "{}" (shortest round trip; "inf"/"-inf", nothing for a NaN), of "{}" for
+/// an integer, and of "{:.6f}".
+void put_number(std::string& out, double x);
+void put_index(std::string& out, long long i);
+void put_fixed6(std::string& out, double x);
+
 /// Appends a case's id: built from its hashes, or the text of a record.
 void put_id(std::string& out, const BatchCase& c);
 inline void put_id(std::string& out, const CaseDescription& c) { out += c.id_text; }
+
+/// Input files and the fnv1a of their content, by path.
+using InputFiles = std::map<std::string, std::string>;
 
 /// A journal record read back.
 struct CaseRecord {
   CaseDescription description;
   Outcome outcome;
-  std::map<std::string, std::string> input_files;  ///< file -> fnv1a of its content when the case ran
+  InputFiles input_files;  ///< the files behind the case (or more), with their hashes when it ran
 };
 
 struct CaseRecordCheck {
-  std::optional<CaseRecord> record;  ///< empty when the line is not a valid record
-  std::string problem;               ///< why not: "not JSON", "missing key 'status'", ...
+  std::optional<CaseRecord> record;  ///< a case's record
+  std::optional<InputFiles> inputs;  ///< or an inputs line; both empty when the line is invalid
+  bool own_inputs = false;           ///< the record lists its files itself (the earlier layout)
+  std::string problem;               ///< why invalid: "not JSON", "missing key 'status'", ...
 };
 
-/// Reads and validates one journal line against the schema the runner writes. Never throws for bad content.
-CaseRecordCheck read_case_record(const std::string& line);
+/// The journal line {"inputs":{"<file>":"<fnv1a>",...}} ending in '\n': the input files of the records that
+/// follow it in its file, up to the next such line (docs/batch.md#the-journal). A journal starts with one.
+std::string inputs_line(const InputFiles& files);
+
+/// Reads and validates one journal line against the schema the runner writes: a record, or an inputs line.
+/// A record of the current layout takes its input files from `inputs_before` (the last inputs line before it
+/// in its file); one of the earlier layout carries its own. Never throws for bad content.
+CaseRecordCheck read_case_record(const std::string& line, const InputFiles* inputs_before = nullptr);
 
 /// The record of a finished case, one line ending in '\n'. `outputs` is a JSON object's text.
 std::string case_record_line(const BatchCase& c, std::string_view status, std::string_view outputs, std::string_view error,
@@ -90,7 +108,9 @@ std::string case_record_line(const BatchCase& c, std::string_view status, std::s
 /// The parts of a record that every case of a group repeats, formatted once per group.
 struct RecordParts {
   const CaseGroup* group = nullptr;
-  std::string middle, inputs;
+  std::string middle;
+  double seconds = -1;  ///< and the last "seconds" written, with its text (the cases of a chunk share it)
+  std::string seconds_text;
 };
 
 /// case_record_line, appended to `out`, with the group's parts taken from (or put into) `parts`.

@@ -47,15 +47,21 @@ struct FileInputs {
   std::map<std::string, std::string> substrate_files;  ///< substrate name -> its file
 };
 
-FileInputs file_inputs(const CaseGroup& g) {
+FileInputs file_inputs(const CaseGroup& g, ParsedProblems& problems, std::map<std::string, std::string>& hashes) {
   FileInputs in;
   if (g.kind == StudyKind::replay) {
     in.all = load_replay(g.file).sources;
     return in;
   }
-  const Problem p = load_problem(g.file);
+  auto it = problems.find(g.file);
+  if (it == problems.end()) it = problems.emplace(g.file, std::make_shared<const Problem>(load_problem(g.file))).first;
+  const Problem& p = *it->second;
   in.all = p.sources;
   for (std::size_t k = 0; k < p.substrates.size() && k + 1 < p.sources.size(); ++k) in.substrate_files[p.substrates[k].name] = p.sources[k + 1];
+  // The hashes of the text this parse read: a run that takes the parse (the batch's problem cache) then
+  // computes exactly the content its case ids name.
+  if (p.source_fnv1a.size() == p.sources.size())
+    for (std::size_t k = 0; k < p.sources.size(); ++k) hashes.try_emplace(p.sources[k], fmt::format("{:016x}", p.source_fnv1a[k]));
   return in;
 }
 }  // namespace
@@ -80,7 +86,7 @@ void address_cases(Manifest& m) {
     auto it = inputs.find(g.file);
     if (it == inputs.end()) {
       try {
-        it = inputs.emplace(g.file, file_inputs(g)).first;
+        it = inputs.emplace(g.file, file_inputs(g, m.problems, hashes)).first;
       } catch (const ConfigError& e) {
         throw ConfigError(m.path, "studies." + g.study, 0, e.what());
       }
@@ -153,7 +159,7 @@ std::string manifest_digest(const Manifest& m) {
 
 Manifest prepare_manifest(const std::string& path, const ManifestLimits& limits) {
   Manifest m = load_manifest(path, limits);
-  validate_manifest(m, limits);
+  validate_manifest(m, limits, &m.problems);
   address_cases(m);
   return m;
 }

@@ -110,7 +110,7 @@ void check_replay_size(const std::string& origin, const ReplayFile& rf) {
 }
 }  // namespace
 
-void validate_manifest(const Manifest& m, const ManifestLimits& limits) {
+void validate_manifest(const Manifest& m, const ManifestLimits& limits, ParsedProblems* parsed) {
   if (m.cases.size() > limits.max_cases)
     throw ConfigError(m.path, "studies", 0, fmt::format("expands to {} cases, more than the limit of {} (--max-cases)", m.cases.size(), limits.max_cases));
   std::map<std::string, std::size_t> per_study;
@@ -119,17 +119,18 @@ void validate_manifest(const Manifest& m, const ManifestLimits& limits) {
     if (!per_study.count(s))
       throw ConfigError(m.path, "studies." + s, 0, "expands to no case (an empty list of parameter values, substrates or files)");
 
-  std::map<std::string, Problem> problems;  // each problem file loaded once
+  ParsedProblems own;  // each problem file loaded once
+  ParsedProblems& problems = parsed ? *parsed : own;
   auto problem = [&](const BatchCase& c) -> const Problem& {
     auto it = problems.find(c.file());
     if (it == problems.end()) {
       try {
-        it = problems.emplace(c.file(), load_problem(c.file())).first;
+        it = problems.emplace(c.file(), std::make_shared<const Problem>(load_problem(c.file()))).first;
       } catch (const ConfigError& e) {
         throw ConfigError(m.path, "studies." + c.study(), 0, e.what());
       }
     }
-    return it->second;
+    return *it->second;
   };
   // Each distinct thing once: (study, key, value), (study, file), (study, file, substrate). A value of a
   // study is a value number of its parameter table, checked once whatever the number of its cases.

@@ -4,7 +4,9 @@
 #include <fmt/ranges.h>
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <random>
 #include <set>
@@ -52,10 +54,16 @@ void BatchCase::append_id(std::string& out) const {
   int n = 0;
   for (unsigned v = static_cast<unsigned>(index); v || n < 6; v /= 10) digits[n++] = static_cast<char>('0' + v % 10);
   while (n) *p++ = digits[--n];
-  constexpr char hex[] = "0123456789abcdef";
   for (const std::uint64_t h : {slot_hash, content_hash}) {
     *p++ = '-';
-    for (int shift = 60; shift >= 0; shift -= 4) *p++ = hex[(h >> shift) & 0xf];
+    // Two hex digits a byte, from the high byte down.
+    static constexpr auto kPairs = [] {
+      std::array<char, 512> t{};
+      constexpr char hex[] = "0123456789abcdef";
+      for (int b = 0; b < 256; ++b) t[2 * b] = hex[b >> 4], t[2 * b + 1] = hex[b & 15];
+      return t;
+    }();
+    for (int shift = 56; shift >= 0; shift -= 8, p += 2) std::memcpy(p, &kPairs[2 * ((h >> shift) & 0xff)], 2);
   }
   out.append(buf, static_cast<std::size_t>(p - buf));
 }

@@ -314,7 +314,7 @@ void check_domain(const Vehicle& v, const YAML::Node& root, const Origin& o) {
 
 // The substrates the problem lists; their files are appended to `sources`.
 std::vector<Substrate> read_substrates(const YAML::Node& root, const SubstrateOverrides& overrides,
-                                       std::vector<std::string>& sources,
+                                       std::vector<std::string>& sources, std::vector<std::uint64_t>& source_fnv1a,
                                        std::map<std::string, std::map<std::string, Distribution>>& distributions,
                                        const Origin& o) {
   const YAML::Node list = root["substrates"];
@@ -336,6 +336,7 @@ std::vector<Substrate> read_substrates(const YAML::Node& root, const SubstrateOv
     for (const auto& [who, text] : overrides)
       if (who == name) mine.push_back(text);
     auto loaded = load_substrate_file(sources.back(), mine);
+    source_fnv1a.push_back(loaded.fnv1a);
     distributions[loaded.substrate.name] = loaded.distributions;
     out.push_back(std::move(loaded.substrate));
   }
@@ -346,7 +347,7 @@ Problem read_problem(const std::string& path, const std::vector<std::string>& ov
   Problem p;
   p.path = path;
   p.sources.push_back(path);
-  YAML::Node root = load_yaml(path);
+  YAML::Node root = load_yaml(path, &p.source_fnv1a.emplace_back());
   Origin o{path, {}};
   if (!root.IsMap()) o.fail("", root, "a problem file is a map of sections (rover, drive, contact, ...)");
   const YAML::Node file_drive = YAML::Clone(child(root, "drive"));
@@ -362,7 +363,7 @@ Problem read_problem(const std::string& path, const std::vector<std::string>& ov
   check_mass_keys(p.vehicle.drive, present, root["drive"], o);
   resolve_pitch(p.vehicle, present, file_radius(file_drive, path), root["drive"], o);
   check_domain(p.vehicle, root, o);
-  p.substrates = read_substrates(root, substrate_overrides, p.sources, p.substrate_distributions, o);
+  p.substrates = read_substrates(root, substrate_overrides, p.sources, p.source_fnv1a, p.substrate_distributions, o);
   check_tier_inputs(p.vehicle, p.substrates, p.sources, root, o);
   p.document = std::make_shared<const ProblemDocument>(ProblemDocument{root});
   return p;
@@ -400,7 +401,8 @@ Substrate load_substrate(const std::string& path, const std::vector<std::string>
 
 SubstrateFile load_substrate_file(const std::string& path, const std::vector<std::string>& overrides) {
   return guard_yaml(path, [&] {
-    YAML::Node root = load_yaml(path);
+    std::uint64_t hash = 0;
+    YAML::Node root = load_yaml(path, &hash);
     Origin o{path, {}};
     const auto allowed = substrate_key_names();
     for (const auto& text : overrides) {
@@ -425,7 +427,9 @@ SubstrateFile load_substrate_file(const std::string& path, const std::vector<std
       }
       o.overridden.insert(key);
     }
-    return parse_substrate(root, o, allowed);
+    SubstrateFile file = parse_substrate(root, o, allowed);
+    file.fnv1a = hash;
+    return file;
   });
 }
 

@@ -15,6 +15,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "screwprop/config/manifest_file.hpp"
 #include "screwprop/config/quantity.hpp"
 #include "screwprop/model/units.hpp"
 
@@ -114,8 +115,9 @@ int count_documents(const std::string& text) {
 }
 }  // namespace
 
-YAML::Node load_yaml(const std::string& path) {
+YAML::Node load_yaml(const std::string& path, std::uint64_t* fnv1a_of_text) {
   const std::string text = read_file_text(path);
+  if (fnv1a_of_text) *fnv1a_of_text = fnv1a(text);
   YAML::Node root;
   try {
     const int documents = count_documents(text);

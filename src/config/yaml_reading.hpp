@@ -44,7 +44,8 @@ struct Origin {
 std::string read_file_text(const std::string& path);
 
 /// One YAML file: a regular readable file of one document without duplicate keys. Throws ConfigError.
-YAML::Node load_yaml(const std::string& path);
+/// `fnv1a`, when given, receives the hash of the text that was parsed (a batch's input hash of the file).
+YAML::Node load_yaml(const std::string& path, std::uint64_t* fnv1a = nullptr);
 
 /// "key=value" of a --set, split; `file` names the file it overrides.
 std::pair<std::string, std::string> split_override(const std::string& text, const std::string& file);

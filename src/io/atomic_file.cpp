@@ -25,7 +25,6 @@ AtomicFileWriter::AtomicFileWriter(const std::string& path) : path_(path), tmp_(
   if (target.has_parent_path()) fs::create_directories(target.parent_path());
   fd_ = ::mkstemp(tmp_.data());
   if (fd_ < 0) throw std::runtime_error("cannot create a temporary file beside " + path + ": " + std::strerror(errno));
-  buffer_.reserve(1 << 20);
 }
 
 AtomicFileWriter::~AtomicFileWriter() {
@@ -36,17 +35,14 @@ AtomicFileWriter::~AtomicFileWriter() {
 }
 
 void AtomicFileWriter::append(std::string_view text) {
-  constexpr std::size_t kBuffer = 1 << 20;
-  if (buffer_.size() + text.size() < kBuffer) {
-    buffer_ += text;
+  constexpr std::size_t kBuffer = 1 << 20, kDirect = 1 << 16;
+  if (text.size() >= kDirect) {
+    flush();
+    write_all(fd_, text, path_);  // large pieces go straight to the file, not through a copy
     return;
   }
-  flush();
-  if (text.size() >= kBuffer) {
-    write_all(fd_, text, path_);  // large pieces go straight to the file, not through a copy
-  } else {
-    buffer_ += text;
-  }
+  if (buffer_.size() + text.size() >= kBuffer) flush();
+  buffer_ += text;
 }
 
 void write_all(int fd, std::string_view data, const std::string& path) {

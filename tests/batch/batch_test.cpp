@@ -18,8 +18,10 @@
 #include <thread>
 #include <vector>
 
+#include <nlohmann/json.hpp>
 #include <random>
 
+#include "screwprop/batch/batch_runner.hpp"
 #include "screwprop/batch/manifest.hpp"
 #include "screwprop/config/design_json.hpp"
 #include "screwprop/config/problem_file.hpp"
@@ -138,13 +140,19 @@ TEST(Batch, SigkillLosesNothingAndResumeFinishesWithoutRedoing) {
   const auto after = case_files(dir);
   EXPECT_EQ(after.size(), 40u);
   for (const auto& [name, content] : before) EXPECT_EQ(after.at(name), content) << name << " was done twice";
-  // The journal after a resume: one record per case, nothing else.
-  std::size_t lines = 0;
+  // The journal after a resume: one record per case, each file starting with its inputs line, nothing else.
+  std::size_t records = 0;
   for (const auto& e : fs::directory_iterator(dir / "journal")) {
-    const std::string text = read(e.path());
-    lines += static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+    std::istringstream in(read(e.path()));
+    std::string line;
+    ASSERT_TRUE(std::getline(in, line)) << e.path();
+    EXPECT_EQ(line.rfind("{\"inputs\":{", 0), 0u) << e.path() << ": " << line;
+    while (std::getline(in, line)) {
+      EXPECT_EQ(line.rfind("{\"index\":", 0), 0u) << e.path() << ": " << line;
+      ++records;
+    }
   }
-  EXPECT_EQ(lines, 40u);
+  EXPECT_EQ(records, 40u);
   EXPECT_EQ(read(dir / "results.csv"), read(ref / "results.csv"));
   fs::remove_all(ref);
   fs::remove_all(dir);
@@ -343,6 +351,97 @@ TEST(Integrity, ResumeRefusesTheFolderOfAnotherManifest) {
   EXPECT_EQ(case_files(out).size(), 8u);
   EXPECT_EQ(run({"batch", m.string(), "--out", out.string(), "--resume", "--shard", "1/2", "--quiet"}, log), 2);
   EXPECT_NE(read(log).find("holds shard 1/1"), std::string::npos) << read(log);
+  fs::remove_all(dir);
+}
+
+// A journal starts with an inputs line, the files (and hashes) of the records after it; a compaction and a
+// merge carry it along, so that a later resume still says which file changed.
+TEST(Journal, InputsLinesSurviveCompactionAndMerge) {
+  const fs::path dir = scratch("inputs_lines");
+  const fs::path m = editable_batch(dir);
+  const fs::path log = dir / "log", merged = dir / "merged";
+  const std::string s1 = (dir / "s1").string(), s2 = (dir / "s2").string();
+  ASSERT_EQ(run({"batch", m.string(), "--out", s1, "--shard", "1/2", "--quiet"}), 0);
+  ASSERT_EQ(run({"batch", m.string(), "--out", s2, "--shard", "2/2", "--quiet"}), 0);
+  const std::string first = read(fs::path(s1) / "journal" / "t1.jsonl");
+  ASSERT_EQ(first.rfind("{\"inputs\":{", 0), 0u) << first;
+  EXPECT_NE(first.substr(0, first.find('\n')).find("snow.yaml\":\""), std::string::npos) << first;
+  // Records of this layout list no files, nor the parameter set and substrates a second time.
+  for (const auto& [id, line] : case_files(dir / "s1"))
+    for (const char* key : {"\"inputs\":", "\"parameters\":", "\"substrate\":"}) EXPECT_EQ(line.find(key), std::string::npos) << key << line;
+  // A resume compacts shard 1 into done.jsonl; a merge joins both.
+  ASSERT_EQ(run({"batch", m.string(), "--out", s1, "--shard", "1/2", "--resume", "--quiet"}, log), 0) << read(log);
+  EXPECT_NE(read(log).find("4 cases selected (4 already done), 0 run"), std::string::npos) << read(log);
+  EXPECT_EQ(read(fs::path(s1) / "journal" / "done.jsonl").rfind("{\"inputs\":{", 0), 0u);
+  ASSERT_EQ(run({"merge", s1, s2, "--out", merged.string()}, log), 0) << read(log);
+  ASSERT_EQ(run({"batch", m.string(), "--out", merged.string(), "--resume", "--quiet"}, log), 0) << read(log);
+  EXPECT_NE(read(log).find("8 cases selected (8 already done), 0 run"), std::string::npos) << read(log);
+  // The merged, compacted journal still knows the files: the change is named.
+  const fs::path snow = dir / "p" / "substrates" / "snow.yaml";
+  write(snow, replace(read(snow), "cohesion: 1.03 kPa", "cohesion: 2.5 kPa"));
+  ASSERT_EQ(run({"batch", m.string(), "--out", merged.string(), "--resume", "--quiet"}, log), 0) << read(log);
+  EXPECT_NE(read(log).find("2 finished cases redone because their inputs changed (snow.yaml changed: 2)"), std::string::npos) << read(log);
+  fs::remove_all(dir);
+}
+
+// A record of the current layout without an inputs line before it is invalid (its files are unknown).
+TEST(Journal, ARecordWithoutItsInputsLineIsRedone) {
+  const fs::path dir = scratch("no_inputs_line");
+  const fs::path m = editable_batch(dir);
+  const fs::path out = dir / "out", log = dir / "log";
+  ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--quiet"}), 0);
+  const fs::path t1 = out / "journal" / "t1.jsonl";
+  const std::string text = read(t1);
+  write(t1, text.substr(text.find('\n') + 1));
+  ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--resume", "--quiet"}, log), 0) << read(log);
+  EXPECT_NE(read(log).find("8 cases selected (0 already done), 8 run"), std::string::npos) << read(log);
+  EXPECT_NE(read(log).find("no inputs line before it"), std::string::npos) << read(log);
+  fs::remove_all(dir);
+}
+
+// Journals of the earlier layout (each record with its own "inputs", and "parameters" and "substrate" beside
+// "overrides" and "substrates") are read by resume and merge: nothing is redone, and a change is named.
+TEST(Journal, RecordsOfTheEarlierLayoutAreStillRead) {
+  const fs::path dir = scratch("earlier_layout");
+  const fs::path m = editable_batch(dir);
+  const fs::path out = dir / "out", log = dir / "log";
+  ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--quiet"}), 0);
+  const std::string ref = read(out / "results.csv");
+  const fs::path t1 = out / "journal" / "t1.jsonl";
+  std::istringstream in(read(t1));
+  std::string line, old;
+  ASSERT_TRUE(std::getline(in, line));
+  const nlohmann::ordered_json inputs = nlohmann::ordered_json::parse(line).at("inputs");
+  int records = 0;
+  while (std::getline(in, line)) {
+    nlohmann::ordered_json j = nlohmann::ordered_json::parse(line);  // "index" stays first
+    std::string substrate, parameters;
+    for (const auto& s : j.at("substrates")) substrate += (substrate.empty() ? "" : "+") + s.get<std::string>();
+    for (const auto& o : j.at("overrides")) parameters += (parameters.empty() ? "" : ";") + o.get<std::string>();
+    j["substrate"] = substrate;
+    j["parameters"] = parameters;
+    j["inputs"] = inputs;
+    old += j.dump() + "\n";
+    ++records;
+  }
+  ASSERT_EQ(records, 8);
+  write(t1, old);
+  const fs::path merged = dir / "merged";
+  ASSERT_EQ(run({"merge", out.string(), "--out", merged.string()}, log), 0) << read(log);
+  EXPECT_EQ(read(merged / "results.csv"), ref);
+  ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--resume", "--quiet"}, log), 0) << read(log);
+  EXPECT_NE(read(log).find("8 cases selected (8 already done), 0 run"), std::string::npos) << read(log);
+  EXPECT_EQ(read(out / "results.csv"), ref);
+  const fs::path snow = dir / "p" / "substrates" / "snow.yaml";
+  write(snow, replace(read(snow), "cohesion: 1.03 kPa", "cohesion: 2.5 kPa"));
+  ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--resume", "--quiet"}, log), 0) << read(log);
+  EXPECT_NE(read(log).find("2 finished cases redone because their inputs changed (snow.yaml changed: 2)"), std::string::npos) << read(log);
+  // A mismatch between the old layout's two forms of the parameter set is still caught.
+  const std::string zero = record_of(out, 0);  // not a snow case: still of the earlier layout
+  ASSERT_NE(zero.find("\"parameters\":\"drive.blade_height="), std::string::npos) << zero;
+  ASSERT_TRUE(edit_record(out, 0, replace(zero, "\"parameters\":\"drive.blade_height=", "\"parameters\":\"drive.blade_hight=")));
+  ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--resume", "--quiet"}, log), 0) << read(log);
+  EXPECT_NE(read(log).find("'parameters' does not match 'overrides'"), std::string::npos) << read(log);
   fs::remove_all(dir);
 }
 
@@ -687,6 +786,26 @@ print(r["substrate"], repr(r["drive.ballast_diameter_m"]), repr(r["drive.blade_h
   fs::remove_all(dir);
 }
 
+// A run computes what its case ids name: the problems as prepare_manifest parsed (and hashed) them, not the
+// files as they are by the time a case runs (each file is parsed once for the whole batch).
+TEST(Manifest, ARunComputesTheContentItsIdsHash) {
+  using namespace screwprop;
+  const fs::path dir = scratch("parsed_once");
+  const fs::path m = editable_batch(dir);
+  const fs::path ref = dir / "ref";
+  ASSERT_EQ(run({"batch", m.string(), "--out", ref.string(), "--quiet"}), 0);
+  const Manifest prepared = prepare_manifest(m.string());
+  const fs::path snow = dir / "p" / "substrates" / "snow.yaml";
+  write(snow, replace(read(snow), "cohesion: 1.03 kPa", "cohesion: 2.5 kPa"));  // edited after the ids were made
+  BatchOptions o;
+  o.quiet = true;
+  o.out = (dir / "out").string();
+  const BatchSummary s = run_batch(prepared, o);
+  EXPECT_EQ(s.ok, 8);
+  EXPECT_EQ(read(dir / "out" / "results.csv"), read(ref / "results.csv"));
+  fs::remove_all(dir);
+}
+
 // The cases a manifest expands to, and their ids, recomputed here from the recipe docs/batch.md gives
 // (expansion order; slot = fnv1a of "study|kind|file name|substrates|solver|all_terrain|k=v;k=v|x|y"; content =
 // fnv1a of "screwprop VERSION REVISION|kind|hash|hash...|substrates|solver|all_terrain|k=v;...|x|y"), so that
@@ -850,8 +969,8 @@ TEST(Manifest, NonNumericOptimizeKeysVaryAsLists) {
   ASSERT_EQ(run({"batch", m.string(), "--out", out.string(), "--quiet"}, log), 0) << read(log);
   std::map<std::string, std::string> by_value;  // the case's parameter set ("KEY=VALUE"): its record
   for (const auto& [id, line] : case_files(out)) {
-    const std::string set = field(line, "parameters");
-    by_value[set.substr(1, set.size() - 2)] = line;
+    const std::string set = field(line, "overrides");  // ["KEY=VALUE"]
+    by_value[set.substr(2, set.size() - 4)] = line;
     EXPECT_EQ(field(line, "status"), "\"converged\"") << line;
   }
   ASSERT_EQ(by_value.size(), 4u) << read(log);

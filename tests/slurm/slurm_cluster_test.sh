@@ -218,7 +218,7 @@ shards=$tmp/slow-shards
 total=$(($(wc -l <"$tmp/slow-reference/results.csv") - 1))
 array=$(submit --array=1-4 --output="$tmp/out/slow-%A_%a.out" scripts/slurm/screwprop-array.sbatch "$manifest" "$shards")
 deadline=$((SECONDS + 60))
-records() { cat "$1"/journal/*.jsonl 2>/dev/null | grep -c '^{' || true; }
+records() { cat "$1"/journal/*.jsonl 2>/dev/null | grep -c '^{"index":' || true; }
 until [ "$(job_state "${array}_2")" = RUNNING ] && [ "$(records "$shards/shard-2")" -gt 0 ]; do
   [ "$SECONDS" -lt "$deadline" ] || fail "array task 2 finished no case in 60 s"
   sleep 0.05

@@ -9,11 +9,13 @@ namespace screwprop {
 
 /// Checks the expanded manifest before any case runs: parameter keys and values, substrate names, study
 /// sizes, distributions, the work inside a case (multi-starts, replay samples). Throws ConfigError naming the
-/// manifest, the study and the key (manifest_validation.cpp).
-void validate_manifest(const Manifest& m, const ManifestLimits& limits = {});
+/// manifest, the study and the key (manifest_validation.cpp). The problem files it parses go into `parsed`
+/// when given (a file already there is not parsed again).
+void validate_manifest(const Manifest& m, const ManifestLimits& limits = {}, ParsedProblems* parsed = nullptr);
 
-/// Gives every case its content-addressed id and its list of input files with their hashes (case_inputs.cpp).
-/// Throws ConfigError when a file cannot be read.
+/// Gives every case its content-addressed id and its list of input files with their hashes (case_inputs.cpp):
+/// the hashes of the text m.problems parsed, the files it lacks parsed (and kept) here. Throws ConfigError
+/// when a file cannot be read.
 void address_cases(Manifest& m);
 
 /// load_manifest, validate_manifest and address_cases: what `screwprop batch` runs on.

@@ -118,14 +118,24 @@ struct BatchCase {
   std::size_t set_count() const { return group->parameters->keys.size(); }
   const std::string& key(std::size_t k) const { return group->parameters->keys[k]; }
   std::string_view value(std::size_t k) const { return group->parameters->text(row, k); }
+  /// The number of value(k) in the study's table: equal numbers, equal texts (a grid repeats its values).
+  std::uint32_t value_number(std::size_t k) const { return group->parameters->cells[row * set_count() + k]; }
   std::string label() const;            ///< "key=value;key=value"
   std::string substrate_label() const;  ///< the substrates joined with "+" (tables only; never parsed back)
   std::string solver_name() const;      ///< "" when the kind has no solver
   std::vector<std::string> overrides() const;  ///< the parameter set as "key=value" --set overrides
 };
 
+struct Problem;
+/// Problem files parsed without overrides, by path.
+using ParsedProblems = std::map<std::string, std::shared_ptr<const Problem>>;
+
 struct Manifest {
   std::string path, name;
+  /// Each problem file of the cases, as the batch layer parsed it while checking and addressing them: the
+  /// input hashes of the case ids are those of the text of this parse, so a run takes its problems from here
+  /// instead of parsing the files again.
+  ParsedProblems problems;
   std::vector<std::string> inputs;   ///< every file the cases read, for provenance
   std::vector<std::string> studies;  ///< study names, in manifest order (a study may expand to no case)
   std::vector<std::shared_ptr<CaseGroup>> groups;  ///< what the cases point at

@@ -29,6 +29,7 @@ struct Problem {
   std::vector<Substrate> substrates;  ///< every substrate the file lists, in order
   std::shared_ptr<const ProblemDocument> document;  ///< the document after --set overrides
   std::vector<std::string> sources;  ///< every file read: the problem file, then its substrate files
+  std::vector<std::uint64_t> source_fnv1a;  ///< the fnv1a of each source's text as parsed (same order)
   /// Per substrate name: the `distributions:` block of its file (cohesion, friction_angle, density), empty
   /// when the file has none. The uncertainty study uses them for keys its manifest leaves out.
   std::map<std::string, std::map<std::string, Distribution>> substrate_distributions;
@@ -44,6 +45,7 @@ Substrate load_substrate(const std::string& path, const std::vector<std::string>
 struct SubstrateFile {
   Substrate substrate;
   std::map<std::string, Distribution> distributions;
+  std::uint64_t fnv1a = 0;  ///< of the text parsed
 };
 SubstrateFile load_substrate_file(const std::string& path, const std::vector<std::string>& overrides = {});
 

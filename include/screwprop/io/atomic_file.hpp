@@ -21,7 +21,8 @@ class AtomicFileWriter {
   ~AtomicFileWriter();
   AtomicFileWriter(const AtomicFileWriter&) = delete;
   AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
-  /// Buffers `text`, writing when a buffer of about a megabyte is full (a piece that large goes straight out).
+  /// Buffers `text`, writing when a buffer of about a megabyte is full; a piece of 64 KiB or more goes straight
+  /// out (after what is buffered), without a copy.
   void append(std::string_view text);
   /// Writes what is buffered, fsyncs when `sync`, and renames the file into place.
   void commit(bool sync = true);
