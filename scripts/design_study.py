@@ -40,6 +40,7 @@ sys.path.append(os.path.join(ROOT, "build", "release", "python"))
 import screwprop  # noqa: E402
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import plot_optimum  # noqa: E402 (scripts/plot_optimum.py)
+import plot_tradeoff  # noqa: E402 (scripts/plot_tradeoff.py: drawn here, without a second matplotlib start-up)
 
 PROBLEM = "problems/snow_designer.yaml"
 BIN = os.path.join("build", "release", "bin", "screwprop")
@@ -236,7 +237,7 @@ def main():
             ("tradeoff_envelope", ENVELOPE_AXIS, "snow_designer: payload against the envelope D + 2h")):
         folder = os.path.join(out, name)
         run(BIN, "tradeoff", PROBLEM, "--vary", axis, "--out", fresh(folder))
-        run(sys.executable, "scripts/plot_tradeoff.py", folder, "--title", title)
+        plot_tradeoff.plot_dir(folder, title_text=title)
         fronts[name] = read_front(folder)
     t_axis, t_front, _ = fronts["tradeoff_torque"]
     m_at = {x: float(at(t_front, t_axis, x)["max_payload_kg"]) for x in (2.0, 2.5, 3.0, 4.0)}

@@ -1,14 +1,15 @@
 #!/usr/bin/env python3
 """Trade-off fronts from a `screwprop tradeoff --out DIR` folder: maximum payload against the varied key.
 
-usage: /usr/bin/python3 scripts/plot_tradeoff.py DIR [--out FILE.png] [--title TEXT]
+usage: /usr/bin/python3 scripts/plot_tradeoff.py DIR [DIR ...] [--out FILE.png] [--title TEXT]
 Reads DIR/tradeoff.csv (a `--vary` front) and writes DIR/tradeoff.png; reads DIR/pareto.csv (an
 `--objectives` Pareto front) and writes DIR/pareto.png; both when both are there (--out: one of them only).
 One line per front (substrate or all-terrain); each point's marker says which limits bind there (the active
 inequality limits, `binding`), so the place where the motor stops setting the payload and the soil or the
 envelope takes over is visible. On a Pareto front the points where epsilon binds are filled, those where it
 does not (the payload optimum's end) hollow, and dominated points are crossed out in grey. Points that did
-not converge are left out and counted in the title.
+not converge are left out and counted in the title. Several folders are drawn in one process (one start-up
+of matplotlib); --out and --title take one folder.
 """
 import argparse
 import csv
@@ -107,19 +108,14 @@ def plot_pareto(folder, out, title):
     print(f"plot_tradeoff: wrote {out}")
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("dir")
-    ap.add_argument("--out", default=None)
-    ap.add_argument("--title", default=None)
-    args = ap.parse_args()
-    path = os.path.join(args.dir, "tradeoff.csv")
-    pareto = os.path.exists(os.path.join(args.dir, "pareto.csv"))
+def plot_dir(folder, out_file=None, title_text=None):
+    path = os.path.join(folder, "tradeoff.csv")
+    pareto = os.path.exists(os.path.join(folder, "pareto.csv"))
     if not os.path.exists(path) and not pareto:
-        raise SystemExit(f"plot_tradeoff: {path}: no such file (run `screwprop tradeoff ... --out {args.dir}`)")
+        raise SystemExit(f"plot_tradeoff: {path}: no such file (run `screwprop tradeoff ... --out {folder}`)")
     if pareto:
-        plot_pareto(args.dir, args.out, args.title)
-        if not os.path.exists(path) or args.out:
+        plot_pareto(folder, out_file, title_text)
+        if not os.path.exists(path) or out_file:
             return
     axis, fronts, failed = read_fronts(path)
     bindings = sorted({b for pts in fronts.values() for _, _, b in pts})
@@ -134,18 +130,31 @@ def main():
     # A legend of what binds: one entry per set of active limits, in black.
     for b in bindings:
         ax.plot([], [], marker[b], color="k", mfc="white", ls="none", label=f"binds: {b}")
-    ax.set_xlabel(axis_label(args.dir, axis))
+    ax.set_xlabel(axis_label(folder, axis))
     ax.set_ylabel("maximum payload [kg]")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="best")
-    title = args.title or f"Trade-off front over {axis_label(args.dir, axis)}"
+    title = title_text or f"Trade-off front over {axis_label(folder, axis)}"
     if failed:
         title += f" ({failed} points did not converge)"
     ax.set_title(title, fontsize=10)
     fig.tight_layout()
-    out = args.out or os.path.join(args.dir, "tradeoff.png")
+    out = out_file or os.path.join(folder, "tradeoff.png")
     fig.savefig(out, dpi=120)
+    plt.close(fig)
     print(f"plot_tradeoff: wrote {out}")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("dir", nargs="+")
+    ap.add_argument("--out", default=None)
+    ap.add_argument("--title", default=None)
+    args = ap.parse_args()
+    if (args.out or args.title) and len(args.dir) > 1:
+        ap.error("--out and --title take one folder")
+    for folder in args.dir:
+        plot_dir(folder, args.out, args.title)
 
 
 if __name__ == "__main__":
