@@ -237,7 +237,7 @@ def main():
             ("tradeoff_envelope", ENVELOPE_AXIS, "snow_designer: payload against the envelope D + 2h")):
         folder = os.path.join(out, name)
         run(BIN, "tradeoff", PROBLEM, "--vary", axis, "--out", fresh(folder))
-        plot_tradeoff.plot_dir(folder, title_text=title)
+        plot_tradeoff.plot_dir(os.path.join(ROOT, folder), title_text=title)
         fronts[name] = read_front(folder)
     t_axis, t_front, _ = fronts["tradeoff_torque"]
     m_at = {x: float(at(t_front, t_axis, x)["max_payload_kg"]) for x in (2.0, 2.5, 3.0, 4.0)}

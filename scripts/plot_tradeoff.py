@@ -105,7 +105,8 @@ def plot_pareto(folder, out, title):
     fig.tight_layout()
     out = out or os.path.join(folder, "pareto.png")
     fig.savefig(out, dpi=120)
-    print(f"plot_tradeoff: wrote {out}")
+    plt.close(fig)
+    print(f"plot_tradeoff: wrote {os.path.relpath(out)}")
 
 
 def plot_dir(folder, out_file=None, title_text=None):
@@ -142,7 +143,7 @@ def plot_dir(folder, out_file=None, title_text=None):
     out = out_file or os.path.join(folder, "tradeoff.png")
     fig.savefig(out, dpi=120)
     plt.close(fig)
-    print(f"plot_tradeoff: wrote {out}")
+    print(f"plot_tradeoff: wrote {os.path.relpath(out)}")
 
 
 def main():

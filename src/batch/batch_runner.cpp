@@ -96,7 +96,7 @@ bool numeric_key(const std::string& k) { return find_problem_key(k) && k != "dri
 // overrides takes the parse that addressed it (Manifest::problems), whose text its id's hashes are of.
 class ProblemCache {
  public:
-  explicit ProblemCache(const ParsedProblems& parsed = {}) : parsed_(parsed) {}
+  explicit ProblemCache(const ParsedProblems& parsed) : parsed_(parsed) {}
   static std::string key(const BatchCase& c) {
     std::string k = c.file();
     if (c.input_files())
@@ -363,13 +363,16 @@ JournalScan scan_journals(const fs::path& out) {
       scan.problems.push_back(fmt::format("{} ({})", f.filename().string(), e.what()));
       continue;
     }
-    std::optional<InputFiles> inputs;  // of the last inputs line: the files of the records after it
+    std::shared_ptr<const InputFiles> inputs;  // of the last inputs line: the files of the records after it
     std::shared_ptr<const std::string> inputs_text;
     for (std::size_t k = 0; k < jl.lines.size(); ++k) {
-      CaseRecordCheck check = read_case_record(jl.lines[k], inputs ? &*inputs : nullptr);
-      if (check.inputs) {
+      CaseRecordCheck check = read_case_record(jl.lines[k], inputs);
+      if (check.inputs_line) {
+        // A valid one holds for the records after it; an invalid one leaves them without files (they run
+        // again), rather than under the line before it.
         inputs = std::move(check.inputs);
-        inputs_text = std::make_shared<const std::string>(std::move(jl.lines[k]));
+        inputs_text = inputs ? std::make_shared<const std::string>(std::move(jl.lines[k])) : nullptr;
+        if (!inputs) scan.problems.push_back(fmt::format("{}:{} (an inputs line: {})", f.filename().string(), k + 1, check.problem));
         continue;
       }
       if (!check.record) {
@@ -512,11 +515,14 @@ json provenance(const Manifest& m, const BatchOptions& o, int selected) {
               {"case_timeout_s", o.case_timeout}, {"max_cases", o.max_cases}}},
             {"cases_in_manifest", m.cases.size()},
             {"cases_selected", selected}};
-  std::set<std::string> files(m.inputs.begin(), m.inputs.end());
+  // The hashes the case ids carry (of the text the cases are computed from); a file no case lists is read.
+  std::map<std::string, std::string> files;
   for (const auto& g : m.groups)
     if (g->input_files && g->parameters->rows)
-      for (const auto& [f, h] : *g->input_files) files.insert(f);
-  for (const auto& f : files) prov["inputs"].push_back({{"file", f}, {"fnv1a", fmt::format("{:016x}", fnv1a(read_text(f)))}});
+      for (const auto& [f, h] : *g->input_files) files.emplace(f, h);
+  for (const auto& f : m.inputs)
+    if (!files.count(f)) files.emplace(f, fmt::format("{:016x}", fnv1a(read_text(f))));
+  for (const auto& [f, h] : files) prov["inputs"].push_back({{"file", f}, {"fnv1a", h}});
   return prov;
 }
 
@@ -524,11 +530,11 @@ json provenance(const Manifest& m, const BatchOptions& o, int selected) {
 std::string change_reason(const CaseRecord& old, const BatchCase& c) {
   std::vector<std::string> files;
   for (const auto& [f, h] : *c.input_files()) {
-    const auto it = old.input_files.find(f);
-    if (it == old.input_files.end() || it->second != h) files.push_back(fs::path(f).filename().string());
+    const auto it = old.input_files ? old.input_files->find(f) : InputFiles::const_iterator();
+    if (!old.input_files || it == old.input_files->end() || it->second != h) files.push_back(fs::path(f).filename().string());
   }
   if (!files.empty()) return fmt::format("{} changed", fmt::join(files, ", "));
-  if (old.input_files.empty()) return "written by an older screwprop";
+  if (!old.input_files || old.input_files->empty()) return "written by an older screwprop";
   return "settings changed (uncertainty block or screwprop version)";
 }
 
@@ -1313,10 +1319,10 @@ BatchSummary run_batch(const Manifest& m, const BatchOptions& o) {
       for (const fs::path& f : journal_files(out)) {
         if (f.filename().string().rfind('p', 0) != 0) continue;
         try {
-          std::optional<InputFiles> inputs;
+          std::shared_ptr<const InputFiles> inputs;
           for (const auto& line : read_journal(f.string()).lines) {
-            CaseRecordCheck check = read_case_record(line, inputs ? &*inputs : nullptr);
-            if (check.inputs) inputs = std::move(check.inputs);
+            CaseRecordCheck check = read_case_record(line, inputs);
+            if (check.inputs_line) inputs = std::move(check.inputs);
             else if (check.record) outcomes.push_back(std::move(check.record->outcome));
           }
         } catch (const std::exception& e) {

@@ -237,18 +237,19 @@ InputFiles read_inputs(const json& j) {
 }
 }  // namespace
 
-CaseRecordCheck read_case_record(const std::string& line, const InputFiles* inputs_before) {
+CaseRecordCheck read_case_record(const std::string& line, const std::shared_ptr<const InputFiles>& inputs_before) {
   CaseRecordCheck out;
   json j;
   try {
     j = json::parse(line);
   } catch (const std::exception&) {
-    return {std::nullopt, std::nullopt, false, "not JSON (truncated?)"};
+    return {std::nullopt, nullptr, false, false, "not JSON (truncated?)"};
   }
   try {
     if (!j.is_object()) throw Invalid{"not a JSON object"};
     if (j.size() == 1 && j.contains("inputs")) {
-      out.inputs = read_inputs(j);
+      out.inputs_line = true;
+      out.inputs = std::make_shared<const InputFiles>(read_inputs(j));
       return out;
     }
     CaseRecord rec;
@@ -301,8 +302,8 @@ CaseRecordCheck read_case_record(const std::string& line, const InputFiles* inpu
     if (!(o.seconds >= 0)) throw Invalid{"'seconds' is negative"};
     // The files it read: its own "inputs" (the earlier layout), or those of the inputs line before it.
     out.own_inputs = j.contains("inputs");
-    if (out.own_inputs) rec.input_files = read_inputs(j);
-    else if (inputs_before) rec.input_files = *inputs_before;
+    if (out.own_inputs) rec.input_files = std::make_shared<const InputFiles>(read_inputs(j));
+    else if (inputs_before) rec.input_files = inputs_before;
     else throw Invalid{"missing key 'inputs', and no inputs line before it"};
     flatten_outputs(outputs, o.cells);
     out.record = std::move(rec);

@@ -3,6 +3,7 @@
 // in memory for the tables: its status, error and outputs flattened into named cells.
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -82,13 +83,16 @@ using InputFiles = std::map<std::string, std::string>;
 struct CaseRecord {
   CaseDescription description;
   Outcome outcome;
-  InputFiles input_files;  ///< the files behind the case (or more), with their hashes when it ran
+  /// The files behind the case (or more), with their hashes when it ran: its inputs line's, shared by the
+  /// records after that line (null: none known).
+  std::shared_ptr<const InputFiles> input_files;
 };
 
 struct CaseRecordCheck {
   std::optional<CaseRecord> record;  ///< a case's record
-  std::optional<InputFiles> inputs;  ///< or an inputs line; both empty when the line is invalid
-  bool own_inputs = false;           ///< the record lists its files itself (the earlier layout)
+  std::shared_ptr<const InputFiles> inputs;  ///< or an inputs line; both empty when the line is invalid
+  bool inputs_line = false;                  ///< the line is (or was meant to be) an inputs line
+  bool own_inputs = false;                   ///< the record lists its files itself (the earlier layout)
   std::string problem;               ///< why invalid: "not JSON", "missing key 'status'", ...
 };
 
@@ -99,7 +103,7 @@ std::string inputs_line(const InputFiles& files);
 /// Reads and validates one journal line against the schema the runner writes: a record, or an inputs line.
 /// A record of the current layout takes its input files from `inputs_before` (the last inputs line before it
 /// in its file); one of the earlier layout carries its own. Never throws for bad content.
-CaseRecordCheck read_case_record(const std::string& line, const InputFiles* inputs_before = nullptr);
+CaseRecordCheck read_case_record(const std::string& line, const std::shared_ptr<const InputFiles>& inputs_before = nullptr);
 
 /// The record of a finished case, one line ending in '\n'. `outputs` is a JSON object's text.
 std::string case_record_line(const BatchCase& c, std::string_view status, std::string_view outputs, std::string_view error,

@@ -384,6 +384,43 @@ TEST(Journal, InputsLinesSurviveCompactionAndMerge) {
   fs::remove_all(dir);
 }
 
+// Shards whose cases read different files: the merged journal keeps each shard's records after that shard's
+// own inputs line (a merge that wrote one line for all, or put a record under the other's, fails here).
+TEST(Journal, AMergeKeepsEachShardsRecordsUnderItsOwnInputsLine) {
+  const fs::path dir = scratch("inputs_per_shard");
+  const fs::path m = editable_batch(dir);
+  // Two cases, substrate first: index 0 reads snow.yaml (shard 1/2), index 1 dry_sand.yaml (shard 2/2).
+  write(m, "name: editable\nstudies:\n  - name: grid\n    kind: payload\n    problems: [p/paper_maarco.yaml]\n"
+           "    substrates: [snow, dry_sand]\n    parameters: {drive.blade_height: [9 mm]}\n");
+  const std::string s1 = (dir / "s1").string(), s2 = (dir / "s2").string();
+  const fs::path merged = dir / "merged", log = dir / "log";
+  ASSERT_EQ(run({"batch", m.string(), "--out", s1, "--shard", "1/2", "--quiet"}), 0);
+  ASSERT_EQ(run({"batch", m.string(), "--out", s2, "--shard", "2/2", "--quiet"}), 0);
+  ASSERT_EQ(run({"merge", s1, s2, "--out", merged.string()}, log), 0) << read(log);
+  std::istringstream in(read(merged / "journal" / "done.jsonl"));
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 4u) << read(merged / "journal" / "done.jsonl");
+  EXPECT_EQ(lines[0].rfind("{\"inputs\":", 0), 0u);
+  EXPECT_NE(lines[0].find("snow.yaml"), std::string::npos) << lines[0];
+  EXPECT_EQ(lines[0].find("dry_sand.yaml"), std::string::npos) << lines[0];
+  EXPECT_EQ(lines[1].rfind("{\"index\":0,", 0), 0u) << lines[1];
+  EXPECT_EQ(lines[2].rfind("{\"inputs\":", 0), 0u);
+  EXPECT_NE(lines[2].find("dry_sand.yaml"), std::string::npos) << lines[2];
+  EXPECT_EQ(lines[2].find("snow.yaml"), std::string::npos) << lines[2];
+  EXPECT_EQ(lines[3].rfind("{\"index\":1,", 0), 0u) << lines[3];
+  // An inputs line that does not parse leaves the records after it without files: they run again, and are
+  // not taken as of the line before it.
+  std::string text = lines[0] + "\n" + lines[1] + "\n";
+  text += replace(lines[2], "dry_sand.yaml\":\"", "dry_sand.yaml\":7,\"x\":\"") + "\n" + lines[3] + "\n";
+  write(merged / "journal" / "done.jsonl", text);
+  ASSERT_EQ(run({"batch", m.string(), "--out", merged.string(), "--resume", "--quiet"}, log), 0) << read(log);
+  EXPECT_NE(read(log).find("2 cases selected (1 already done), 1 run"), std::string::npos) << read(log);
+  EXPECT_NE(read(log).find("done.jsonl:3 (an inputs line: input hash of"), std::string::npos) << read(log);
+  EXPECT_NE(read(log).find("done.jsonl:4 (missing key 'inputs', and no inputs line before it)"), std::string::npos) << read(log);
+  fs::remove_all(dir);
+}
+
 // A record of the current layout without an inputs line before it is invalid (its files are unknown).
 TEST(Journal, ARecordWithoutItsInputsLineIsRedone) {
   const fs::path dir = scratch("no_inputs_line");
@@ -803,6 +840,13 @@ TEST(Manifest, ARunComputesTheContentItsIdsHash) {
   const BatchSummary s = run_batch(prepared, o);
   EXPECT_EQ(s.ok, 8);
   EXPECT_EQ(read(dir / "out" / "results.csv"), read(ref / "results.csv"));
+  // And provenance.json gives the hash of that content, not of the file as it is now.
+  EXPECT_EQ(nlohmann::json::parse(read(dir / "out" / "provenance.json")).at("inputs"),
+            nlohmann::json::parse(read(ref / "provenance.json")).at("inputs"));
+  // The control: the edited file does change the snow cases' results.
+  const fs::path edited = dir / "edited";
+  ASSERT_EQ(run({"batch", m.string(), "--out", edited.string(), "--quiet"}), 0);
+  EXPECT_NE(read(edited / "results.csv"), read(ref / "results.csv"));
   fs::remove_all(dir);
 }
 
