@@ -228,7 +228,7 @@ def main():
     rows = screwprop.constraints(p, design, r["max_payload_kg"], substrates="snow")
     m_star, sf = r["max_payload_kg"], opt["safety_factor"]
     torque = next(c for c in rows if c["name"] == "motor_torque_max")
-    active = [a["name"] for a in r["active_constraints"] if not a["name"].startswith(("eq50_", "eq51_"))]
+    active = [a["name"] for a in r["active_constraints"] if a["kind"] != "equality"]
 
     # 2. The trade-off fronts.
     fronts = {}
@@ -253,7 +253,7 @@ def main():
     write_reliability_problem(rproblem)
     rr = optimum(rproblem, os.path.join(out, "optimize_reliability"), "the reliability-based optimum")["results"][0]
     rd, rcheck = rr["design"], rr["reliability"]["snow"]
-    r_active = [a["name"] for a in rr["active_constraints"] if not a["name"].startswith(("eq50_", "eq51_"))]
+    r_active = [a["name"] for a in rr["active_constraints"] if a["kind"] != "equality"]
     # The band the fresh check is judged in: the fixed sample's and the fresh sample's binomial errors.
     r_band = 3 * math.hypot(rcheck["sample_standard_error"], rcheck["fresh_standard_error"])
 

@@ -74,9 +74,8 @@ def short(name):
 
 
 def active_names(r):
-    """The active set of a result without the eq 50-51 / tier balances (equalities, always active)."""
-    skip = ("eq50_", "eq51_", "bekker_balance", "janosi_thrust")
-    return [a["name"] for a in r["active_constraints"] if not a["name"].startswith(skip)]
+    """The active set of a result without its equalities (eq 50-51, the tier's balances: always active)."""
+    return [a["name"] for a in r["active_constraints"] if a["kind"] != "equality"]
 
 
 def panel(ax, fig, problem, spec, r, sf, threads):

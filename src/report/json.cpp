@@ -129,7 +129,12 @@ nlohmann::json to_json(const DesignResult& r, const std::string& label) {
                                        {"nominal_utilization", finite_or_null(x.nominal_utilization)}};
   }
   j["active_constraints"] = nlohmann::json::array();
-  for (const auto& a : r.active) j["active_constraints"].push_back({{"name", a.name}, {"multiplier", a.multiplier}});
+  for (const auto& a : r.active) {
+    const char* kind = a.kind == ActiveConstraint::Kind::equality ? "equality"
+                       : a.kind == ActiveConstraint::Kind::bound  ? "bound"
+                                                                   : "inequality";
+    j["active_constraints"].push_back({{"name", a.name}, {"multiplier", a.multiplier}, {"kind", kind}});
+  }
   j["sensitivities"] = nlohmann::json::array();
   for (const auto& s : r.sensitivities)
     j["sensitivities"].push_back({{"parameter", s.parameter}, {"unit", s.unit}, {"value", s.value},

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
+#include <map>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -180,6 +181,17 @@ TEST(Cli, OptimizeJsonAndExitCodes) {
   EXPECT_EQ(res["status"], "converged");
   EXPECT_TRUE(res["design"].contains("ballast_diameter_m"));
   EXPECT_TRUE(res["design"].contains("pitch_angle_deg"));
+  // Each active entry says what it is: the balances eq 50-51 are equalities, a variable at a bound a bound.
+  std::map<std::string, int> kinds;
+  for (const auto& a : res["active_constraints"]) {
+    const std::string name = a["name"], kind = a["kind"];
+    ++kinds[kind];
+    const bool balance = name.rfind("eq50_", 0) == 0 || name.rfind("eq51_", 0) == 0;
+    const bool bound = name.size() > 6 && name.compare(name.size() - 6, 6, "bound)") == 0;
+    EXPECT_EQ(kind, balance ? "equality" : bound ? "bound" : "inequality") << name;
+  }
+  EXPECT_EQ(kinds["equality"], 2) << res["active_constraints"].dump();
+  EXPECT_GE(kinds["inequality"], 1) << res["active_constraints"].dump();
   // Unknown solver: exit 2 naming the flag and the choices.
   const CmdResult bad = run("optimize " + kPaper + " --solver simplex");
   EXPECT_EQ(bad.code, 2);

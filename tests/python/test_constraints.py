@@ -9,7 +9,7 @@ import screwprop
 from conftest import DESIGN, TIER
 
 ACTIVE_TOL = 1e-6  # relative; the optimiser's active set takes rows within 1e-6 of their bound (scaled)
-SKIP = ("eq50_", "eq51_", "bekker_balance", "janosi_thrust")
+SKIP = ("eq50_", "eq51_", "bekker_balance", "janosi_thrust")  # the equalities' names
 VARIABLES = {"drive.ballast_diameter": ("ballast_diameter_m", 1.0), "drive.blade_height": ("blade_height_m", 1.0),
              "drive.pitch_angle": ("pitch_angle_deg", math.pi / 180)}
 
@@ -27,7 +27,11 @@ def check_against_optimum(p, substrates, all_terrain=False):
     r, design = optimum(p, substrates, all_terrain)
     rows = screwprop.constraints(p, design, r["max_payload_kg"], substrates=substrates)
     names = [c["name"] for c in rows]
-    active = {a["name"] for a in r["active_constraints"] if not a["name"].startswith(SKIP) and "bound" not in a["name"]}
+    # The kind the optimiser gives each entry, against what the names say (an independent reading).
+    for a in r["active_constraints"]:
+        named = "equality" if a["name"].startswith(SKIP) else "bound" if a["name"].endswith("bound)") else "inequality"
+        assert a["kind"] == named, a
+    active = {a["name"] for a in r["active_constraints"] if a["kind"] == "inequality"}
     assert active <= set(names), (active, names)
     for c in rows:
         gap = (c["limit"] - c["value"]) / abs(c["limit"])
