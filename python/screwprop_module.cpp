@@ -512,8 +512,7 @@ py::object optimize(const PyProblem& p, const std::optional<std::string>& solver
     }
   }
   auto out = envelope("optimize", pr, pr.vehicle, p.overrides);
-  out["all_terrain"] = all_terrain;
-  out["safety_factor"] = section.spec.safety_factor;
+  put_optimize_setup(out, section.spec, all_terrain);
   for (const auto& [label, r] : results) out["results"].push_back(to_json(r, label));
   return to_python(out);
 }

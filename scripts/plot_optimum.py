@@ -78,10 +78,20 @@ def active_names(r):
     return [a["name"] for a in r["active_constraints"] if a["kind"] != "equality"]
 
 
-def panel(ax, fig, problem, spec, r, sf, threads):
-    """Draws result `r` on `ax`; returns whether it drew a colour bar (only when some payload is feasible)."""
-    var = spec["variables"]
-    (dl, dh), (hl, hh) = [[quantity_mm(v) for v in var[k]] for k in (X, Y)]
+def bounds_of(result, problem_path):
+    """The decision variables of an optimisation, {key: (lower, upper)} in SI: as the optimiser took them (the
+    result's `variables`), or, for a result of an older screwprop, from the problem file (lengths only)."""
+    if "variables" in result:
+        return {v["key"]: (v["lower"], v["upper"]) for v in result["variables"]}
+    with open(problem_path) as f:
+        return {k: tuple(quantity_mm(b) * 1e-3 for b in v) if k in (X, Y) else None
+                for k, v in yaml.safe_load(f)["optimize"]["variables"].items()}
+
+
+def panel(ax, fig, problem, var, r, sf, threads):
+    """Draws result `r` on `ax`; returns whether it drew a colour bar (only when some payload is feasible).
+    `var`: the decision variables' bounds, {key: (lower, upper)} in SI."""
+    (dl, dh), (hl, hh) = [[1e3 * b for b in var[k]] for k in (X, Y)]
     d = r["design"]
     design = {k: d[f] * s for k, (f, s) in DESIGN_FIELDS.items() if k in var}
     m_star = r["max_payload_kg"]
@@ -175,8 +185,7 @@ def plot(result_path, problem_path, out=None, threads=0):
     RESULT.png); returns the path."""
     with open(result_path) as f:
         result = json.load(f)
-    with open(problem_path) as f:
-        spec = yaml.safe_load(f)["optimize"]
+    var = bounds_of(result, problem_path)
     problem = screwprop.load(problem_path, result.get("overrides") or None)
     res = result["results"]
     cols = min(2, len(res))
@@ -184,7 +193,7 @@ def plot(result_path, problem_path, out=None, threads=0):
     fig, axes = plt.subplots(rows, cols, figsize=(6.6 * cols, 7.4 * rows), squeeze=False)
     sf = result["safety_factor"]
     for ax, r in zip(axes.flat, res):
-        panel(ax, fig, problem, spec, r, sf, threads)
+        panel(ax, fig, problem, var, r, sf, threads)
     for ax in list(axes.flat)[len(res):]:
         ax.axis("off")
     which = "optima" if len(res) > 1 else "optimum"

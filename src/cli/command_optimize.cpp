@@ -52,8 +52,7 @@ int run_optimize(const CommonArgs& args, const OptimizeArgs& opt) {
     }
   }
   auto out = envelope("optimize", p, p.vehicle, args.sets);
-  out["all_terrain"] = opt.all_terrain;
-  out["safety_factor"] = section.spec.safety_factor;
+  put_optimize_setup(out, section.spec, opt.all_terrain);
   bool all_converged = true;
   for (const auto& [label, r] : results) {
     out["results"].push_back(to_json(r, label));

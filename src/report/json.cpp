@@ -142,6 +142,14 @@ nlohmann::json to_json(const DesignResult& r, const std::string& label) {
   return j;
 }
 
+void put_optimize_setup(nlohmann::json& out, const OptimizeSpec& spec, bool all_terrain) {
+  out["all_terrain"] = all_terrain;
+  out["safety_factor"] = spec.safety_factor;
+  // The bounds after any --set: what a plot of the design plane needs without reading the problem file again.
+  out["variables"] = nlohmann::json::array();
+  for (const auto& v : spec.variables) out["variables"].push_back({{"key", v.key}, {"lower", v.lower}, {"upper", v.upper}});
+}
+
 nlohmann::json to_json(const PayloadResult& r) {
   nlohmann::json j{{"status", std::string(status_name(r.status))},
                    {"max_payload_kg", r.status == PayloadStatus::ok ? nlohmann::json(r.max_payload) : nlohmann::json(nullptr)},

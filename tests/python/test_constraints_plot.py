@@ -69,8 +69,7 @@ def test_an_infeasible_panel_has_no_colour_bar(tmp_path):
     o = screwprop.optimize(p, substrates=["snow"])
     r = o["results"][0]
     assert r["status"] == "infeasible" and r["max_payload_kg"] is None
-    with open(DESIGN) as f:
-        spec = plot_optimum.yaml.safe_load(f)["optimize"]
+    spec = plot_optimum.bounds_of(o, DESIGN)
     fig, ax = plot_optimum.plt.subplots()
     assert not plot_optimum.panel(ax, fig, p, spec, r, o["safety_factor"], 1)
     assert len(fig.axes) == 1  # no colour bar axes
@@ -94,8 +93,7 @@ def test_an_optimum_at_the_corner_of_the_bounds_is_drawn_inside_the_axes():
     p = screwprop.load(problem)
     o = screwprop.optimize(p, substrates=["dry_sand"])
     r = o["results"][0]
-    with open(problem) as f:
-        spec = plot_optimum.yaml.safe_load(f)["optimize"]
+    spec = plot_optimum.bounds_of(o, problem)
     fig, ax = plot_optimum.plt.subplots()
     plot_optimum.panel(ax, fig, p, spec, r, o["safety_factor"], 1)
     d = r["design"]
@@ -105,3 +103,24 @@ def test_an_optimum_at_the_corner_of_the_bounds_is_drawn_inside_the_axes():
     assert x0 + 0.02 * (x1 - x0) < x < x1 - 0.02 * (x1 - x0), (x, x0, x1)
     assert y0 + 0.02 * (y1 - y0) < y < y1 - 0.02 * (y1 - y0), (y, y0, y1)
     plot_optimum.plt.close(fig)
+
+
+def test_the_plot_takes_the_bounds_the_optimiser_took(tmp_path):
+    # Bounds in centimetres: the result JSON gives them in SI, so the plot needs no YAML parsing of its own
+    # (it once parsed only "mm" and " m").
+    import shutil
+    shutil.copytree(SOURCE / "problems" / "substrates", tmp_path / "substrates")
+    text = (SOURCE / "problems" / "maarco_design.yaml").read_text()
+    assert "drive.ballast_diameter: [40 mm, 250 mm]" in text
+    problem = tmp_path / "design_cm.yaml"
+    problem.write_text(text.replace("drive.ballast_diameter: [40 mm, 250 mm]", "drive.ballast_diameter: [4 cm, 25 cm]"))
+    o = screwprop.optimize(screwprop.load(str(problem)), substrates=["snow"])
+    bounds = {v["key"]: (v["lower"], v["upper"]) for v in o["variables"]}
+    assert bounds["drive.ballast_diameter"] == pytest.approx((0.04, 0.25), rel=1e-12)
+    assert bounds["drive.blade_height"] == pytest.approx((0.005, 0.04), rel=1e-12)
+    assert bounds["drive.pitch_angle"] == pytest.approx((math.radians(6), math.radians(20)), rel=1e-12)
+    result = tmp_path / "optimize.json"
+    result.write_text(json.dumps(o))
+    out = tmp_path / "snow.png"
+    plot_optimum.main([str(result), str(problem), "--out", str(out)])
+    assert out.stat().st_size > 10_000

@@ -17,6 +17,9 @@ nlohmann::json to_json(const CheckResult& r);
 nlohmann::json to_json(const PayloadResult& r);
 /// One optimisation result, `label` its substrate or "all_terrain".
 nlohmann::json to_json(const DesignResult& r, const std::string& label);
+/// What an optimisation's JSON says of its set-up beside its results: `all_terrain`, `safety_factor` and
+/// `variables` (each decision variable's key with its bounds as the optimiser took them, SI).
+void put_optimize_setup(nlohmann::json& out, const OptimizeSpec& spec, bool all_terrain);
 /// One substrate's drawbar-pull curve (`traction --json`, traction.json); `csv` the file written, "" when none.
 nlohmann::json to_json(const TractionCurve& c, const std::string& substrate, const std::string& csv = "");
 /// What `replay --json` prints and writes: the replay file's facts and the verification.
