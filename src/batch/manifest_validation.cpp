@@ -40,6 +40,8 @@ std::optional<std::string> option_choices(const std::string& key, const std::str
 // A key of the optimize: section (`screwprop keys`): its values are read with the problem, by the section's
 // own reader (validate_manifest), not here.
 bool is_optimize_key(const std::string& key) {
+  // optimize.variables.KEY: one decision variable's bounds (its KEY and the pair: the section's reader).
+  if (key.rfind("optimize.variables.", 0) == 0 && key.size() > 19) return true;
   const auto& keys = optimize_section_keys();
   return std::any_of(keys.begin(), keys.end(), [&](const SectionKeyDoc& d) { return d.key == key; });
 }

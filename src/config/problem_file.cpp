@@ -131,7 +131,20 @@ SubstrateOverrides apply_overrides(YAML::Node root, const std::vector<std::strin
       substrate_overrides.emplace_back("", text);
       continue;
     }
-    // optimize.KEY, and optimize.reliability.KEY (the one nested block with scalar keys).
+    // optimize.KEY, optimize.reliability.KEY (the nested block with scalar keys) and optimize.variables.KEY
+    // (one decision variable's bounds; KEY is a dotted design key, so it is one leaf).
+    constexpr std::string_view kVariables = "optimize.variables.";
+    if (key.rfind(kVariables, 0) == 0 && key.size() > kVariables.size()) {
+      YAML::Node section = root["optimize"];
+      if (section && !section.IsMap())
+        throw ConfigError(o.file, "optimize", o.line("optimize", section), fmt::format("is not a map of keys, so --set {} cannot go into it", key));
+      YAML::Node variables = section ? YAML::Node(section["variables"]) : YAML::Node();
+      if (variables && !variables.IsMap() && !variables.IsNull())
+        throw ConfigError(o.file, "optimize.variables", o.line("optimize.variables", variables),
+                          fmt::format("is not a map of keys, so --set {} cannot go into it", key));
+      root["optimize"]["variables"][key.substr(kVariables.size())] = override_value(value);  // checked by the optimize-section reader
+      continue;
+    }
     const std::size_t leaf = key.rfind("optimize.reliability.", 0) == 0 ? 21 : 9;
     const bool optimize_key = key.rfind("optimize.", 0) == 0 && key.find('.', leaf) == std::string::npos;
     const bool known = std::find(names.begin(), names.end(), key) != names.end();

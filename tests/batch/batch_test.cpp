@@ -1037,6 +1037,21 @@ TEST(Manifest, NonNumericOptimizeKeysVaryAsLists) {
   const double lbfgs = std::stod(field(by_value["optimize.hessian=lbfgs"], "max_payload_kg"));
   EXPECT_NEAR(lbfgs, exact, 1e-5 * exact);
 
+  // One variable's bounds as a parameter: each case optimises within its own.
+  write(m, "name: v\nstudies:\n  - {name: bounds, kind: optimize, problems: [" + design + "], substrates: [snow],"
+           " parameters: {optimize.variables.drive.ballast_diameter: ['[40 mm, 150 mm]', '[40 mm, 250 mm]']}}\n");
+  const fs::path bounds = dir / "bounds";
+  ASSERT_EQ(run({"batch", m.string(), "--out", bounds.string(), "--quiet"}, log), 0) << read(log);
+  std::map<std::string, double> diameter;
+  for (const auto& [id, line] : case_files(bounds)) {
+    const auto j = nlohmann::json::parse(line);
+    EXPECT_EQ(j["status"], "converged") << line;
+    diameter[j["overrides"][0].get<std::string>()] = j["outputs"]["design"]["ballast_diameter_m"].get<double>();
+  }
+  ASSERT_EQ(diameter.size(), 2u);
+  EXPECT_LE(diameter["optimize.variables.drive.ballast_diameter=[40 mm, 150 mm]"], 0.15 * (1 + 1e-12));
+  EXPECT_GT(diameter["optimize.variables.drive.ballast_diameter=[40 mm, 250 mm]"], 0.16);  // the file's bounds: 175 mm
+
   // Mistakes name the manifest and the key.
   const std::string head = "studies: [{name: a, kind: optimize, problems: [" + design + "], substrates: [snow], ";
   const std::vector<std::pair<std::string, std::string>> bad{
@@ -1046,6 +1061,9 @@ TEST(Manifest, NonNumericOptimizeKeysVaryAsLists) {
       {head + "solvers: [ipopt], parameters: {optimize.solver: [slsqp]}}]", "studies.a.solvers"},
       {head + "parameters: {optimize.starts: [1, 0]}}]", "studies.a.parameters.optimize.starts"},
       {head + "parameters: {optimize.hesian: [exact]}}]", "did you mean 'optimize.hessian'"},
+      {head + "parameters: {optimize.variables.drive.ballast_diameter: ['[40 mm, 150 mm]', '[40 mm]']}}]",
+       "studies.a.parameters.optimize.variables.drive.ballast_diameter"},
+      {head + "parameters: {optimize.variables.drive.ballast_diamter: ['[40 mm, 150 mm]']}}]", "did you mean 'drive.ballast_diameter'"},
   };
   expect_bad_manifests(m, out, log, bad);
   fs::remove_all(dir);

@@ -192,6 +192,20 @@ TEST(Cli, OptimizeJsonAndExitCodes) {
   }
   EXPECT_EQ(kinds["equality"], 2) << res["active_constraints"].dump();
   EXPECT_GE(kinds["inequality"], 1) << res["active_constraints"].dump();
+  // One variable's bounds from the command line: the optimiser takes them (and says so in `variables`).
+  const CmdResult narrow = run("optimize " + kSource + "/problems/maarco_design.yaml --substrate snow --json"
+                               " --set 'optimize.variables.drive.ballast_diameter=[40 mm, 150 mm]'");
+  ASSERT_EQ(narrow.code, 0) << narrow.err;
+  const auto n = nlohmann::json::parse(narrow.out);
+  ASSERT_EQ(n["variables"][0]["key"], "drive.ballast_diameter");
+  EXPECT_DOUBLE_EQ(n["variables"][0]["upper"].get<double>(), 0.15);
+  EXPECT_LE(n["results"][0]["design"]["ballast_diameter_m"].get<double>(), 0.15 * (1 + 1e-12));
+  const auto& act = n["results"][0]["active_constraints"];
+  EXPECT_TRUE(std::any_of(act.begin(), act.end(), [](const auto& a) { return a["name"] == "drive.ballast_diameter (upper bound)"; }))
+      << act.dump();
+  const CmdResult typo = run("optimize " + kSource + "/problems/maarco_design.yaml --set 'optimize.variables.drive.ballast_diamter=[4 cm, 9 cm]'");
+  EXPECT_EQ(typo.code, 2);
+  EXPECT_NE(typo.err.find("did you mean 'drive.ballast_diameter'"), std::string::npos) << typo.err;
   // Unknown solver: exit 2 naming the flag and the choices.
   const CmdResult bad = run("optimize " + kPaper + " --solver simplex");
   EXPECT_EQ(bad.code, 2);
