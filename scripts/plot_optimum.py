@@ -74,8 +74,13 @@ def short(name):
 
 
 def active_names(r):
-    """The active set of a result without its equalities (eq 50-51, the tier's balances: always active)."""
-    return [a["name"] for a in r["active_constraints"] if a["kind"] != "equality"]
+    """The active set of a result without its equalities (eq 50-51, the tier's balances: always active); a
+    result of an older screwprop, without `kind`, by the equalities' names."""
+    def equality(a):
+        if "kind" in a:
+            return a["kind"] == "equality"
+        return a["name"].startswith(("eq50_", "eq51_", "bekker_balance", "janosi_thrust"))
+    return [a["name"] for a in r["active_constraints"] if not equality(a)]
 
 
 def bounds_of(result, problem_path):

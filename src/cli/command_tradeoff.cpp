@@ -51,7 +51,7 @@ int run_pareto_front(const CommonArgs& args, const TradeoffArgs& t) {
   out["objectives"] = {"payload", name};
   out["objective"] = {{"name", name}, {"unit", unit}, {"sense", "minimise"}, {"epsilon_row", name + "_max"}};
   out["solver"] = std::string(solver_info(*req.solver).name);
-  out["all_terrain"] = req.all_terrain;
+  put_optimize_setup(out, section.spec, req.all_terrain);  // the file's set-up (a varied limit: the axis)
   bool all_converged = true;
   for (const auto& f : fronts) {
     nlohmann::json jf{{"label", f.label}};
@@ -111,7 +111,7 @@ int run_tradeoff(const CommonArgs& args, const TradeoffArgs& t) {
   nlohmann::json out = envelope("tradeoff", p, p.vehicle, args.sets);
   out["axis"] = {{"key", axis.key}, {"unit", axis.unit}, {"values", axis.values}};
   out["solver"] = std::string(solver_info(*req.solver).name);
-  out["all_terrain"] = req.all_terrain;
+  put_optimize_setup(out, section.spec, req.all_terrain);  // the file's set-up (a varied limit: the axis)
   bool all_converged = true;
   for (const auto& f : fronts) {
     nlohmann::json jf{{"label", f.label}};

@@ -135,14 +135,23 @@ SubstrateOverrides apply_overrides(YAML::Node root, const std::vector<std::strin
     // (one decision variable's bounds; KEY is a dotted design key, so it is one leaf).
     constexpr std::string_view kVariables = "optimize.variables.";
     if (key.rfind(kVariables, 0) == 0 && key.size() > kVariables.size()) {
-      YAML::Node section = root["optimize"];
-      if (section && !section.IsMap())
+      // Into the file's optimize: section (a --set does not make one up); "null" drops the variable, so
+      // that another can take its place (drive.pitch_angle for drive.pitch_length).
+      const YAML::Node section = root["optimize"];
+      if (!section)
+        throw ConfigError(o.file + " (--set " + key + ")", key, 0, "the problem file has no optimize: section to set a variable in");
+      if (!section.IsMap() && !section.IsNull())
         throw ConfigError(o.file, "optimize", o.line("optimize", section), fmt::format("is not a map of keys, so --set {} cannot go into it", key));
-      YAML::Node variables = section ? YAML::Node(section["variables"]) : YAML::Node();
+      const YAML::Node variables = section.IsMap() ? YAML::Node(section["variables"]) : YAML::Node();
       if (variables && !variables.IsMap() && !variables.IsNull())
         throw ConfigError(o.file, "optimize.variables", o.line("optimize.variables", variables),
                           fmt::format("is not a map of keys, so --set {} cannot go into it", key));
-      root["optimize"]["variables"][key.substr(kVariables.size())] = override_value(value);  // checked by the optimize-section reader
+      const std::string variable = key.substr(kVariables.size());
+      if (value == "null" || value == "~") {
+        if (variables && variables.IsMap()) root["optimize"]["variables"].remove(variable);
+      } else {
+        root["optimize"]["variables"][variable] = override_value(value);  // checked by the optimize-section reader
+      }
       continue;
     }
     const std::size_t leaf = key.rfind("optimize.reliability.", 0) == 0 ? 21 : 9;

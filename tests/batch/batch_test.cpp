@@ -1050,7 +1050,7 @@ TEST(Manifest, NonNumericOptimizeKeysVaryAsLists) {
   }
   ASSERT_EQ(diameter.size(), 2u);
   EXPECT_LE(diameter["optimize.variables.drive.ballast_diameter=[40 mm, 150 mm]"], 0.15 * (1 + 1e-12));
-  EXPECT_GT(diameter["optimize.variables.drive.ballast_diameter=[40 mm, 250 mm]"], 0.16);  // the file's bounds: 175 mm
+  EXPECT_GT(diameter["optimize.variables.drive.ballast_diameter=[40 mm, 250 mm]"], 0.16);  // the file's bounds: D* = 175 mm
 
   // Mistakes name the manifest and the key.
   const std::string head = "studies: [{name: a, kind: optimize, problems: [" + design + "], substrates: [snow], ";

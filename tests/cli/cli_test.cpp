@@ -206,6 +206,15 @@ TEST(Cli, OptimizeJsonAndExitCodes) {
   const CmdResult typo = run("optimize " + kSource + "/problems/maarco_design.yaml --set 'optimize.variables.drive.ballast_diamter=[4 cm, 9 cm]'");
   EXPECT_EQ(typo.code, 2);
   EXPECT_NE(typo.err.find("did you mean 'drive.ballast_diameter'"), std::string::npos) << typo.err;
+  // =null drops a variable: the pitch variable swapped for fixed-length pitch.
+  const CmdResult swap = run("optimize " + kSource + "/problems/maarco_design.yaml --substrate snow --json --set model.pitch_mode=fixed_length"
+                             " --set optimize.variables.drive.pitch_angle=null --set 'optimize.variables.drive.pitch_length=[50 mm, 150 mm]'");
+  ASSERT_EQ(swap.code, 0) << swap.err;
+  const auto sw = nlohmann::json::parse(swap.out);
+  std::vector<std::string> keys;
+  for (const auto& v : sw["variables"]) keys.push_back(v["key"]);
+  EXPECT_EQ(keys, (std::vector<std::string>{"drive.ballast_diameter", "drive.blade_height", "drive.pitch_length"}));
+  EXPECT_EQ(sw["results"][0]["status"], "converged");
   // Unknown solver: exit 2 naming the flag and the choices.
   const CmdResult bad = run("optimize " + kPaper + " --solver simplex");
   EXPECT_EQ(bad.code, 2);
@@ -430,4 +439,22 @@ TEST_F(CliFile, OnePitchRuleForEveryCommand) {
     EXPECT_DOUBLE_EQ(nlohmann::json::parse(rep.out)["max_payload_kg"].get<double>(), payload) << mode;
     fs::remove_all(out);
   }
+}
+
+// --set optimize.variables.KEY goes into the file's optimize: section, an empty one included; a file
+// without the section is refused (a --set does not make up an optimisation).
+TEST_F(CliFile, OptimizeVariablesGoIntoTheFilesOwnSection) {
+  std::ifstream in(kSource + "/problems/maarco_reliability.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  ASSERT_EQ(text.str().find("\noptimize:"), std::string::npos);
+  const std::string set = " --substrate snow --set 'optimize.variables.drive.ballast_diameter=[40 mm, 150 mm]'";
+  const CmdResult none = run("optimize " + kSource + "/problems/maarco_reliability.yaml" + set);
+  EXPECT_EQ(none.code, 2);
+  EXPECT_NE(none.err.find("no optimize: section"), std::string::npos) << none.err;
+  const CmdResult empty = run("optimize " + file(text.str() + "\noptimize:\n") + set + " --json");
+  ASSERT_EQ(empty.code, 0) << empty.err;
+  const auto j = nlohmann::json::parse(empty.out);
+  ASSERT_EQ(j["variables"].size(), 1u) << j["variables"].dump();
+  EXPECT_EQ(j["results"][0]["status"], "converged");
 }

@@ -58,6 +58,11 @@ TEST(TradeoffCli, WritesTheFrontAsCsvAndJson) {
   const auto j = nlohmann::json::parse(std::ifstream(dir / "tradeoff.json"));
   EXPECT_EQ(j["command"], "tradeoff");
   EXPECT_EQ(j["fronts"][0]["points"].size(), 5u);
+  // The set-up beside the front, as optimize gives it: the variables' bounds (SI) and the safety factor.
+  ASSERT_EQ(j["variables"].size(), 3u) << j["variables"].dump();
+  EXPECT_EQ(j["variables"][0]["key"], "drive.ballast_diameter");
+  EXPECT_DOUBLE_EQ(j["variables"][0]["upper"].get<double>(), 0.25);
+  EXPECT_DOUBLE_EQ(j["safety_factor"].get<double>(), 1.2);
   EXPECT_EQ(j["fronts"][0]["points"][0]["binding"].get<std::string>().find("motor_torque_max"), 0u);
   const auto e = run("tradeoff " + kSource + "/problems/maarco_design.yaml --vary optimize.motor_torqe_max=2:6:5");
   EXPECT_EQ(e.code, 2);
@@ -79,6 +84,7 @@ TEST(TradeoffCli, ParetoFrontWritesItsCsvAndJsonAndRefusesBadOptions) {
   EXPECT_EQ(rows, 4);
   const auto j = nlohmann::json::parse(std::ifstream(dir / "pareto.json"));
   EXPECT_EQ(j["objective"]["name"], "drive_mass");
+  EXPECT_EQ(j["variables"].size(), 3u) << j.dump();
   ASSERT_EQ(j["fronts"][0]["points"].size(), 4u);
   // The ends: the payload optimum (epsilon does not bind), and 1e-4 of the range above the lightest drive.
   const auto& pts = j["fronts"][0]["points"];

@@ -124,3 +124,20 @@ def test_the_plot_takes_the_bounds_the_optimiser_took(tmp_path):
     out = tmp_path / "snow.png"
     plot_optimum.main([str(result), str(problem), "--out", str(out)])
     assert out.stat().st_size > 10_000
+
+
+def test_a_result_of_an_older_screwprop_still_plots(snow_optimum, tmp_path):
+    # Without `variables` (the bounds then come from the problem file) and without the active set's `kind`
+    # (the equalities then go by their names): as optimize.json files written before either existed.
+    _, o, _ = snow_optimum
+    old = json.loads(json.dumps(o))
+    del old["variables"]
+    for r in old["results"]:
+        for a in r["active_constraints"]:
+            del a["kind"]
+    assert plot_optimum.bounds_of(old, DESIGN)["drive.ballast_diameter"] == pytest.approx((0.04, 0.25))
+    assert plot_optimum.active_names(old["results"][0]) == plot_optimum.active_names(o["results"][0])
+    path = tmp_path / "old.json"
+    path.write_text(json.dumps(old))
+    plot_optimum.main([str(path), DESIGN, "--out", str(tmp_path / "old.png")])
+    assert (tmp_path / "old.png").stat().st_size > 10_000
