@@ -76,10 +76,37 @@ def read_pareto(path):
     return objective, fronts, failed
 
 
+def binding_markers(fronts):
+    """A marker per set of active limits (a point's third field) over all fronts, in a stable order."""
+    bindings = sorted({p[2] for pts in fronts.values() for p in pts})
+    return {b: MARKERS[i % len(MARKERS)] for i, b in enumerate(bindings)}
+
+
+def legend_of_bindings(ax, marker):
+    """One legend entry per set of active limits, in black."""
+    for b, m in marker.items():
+        ax.plot([], [], m, color="k", mfc="white", ls="none", label=f"binds: {b}")
+
+
+def finish(fig, ax, xlabel, title, failed, out):
+    """What both figures end with: labels, legend, the title with the count of points that did not converge,
+    and the file."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("maximum payload [kg]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="best")
+    if failed:
+        title += f" ({failed} points did not converge)"
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    print(f"plot_tradeoff: wrote {os.path.relpath(out)}")
+
+
 def plot_pareto(folder, out, title):
     objective, fronts, failed = read_pareto(os.path.join(folder, "pareto.csv"))
-    bindings = sorted({b for pts in fronts.values() for p in pts for b in [p[2]]})
-    marker = {b: MARKERS[i % len(MARKERS)] for i, b in enumerate(bindings)}
+    marker = binding_markers(fronts)
     fig, ax = plt.subplots(figsize=(7.5, 5))
     for k, (name, pts) in enumerate(fronts.items()):
         kept = [p for p in pts if not p[4]]
@@ -89,24 +116,13 @@ def plot_pareto(folder, out, title):
                 ax.plot(x, y, "x", color="0.5", ms=7)
             else:
                 ax.plot(x, y, marker[b], color=f"C{k}", ms=6, mfc=f"C{k}" if binds else "white")
-    for b in bindings:
-        ax.plot([], [], marker[b], color="k", mfc="white", ls="none", label=f"binds: {b}")
+    legend_of_bindings(ax, marker)
     if any(p[4] for pts in fronts.values() for p in pts):
         ax.plot([], [], "x", color="0.5", ls="none", label="dominated")
     label = {"cost_of_transport": "cost of transport [-]", "drive_mass_kg": "drive mass m_HD of one drive [kg]"}
-    ax.set_xlabel(label.get(objective, objective))
-    ax.set_ylabel("maximum payload [kg]")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="best")
-    title = title or f"Pareto front: payload against {label.get(objective, objective)} (filled: epsilon binds)"
-    if failed:
-        title += f" ({failed} points did not converge)"
-    ax.set_title(title, fontsize=10)
-    fig.tight_layout()
-    out = out or os.path.join(folder, "pareto.png")
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    print(f"plot_tradeoff: wrote {os.path.relpath(out)}")
+    finish(fig, ax, label.get(objective, objective),
+           title or f"Pareto front: payload against {label.get(objective, objective)} (filled: epsilon binds)", failed,
+           out or os.path.join(folder, "pareto.png"))
 
 
 def plot_dir(folder, out_file=None, title_text=None):
@@ -119,31 +135,16 @@ def plot_dir(folder, out_file=None, title_text=None):
         if not os.path.exists(path) or out_file:
             return
     axis, fronts, failed = read_fronts(path)
-    bindings = sorted({b for pts in fronts.values() for _, _, b in pts})
-    marker = {b: MARKERS[i % len(MARKERS)] for i, b in enumerate(bindings)}
-
+    marker = binding_markers(fronts)
     fig, ax = plt.subplots(figsize=(7.5, 5))
     for k, (name, pts) in enumerate(fronts.items()):
         xs, ys = [p[0] for p in pts], [p[1] for p in pts]
         ax.plot(xs, ys, color=f"C{k}", label=name, lw=1.5)
         for x, y, b in pts:
             ax.plot(x, y, marker[b], color=f"C{k}", ms=6, mfc="white")
-    # A legend of what binds: one entry per set of active limits, in black.
-    for b in bindings:
-        ax.plot([], [], marker[b], color="k", mfc="white", ls="none", label=f"binds: {b}")
-    ax.set_xlabel(axis_label(folder, axis))
-    ax.set_ylabel("maximum payload [kg]")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="best")
-    title = title_text or f"Trade-off front over {axis_label(folder, axis)}"
-    if failed:
-        title += f" ({failed} points did not converge)"
-    ax.set_title(title, fontsize=10)
-    fig.tight_layout()
-    out = out_file or os.path.join(folder, "tradeoff.png")
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    print(f"plot_tradeoff: wrote {os.path.relpath(out)}")
+    legend_of_bindings(ax, marker)
+    finish(fig, ax, axis_label(folder, axis), title_text or f"Trade-off front over {axis_label(folder, axis)}",
+           failed, out_file or os.path.join(folder, "tradeoff.png"))
 
 
 def main():
