@@ -151,15 +151,12 @@ def survey_all_cases():
     return str(s["slsqp"]["cases"])
 
 
-EQUALITIES = ("eq51_thrust_balance", "eq50_torque_balance", "bekker_balance", "janosi_thrust")
-
-
 def binding_text(r):
     """The active inequality limits of an optimum, in docs/optimize.md's words (equalities left out)."""
     words = []
     for a in r["active_constraints"]:
         name = a["name"]
-        if name.split(".")[0] in EQUALITIES:
+        if a["kind"] == "equality":  # eq 50-51 and the tier's balances hold at every point
             continue
         if name.startswith("substrate."):
             soil = name.split(".", 1)[1]
