@@ -740,13 +740,13 @@ void write_tables_from(const fs::path& dir, std::vector<std::pair<const Case*, c
     results += csv_field(o->status);
     std::fill(values.begin(), values.end(), std::nullopt);
     // columns_of_keys are those of `last`'s keys: kept for a case of its group, else compared key by key.
-    const auto keys_as_last = [&] {
-      if (columns_of_keys.size() != c->set_count()) return false;
-      for (std::size_t j = 0; j < c->set_count(); ++j)
-        if (inputs[columns_of_keys[j]].key != c->key(j)) return false;
+    const auto keys_as_last = [&](const Case& row) {  // the row as a parameter: clang 14 captures no structured binding
+      if (columns_of_keys.size() != row.set_count()) return false;
+      for (std::size_t j = 0; j < row.set_count(); ++j)
+        if (inputs[columns_of_keys[j]].key != row.key(j)) return false;
       return true;
     };
-    if (!group_as_last && !keys_as_last()) {
+    if (!group_as_last && !keys_as_last(*c)) {
       columns_of_keys.clear();
       for (std::size_t j = 0; j < c->set_count(); ++j) columns_of_keys.push_back(input_at.find(c->key(j))->second);
     }
