@@ -55,6 +55,15 @@ if(DEBIAN_PYTHON)
   # Figures of the docs that describe results are read from results/ (scripts/docs_numbers.py), and the
   # tables of docs/benchmarks.md from the stored run in results/benchmarks/ (scripts/benchmark_report.py;
   # neither reruns anything: they render the stored files and compare).
+  # The DEM test rig (scripts/dem/, docs/dem.md): the STL generator and the steady-window estimator against
+  # closed forms, bad campaign files (exit 2 naming the key), and the whole pipeline on a tiny bed with
+  # Debian's liggghts (tests/dem/smoke_campaign.yaml).
+  foreach(dem_test drive_mesh steady campaign_file smoke)
+    add_test(NAME dem.${dem_test}
+             COMMAND ${DEBIAN_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/dem/test_${dem_test}.py)
+    set_tests_properties(dem.${dem_test} PROPERTIES
+      ENVIRONMENT "SCREWPROP_CLI=$<TARGET_FILE:screwprop>;PYTHONDONTWRITEBYTECODE=1;MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mpl-dem-${dem_test}")
+  endforeach()
   add_test(NAME docs.numbers_from_results
            COMMAND ${DEBIAN_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/docs_numbers.py --check)
   add_test(NAME docs.benchmark_tables_from_the_stored_run

@@ -93,3 +93,4 @@ geometry_rules:                 # refused before any run starts (exit 2 naming t
   blade_height_min_diameters: 4
   wall_clearance_tip_radii: 1
   floor_clearance_tip_radii: 1
+  plate_width_min_diameters: 10

@@ -151,6 +151,11 @@ def fit_substrates(camp, runs, results: Path, screwprop: Path, bevameter: dict) 
         cmd = [str(screwprop), "fit-substrate", "--sinkage", str(folder / "sinkage.csv"), "--shear",
                str(folder / "shear.csv"), "--name", f"dem_{mname}", "--density", f"{density:.1f}",
                "--out", str(folder / f"dem_{mname}.yaml"), "--json-out", str(folder / "fit.json")]
+        if not screwprop.exists():
+            print(f"analyse: {screwprop} not found (build it: cmake --preset release && cmake --build --preset "
+                  "release): no substrate fitted", file=sys.stderr)
+            info["fit_exit"] = None
+            continue
         res = subprocess.run(cmd, capture_output=True, text=True)
         (folder / "fit.txt").write_text(res.stdout + res.stderr)
         if res.returncode != 0:
@@ -174,7 +179,7 @@ def write_problems(camp, results: Path, bevameter: dict) -> list[Path]:
             continue
         with open(fit) as f:
             fj = json.load(f)
-        phi = _fitted(fj, "friction_angle")
+        phi = _fitted(fj, "shear", "friction_angle_rad")
         mu_sub = math.tan(phi) if phi is not None else 0.5
         cases = [(g, w, 0.0) for g in camp.drives for w in sr["loads"]]
         cases += [(sr["pull_geometry"], sr["pull_load"], dp) for dp in sr["drawbar_pulls"] if dp > 0]
@@ -215,15 +220,10 @@ model:
     return written
 
 
-def _fitted(fj: dict, key: str):
-    for entry in fj.get("parameters", []) if isinstance(fj.get("parameters"), list) else []:
-        if entry.get("key") == key or entry.get("name") == key:
-            return entry.get("value")
-    p = fj.get("parameters", {})
-    if isinstance(p, dict) and key in p:
-        v = p[key]
-        return v.get("value") if isinstance(v, dict) else v
-    return None
+def _fitted(fj: dict, section: str, key: str):
+    """A fitted value of fit-substrate's JSON (docs/config.md), or None where the fit has none."""
+    entry = fj.get(section, {}).get(key)
+    return entry.get("value") if isinstance(entry, dict) else None
 
 
 # ---- screw runs ---------------------------------------------------------------------------------------------

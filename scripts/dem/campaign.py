@@ -47,12 +47,12 @@ _SCHEMA = {
                    "drawbar_pulls": "list:force", "pull_load": "force", "pull_geometry": "name",
                    "travel_revolutions": "number", "servo_gain": "speed", "servo_speed_max": "speed",
                    "pull_gain": "speed per force", "print_interval": "time"},
-    "seeds": {"case": _CASE, "extra": "list:number"},
+    "seeds": {"case": _CASE, "extra": "list?:number"},
     "convergence": {"case": _CASE, "rotation_factor": "number", "diameter_factor": "number",
                     "bed_factor": "number", "modulus_factor": "number"},
     "held_out": {"geometries": "list:name", "pull_controlled": "bool"},
     "geometry_rules": {"blade_height_min_diameters": "number", "wall_clearance_tip_radii": "number",
-                       "floor_clearance_tip_radii": "number"},
+                       "floor_clearance_tip_radii": "number", "plate_width_min_diameters": "number"},
 }
 
 
@@ -86,10 +86,11 @@ def _read(node, schema, where: str, path: str):
             if not isinstance(node, bool):
                 raise units.QuantityError(f"expected true or false, got {node!r}")
             return node
-        if schema.startswith("list:"):
-            if not isinstance(node, list) or not node:
-                raise units.QuantityError(f"expected a non-empty list, got {node!r}")
-            return [_read(v, schema[5:], where, f"{path}[{i}]") for i, v in enumerate(node)]
+        if schema.startswith("list"):            # "list:DIM" non-empty, "list?:DIM" may be empty
+            may_be_empty = schema.startswith("list?")
+            if not isinstance(node, list) or (not node and not may_be_empty):
+                raise units.QuantityError(f"expected a {'' if may_be_empty else 'non-empty '}list, got {node!r}")
+            return [_read(v, schema.split(":", 1)[1], where, f"{path}[{i}]") for i, v in enumerate(node)]
         return units.parse(node, schema)
     except units.QuantityError as e:
         raise CampaignError(f"{where}: key '{path}': {e}") from None
@@ -235,9 +236,9 @@ def _check_geometry(camp: Campaign, where: str) -> None:
             if g.blade_thickness >= g.pitch:
                 raise CampaignError(f"{where}: key '{key}.blade_thickness': must be below the pitch")
         for i, b in enumerate(c["bevameter"]["plate_widths"]):
-            if b < 10 * m.d_mean:
-                raise CampaignError(f"{where}: key 'bevameter.plate_widths[{i}]': {b * 1e3:g} mm is under 10 "
-                                    f"grain diameters of material '{mname}'")
+            if b < rules["plate_width_min_diameters"] * m.d_mean:
+                raise CampaignError(f"{where}: key 'bevameter.plate_widths[{i}]': {b * 1e3:g} mm is under "
+                                    f"{rules['plate_width_min_diameters']:g} grain diameters of material '{mname}'")
     for dname, g in camp.drives.items():
         r = g.tip_radius
         if bed["width"] < 2 * r + 2 * rules["wall_clearance_tip_radii"] * r:

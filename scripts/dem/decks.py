@@ -56,8 +56,9 @@ def _contact_model(m: Material) -> str:
 
 
 def header(m: Material, w: Wall, box: tuple, periodic: str, dt: float, check_fraction: float,
-           restart: str | None) -> str:
-    """Box, materials, contact law and the timestep check common to every deck."""
+           restart: str | None, steps: int) -> str:
+    """Box, materials, contact law and the timestep check common to every deck. The check runs every 1000
+    steps, or ten times in a shorter run, so that its fractions are printed at the run's last thermo line."""
     (x0, x1), (y0, y1), (z0, z1) = box
     bounds = " ".join("p" if axis in periodic else "f" for axis in "xy") + " fm"
     skin = 0.25 * m.d_mean
@@ -82,8 +83,14 @@ def header(m: Material, w: Wall, box: tuple, periodic: str, dt: float, check_fra
         lines.append("fix m6 all property/global cohesionEnergyDensity peratomtypepair 2 "
                      f"{m.cohesion_energy_density:.9g} 0 0 0")
     lines += [f"pair_style gran {_contact_model(m)}", "pair_coeff * *", f"timestep {dt:.9g}",
-              f"fix ts all check/timestep/gran 1000 {check_fraction:.6g} {check_fraction:.6g} error yes"]
+              f"fix ts all check/timestep/gran {_check_interval(steps)} {check_fraction:.6g} "
+              f"{check_fraction:.6g} error yes"]
     return "\n".join(lines) + "\n"
+
+
+def _check_interval(steps: int) -> int:
+    """Every 1000 steps, or a divisor of the thermo interval (1000) that gives ten checks in a short run."""
+    return next(n for n in (1000, 500, 250, 100, 50, 10, 1) if n <= max(1, steps // 10))
 
 
 def primitive_walls(m: Material, box: tuple, periodic: str, floor: float | None = None) -> str:
@@ -132,7 +139,7 @@ def pour_deck(m: Material, w: Wall, box: tuple, periodic: str, depth: float, dt:
     lo = lambda a, axis: a if axis in periodic else a + pad
     hi = lambda a, axis: a if axis in periodic else a - pad
     settle = max(1, int(round(settle_time / dt)))
-    return (header(m, w, box, periodic, dt, check_fraction, None) + primitive_walls(m, box, periodic)
+    return (header(m, w, box, periodic, dt, check_fraction, None, settle + max(1, settle // 2)) + primitive_walls(m, box, periodic)
             + "fix gravi all gravity 9.81 vector 0 0 -1\n" + _grain_templates(m, seed)
             + f"region fill block {lo(x0, 'x'):.9g} {hi(x1, 'x'):.9g} {lo(y0, 'y'):.9g} {hi(y1, 'y'):.9g} "
               f"{z0 + pad:.9g} {fill_top:.9g} units box\n"
@@ -172,7 +179,7 @@ def plate_deck(m: Material, w: Wall, box: tuple, dt: float, check_fraction: floa
     (x0, x1), (y0, y1), _ = box
     steps = int(math.ceil(press_depth / speed / dt))
     xc = 0.5 * (x0 + x1)
-    return (header(m, w, box, "y", dt, check_fraction, restart) + primitive_walls(m, box, "y")
+    return (header(m, w, box, "y", dt, check_fraction, restart, steps) + primitive_walls(m, box, "y")
             + "fix gravi all gravity 9.81 vector 0 0 -1\n"
             + f"fix plate all mesh/surface/stress file plate.stl type 2 move {xc:.9g} 0 {surface:.9g} "
               f"reference_point {xc:.9g} {0.5 * (y0 + y1):.9g} {surface:.9g}\n"
@@ -198,7 +205,7 @@ def shear_deck(m: Material, w: Wall, box: tuple, dt: float, check_fraction: floa
     area = (x1 - x0) * (y1 - y0)
     steps = int(math.ceil(displacement / speed / dt))
     band = 1.5 * m.d_mean
-    out = header(m, w, box, "xy", dt, check_fraction, restart)
+    out = header(m, w, box, "xy", dt, check_fraction, restart, steps)
     model = _contact_model(m)
     if interface:
         out += f"fix wfloor all wall/gran {model} primitive type 2 zplane {z0:.9g} shear x {speed:.9g}\n"
@@ -231,11 +238,13 @@ def shear_deck(m: Material, w: Wall, box: tuple, dt: float, check_fraction: floa
 
 def screw_deck(m: Material, w: Wall, box: tuple, dt: float, check_fraction: float, restart: str,
                x_start: float, y_axis: float, z_axis: float, omega: float, load: float, axial: dict,
-               servo_gain: float, servo_vmax: float, steps: int, every: int, x_stop: float) -> str:
+               servo_gain: float, servo_vmax: float, steps: int, every: int, x_stop: float,
+               z_floor_stop: float) -> str:
     """The drive (drive.stl, axis along x from x_start) rotating at omega about +x; its vertical speed
     servoes the soil's vertical force to the load W, and its axial speed is prescribed (slip-controlled) or
-    servoes the axial force to a drawbar pull (pull-controlled). The run ends after `steps` or when the
-    drive's front reaches x_stop."""
+    servoes the axial force to a drawbar pull (pull-controlled). The run ends after `steps`, when the
+    drive's rear reaches x_stop (its front then one tip radius from the end wall), or when the axis falls
+    below z_floor_stop (the tips about to reach the floor: the drive has augered through the bed)."""
     vz = _clamp(f"{servo_gain / load:.9g}*(f_drive[3]-{load:.9g})", servo_vmax)
     if axial["mode"] == "slip":
         vx = f"{axial['speed']:.9g}"
@@ -243,7 +252,7 @@ def screw_deck(m: Material, w: Wall, box: tuple, dt: float, check_fraction: floa
         vx = _clamp(f"{axial['free_speed']:.9g}+{axial['gain']:.9g}*(f_drive[1]-{axial['pull']:.9g})",
                     axial["vmax"])
     chunk = max(every, 1000)
-    return (header(m, w, box, "", dt, check_fraction, restart) + primitive_walls(m, box, "")
+    return (header(m, w, box, "", dt, check_fraction, restart, steps) + primitive_walls(m, box, "")
             + "fix gravi all gravity 9.81 vector 0 0 -1\n"
             + f"fix drive all mesh/surface/stress file drive.stl type 2 move {x_start:.9g} {y_axis:.9g} "
               f"{z_axis:.9g} reference_point {x_start:.9g} {y_axis:.9g} {z_axis:.9g}\n"
@@ -259,7 +268,7 @@ def screw_deck(m: Material, w: Wall, box: tuple, dt: float, check_fraction: floa
             + _series("out", every, [("t", "time"), ("x", "f_drive[7]"), ("y", "f_drive[8]"), ("z", "f_drive[9]"),
                                      ("fx", "f_drive[1]"), ("fy", "f_drive[2]"), ("fz", "f_drive[3]"),
                                      ("tx", "f_drive[4]"), ("ty", "f_drive[5]"), ("tz", "f_drive[6]")])
-            + f"variable front equal f_drive[7]\n"
+            + "variable front equal f_drive[7]\nvariable axis equal f_drive[9]\n"
             + f"region slice block INF INF {y_axis - 1.5 * m.d_mean:.9g} {y_axis + 1.5 * m.d_mean:.9g} INF INF "
               "units box\n"
             + f"variable k loop {int(math.ceil(steps / chunk))}\n"
@@ -267,6 +276,9 @@ def screw_deck(m: Material, w: Wall, box: tuple, dt: float, check_fraction: floa
             + f"run {chunk}\n"
             + f'if "${{k}} == {max(1, int(math.ceil(steps / chunk)) // 2)}" then '
               '"write_dump all custom snapshot.dump id radius x y z vx vy vz modify region slice"\n'
-            + f'if "${{front}} > {x_stop:.9g}" then "jump SELF done"\n'
-            + "next k\njump SELF chunk\nlabel done\n"
+            + f'if "${{front}} > {x_stop:.9g}" then "print \'screwprop: stop: end of bed\'" "jump SELF done"\n'
+            + f'if "${{axis}} < {z_floor_stop:.9g}" then "print \'screwprop: stop: floor\'" "jump SELF done"\n'
+            + "next k\n"
+            + "jump SELF chunk\n"
+            + "label done\n"
             + 'print "screwprop: run finished"\n')

@@ -80,7 +80,7 @@ def prepare(camp: Campaign, run: Run, paths: Paths) -> tuple[str, dict, dict]:
     bed = _bed_meta(paths, camp, bed_id)
     box = tuple(tuple(b) for b in bed["box"])
     surface = box[2][0] + bed["state"]["surface"]
-    restart = str((paths.scratch(bed_id) / "bed.restart").resolve())
+    restart = f"../{bed_id}/bed.restart"        # relative: a run's deck does not depend on where the work folder is
     every = max(1, int(round(c["screw_runs"]["print_interval"] / dt)))
     info.update(bed=bed_id, seed=bed["seed"], surface=surface, box=box)
     bev = c["bevameter"]
@@ -127,7 +127,8 @@ def _screw(camp, run, m, dt, chk, restart, box, surface, every):
         duration = g.length / (0.5 * free_speed) + n_rev * 2 * math.pi / omega
     steps = int(math.ceil(1.02 * duration / dt))
     deck = decks.screw_deck(m, camp.wall, box, dt, chk, restart, x_start, y_axis, z_axis, omega, run.spec["load"],
-                            axial, sr["servo_gain"], sr["servo_speed_max"], steps, every, x_stop)
+                            axial, sr["servo_gain"], sr["servo_speed_max"], steps, every, x_stop,
+                            box[2][0] + r + 0.5 * m.d_mean)
     return deck, {"steps": steps, "x_start": x_start, "x_stop": x_stop, "z_axis0": z_axis, "omega": omega,
                   "free_speed": free_speed, "load": run.spec["load"], "geometry": run.spec["geometry"],
                   "slip": run.spec.get("slip"), "pull": run.spec.get("pull"), "ballast_radius": g.ballast_radius,
@@ -174,35 +175,57 @@ def execute(camp: Campaign, run: Run, paths: Paths, version: str, stop_flag=None
     (scratch / "in.liggghts").write_text(deck)
     for name, text in files.items():
         (scratch / name).write_text(text)
-    t0, c0 = time.time(), os.times()
-    proc = subprocess.Popen([camp.raw["engine"]["executable"], "-in", "in.liggghts", "-log", "log.liggghts"],
-                            cwd=scratch, stdout=open(scratch / "screen.txt", "w"), stderr=subprocess.STDOUT,
-                            stdin=subprocess.DEVNULL, start_new_session=True)
-    while proc.poll() is None:
-        if stop_flag is not None and stop_flag.is_set():
-            proc.terminate()
-            proc.wait()
-            raise KeyboardInterrupt
-        time.sleep(0.5)
+    t0 = time.time()
+    with open(scratch / "screen.txt", "w") as screen:
+        # LIGGGHTS' -screen none crashes in region seeding (Region::reset_random), so the screen goes to a file
+        proc = subprocess.Popen([camp.raw["engine"]["executable"], "-in", "in.liggghts", "-log", "log.liggghts"],
+                                cwd=scratch, stdout=screen, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                start_new_session=True)
+        status, cpu = _wait(proc, stop_flag)
     wall = time.time() - t0
-    cpu = sum(os.times()[2:4]) - sum(c0[2:4])
     log = (scratch / "log.liggghts").read_text(errors="replace") if (scratch / "log.liggghts").exists() else ""
-    if proc.returncode != 0 or "ERROR" in log:
+    if status != 0 or "ERROR" in log:
         err = [line for line in log.splitlines() if "ERROR" in line] or log.splitlines()[-3:]
-        raise RuntimeError(f"{run.id}: LIGGGHTS failed (exit {proc.returncode}): {' | '.join(err[-2:])}")
+        raise RuntimeError(f"{run.id}: LIGGGHTS failed (exit {status}): {' | '.join(err[-2:])}")
     meta = {"id": run.id, "kind": run.kind, "group": run.group, "held_out": run.held_out,
             "campaign": Path(camp.path).name, "campaign_sha256": camp.sha256,
             "input_sha256": input_hash(deck, files, version), "engine": f"LIGGGHTS {version}",
             "wall_seconds": round(wall, 2), "cpu_seconds": round(cpu, 2)}
     meta.update({k: v for k, v in info.items()})
     meta.update(_log_summary(log))
+    stops = re.findall(r"^screwprop: stop: (.+)$", log, flags=re.M)
+    if run.kind in ("screw", "pull"):
+        meta["stop"] = stops[0] if stops else "steps"
     if meta.get("grains") and meta.get("steps_run"):
         meta["particle_steps_per_cpu_second"] = round(meta["grains"] * meta["steps_run"] / max(cpu, 1e-9))
     if run.kind == "bed":
         state = bed_state(read_dump(scratch / "bed.dump"), info["box"], info["periodic"], run.spec["material"].d_mean)
         meta["state"] = state.__dict__
+        old = paths.out(run.id) / "meta.json"
+        if old.exists():            # poured again (its restart file was gone): LIGGGHTS on one rank repeats itself
+            with open(old) as f:
+                before = json.load(f).get("state")
+            meta["repoured_same_state"] = before == meta["state"]
+            if before != meta["state"]:
+                print(f"run_campaign: warning: {run.id} poured again gives another bed ({before} -> "
+                      f"{meta['state']}); the runs on it will run again", flush=True)
     _publish(paths, run, scratch, deck, files, meta)
     return meta
+
+
+def _wait(proc: subprocess.Popen, stop_flag) -> tuple[int, float]:
+    """Wait for the engine, ending it on a stop request; its exit status and its own CPU seconds (wait4's
+    rusage of this child alone: runs side by side do not share the figure)."""
+    while True:
+        if stop_flag is not None and stop_flag.is_set():
+            proc.terminate()
+            os.wait4(proc.pid, 0)
+            raise KeyboardInterrupt
+        pid, status, usage = os.wait4(proc.pid, os.WNOHANG)
+        if pid:
+            proc.returncode = os.waitstatus_to_exitcode(status)
+            return proc.returncode, usage.ru_utime + usage.ru_stime
+        time.sleep(0.5)
 
 
 def _log_summary(log: str) -> dict:
@@ -220,8 +243,8 @@ def _log_summary(log: str) -> dict:
         if header and len(words) == len(header) and words[0].isdigit():
             row = dict(zip(header, words))
             try:
-                fr = max(fr, float(row.get("f_ts[1]", 0)))
-                fh = max(fh, float(row.get("f_ts[2]", 0)))
+                fr = max(fr, float(row.get("ts[1]", row.get("f_ts[1]", 0))))     # LIGGGHTS drops the f_
+                fh = max(fh, float(row.get("ts[2]", row.get("f_ts[2]", 0))))
             except ValueError:
                 pass
         elif header and not (words and words[0].isdigit()):

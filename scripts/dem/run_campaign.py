@@ -37,8 +37,14 @@ def _arguments(argv):
     p.add_argument("-j", "--jobs", type=int, help="runs side by side (default: the file's engine.parallel_runs)")
     p.add_argument("--only", action="append", help="run ids matching this glob (and the beds they need)")
     p.add_argument("--list", action="store_true", help="print the plan and what is finished, run nothing")
-    p.add_argument("--task", type=int, help="run the plan's run number TASK (0-based) once its needs are met")
+    p.add_argument("--task", type=int, help="run number TASK (0-based) of the plan, or of --stage's runs")
+    p.add_argument("--stage", choices=["beds", "tests"],
+                   help="with --task or --count: number only the beds, or only the runs that are not beds "
+                        "(a Slurm array per stage: scripts/slurm/dem-array.sbatch)")
+    p.add_argument("--count", action="store_true", help="print how many runs --stage (or the plan) has")
     p.add_argument("--no-report", action="store_true", help="do not reduce the runs and write the report")
+    p.add_argument("--screwprop", default=str(ROOT / "build/release/bin/screwprop"),
+                   help="the screwprop executable whose fit-substrate fits the virtual bevameter")
     return p.parse_args(argv)
 
 
@@ -86,11 +92,15 @@ def main(argv=None) -> int:
     version = engine.engine_version(camp.raw["engine"]["executable"])
     paths = engine.Paths(Path(args.results), Path(args.work))
     runs = _selected(camp, args.only)
+    staged = [r for r in camp.runs if args.stage is None or (r.kind == "bed") == (args.stage == "beds")]
+    if args.count:
+        print(len(staged))
+        return 0
     if args.task is not None:
-        if not 0 <= args.task < len(camp.runs):
-            print(f"run_campaign: --task {args.task}: the plan has runs 0 to {len(camp.runs) - 1}", file=sys.stderr)
+        if not 0 <= args.task < len(staged):
+            print(f"run_campaign: --task {args.task}: there are runs 0 to {len(staged) - 1}", file=sys.stderr)
             return 2
-        runs = [camp.runs[args.task]]
+        runs = [staged[args.task]]
 
     def finished(run) -> bool:
         if not engine.is_finished(paths, run):
@@ -120,7 +130,7 @@ def main(argv=None) -> int:
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
-    rate = 2.0e6
+    rate, work_done, cpu_done = 2.0e6, 0.0, 0.0
     failures: list[str] = []
     started = time.time()
     total = len(todo)
@@ -129,7 +139,8 @@ def main(argv=None) -> int:
     finished_count = 0
     with ThreadPoolExecutor(max_workers=jobs) as pool:
         running = {}
-        pending = list(todo)
+        # beds first (they unblock everything after them), then the plan's order
+        pending = sorted(todo, key=lambda r: r.kind != "bed")
         while pending or running:
             if stop.is_set():
                 break
@@ -157,8 +168,10 @@ def main(argv=None) -> int:
                     continue
                 done.add(r.id)
                 finished_count += 1
-                if meta.get("particle_steps_per_cpu_second"):
-                    rate = meta["particle_steps_per_cpu_second"]
+                if meta.get("grains", 0) >= 10000 and meta.get("cpu_seconds"):
+                    work_done += meta["grains"] * meta["steps_run"]
+                    cpu_done += meta["cpu_seconds"]
+                    rate = work_done / cpu_done      # particle-steps per CPU second of the large runs so far
                 left = sum(_estimate_cost(camp, p, paths, rate) for p in pending) / jobs
                 left += sum(_estimate_cost(camp, p, paths, rate) for p in running.values()) / jobs / 2
                 elapsed = time.time() - started
@@ -172,9 +185,9 @@ def main(argv=None) -> int:
         print(f"run_campaign: stopped; {finished_count} runs finished this time. The same command resumes.",
               file=sys.stderr)
         return 130
-    if not failures and not args.no_report and args.task is None and not args.only:
+    if not args.no_report and args.task is None:
         import analyse
-        analyse.main([args.campaign, "--results", args.results])
+        analyse.main([args.campaign, "--results", args.results, "--screwprop", args.screwprop])
     if failures:
         print(f"run_campaign: {len(failures)} runs failed:\n  " + "\n  ".join(failures), file=sys.stderr)
         return 1
