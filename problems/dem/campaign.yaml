@@ -37,7 +37,7 @@ materials:
     friction: 0.5
     rolling_friction: 0.1
     restitution: 0.3
-    cohesion_energy_density: 400 kJ/m^3
+    cohesion_energy_density: 300 kJ/m^3
 
 beds:                           # poured and settled once per material, bed and seed; reused through restarts
   screw: {length: 270 mm, width: 96 mm, depth: 45 mm}
@@ -46,6 +46,7 @@ beds:                           # poured and settled once per material, bed and 
 pour:
   packing_at_insertion: 0.42
   settle_time: 0.25 s
+  settle_velocity: 10 mm/s      # then on until the grains' rms speed is below this (cohesive beds take longer)
   seed: 1                       # the bed seed of every run but the seed-scatter runs
 
 bevameter:

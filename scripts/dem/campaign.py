@@ -38,7 +38,7 @@ _SCHEMA = {
              "grain_friction": "number", "grain_rolling_friction": "number"},
     "materials": ("map", _MATERIAL),
     "beds": {"screw": _BED, "plate": _BED, "shear": _BED},
-    "pour": {"packing_at_insertion": "number", "settle_time": "time", "seed": "number"},
+    "pour": {"packing_at_insertion": "number", "settle_time": "time", "settle_velocity": "speed", "seed": "number"},
     "bevameter": {"plate_widths": "list:length", "press_to": "number", "press_speed": "speed",
                   "shear_pressures": "list:pressure", "shear_displacement": "length", "shear_speed": "speed",
                   "interface_pressures": "list:pressure"},

@@ -2,8 +2,8 @@
 a screw. Each function returns the deck's text; the run folder holds it beside what the run wrote.
 
 Units are SI throughout (LIGGGHTS `units si`). Atom type 1 is the grain, type 2 the wall material (drive,
-plates). The contact law is Hertz-Mindlin with history, constant directional torque rolling resistance
-(`rolling_friction cdt`) and, for cohesive materials, simplified JKR cohesion (`cohesion sjkr`) between grains
+plates). The contact law is Hertz-Mindlin with history, elastic-plastic spring-dashpot rolling resistance
+(`rolling_friction epsd2`) and, for cohesive materials, simplified JKR cohesion (`cohesion sjkr`) between grains
 only (the grain-wall cohesion energy density is 0: nothing sticks to the drive).
 """
 from __future__ import annotations
@@ -51,8 +51,19 @@ def rayleigh_time(m: Material) -> float:
 
 
 def _contact_model(m: Material) -> str:
-    cohesion = " cohesion sjkr" if m.cohesion_energy_density > 0 else ""
-    return f"model hertz tangential history{cohesion} rolling_friction cdt"
+    """Hertz-Mindlin with history and elastic-plastic spring-dashpot rolling resistance (epsd2); with
+    cohesion, SJKR whose attraction the Coulomb limit of the tangential force does not see
+    (tangential_reduce on). Both choices were measured (docs/dem.md): with constant-torque rolling resistance
+    (cdt), or with the tangential limit raised by the attraction, a cohesive bed never comes to rest (its grains
+    keep an rms speed of 0.1-0.3 m/s: the contact law feeds energy in)."""
+    if m.cohesion_energy_density > 0:
+        return "model hertz tangential history cohesion sjkr rolling_friction epsd2"
+    return "model hertz tangential history rolling_friction epsd2"
+
+
+def _model_keywords(m: Material) -> str:
+    """The contact models' own keywords: LIGGGHTS wants them after every other argument of the command."""
+    return " tangential_reduce on" if m.cohesion_energy_density > 0 else ""
 
 
 def header(m: Material, w: Wall, box: tuple, periodic: str, dt: float, check_fraction: float,
@@ -82,7 +93,7 @@ def header(m: Material, w: Wall, box: tuple, periodic: str, dt: float, check_fra
     if m.cohesion_energy_density > 0:
         lines.append("fix m6 all property/global cohesionEnergyDensity peratomtypepair 2 "
                      f"{m.cohesion_energy_density:.9g} 0 0 0")
-    lines += [f"pair_style gran {_contact_model(m)}", "pair_coeff * *", f"timestep {dt:.9g}",
+    lines += [f"pair_style gran {_contact_model(m)}{_model_keywords(m)}", "pair_coeff * *", f"timestep {dt:.9g}",
               f"fix ts all check/timestep/gran {_check_interval(steps)} {check_fraction:.6g} "
               f"{check_fraction:.6g} error yes"]
     return "\n".join(lines) + "\n"
@@ -97,11 +108,12 @@ def primitive_walls(m: Material, box: tuple, periodic: str, floor: float | None 
     """Fixed frictional walls of the wall material on every non-periodic side and the floor."""
     (x0, x1), (y0, y1), (z0, _) = box
     model = _contact_model(m)
-    out = [f"fix wfloor all wall/gran {model} primitive type 2 zplane {z0 if floor is None else floor:.9g}"]
+    kw = _model_keywords(m)
+    out = [f"fix wfloor all wall/gran {model} primitive type 2 zplane {z0 if floor is None else floor:.9g}{kw}"]
     for axis, (lo, hi) in (("x", (x0, x1)), ("y", (y0, y1))):
         if axis not in periodic:
-            out.append(f"fix w{axis}lo all wall/gran {model} primitive type 2 {axis}plane {lo:.9g}")
-            out.append(f"fix w{axis}hi all wall/gran {model} primitive type 2 {axis}plane {hi:.9g}")
+            out.append(f"fix w{axis}lo all wall/gran {model} primitive type 2 {axis}plane {lo:.9g}{kw}")
+            out.append(f"fix w{axis}hi all wall/gran {model} primitive type 2 {axis}plane {hi:.9g}{kw}")
     return "\n".join(out) + "\n"
 
 
@@ -129,10 +141,22 @@ def _prime(seed: int, k: int) -> int:
     return n
 
 
+def _settle_until_still(velocity: float, chunk: int = 1000, chunks: int = 40) -> str:
+    """Go on settling, `chunk` steps at a time (at most `chunks` times), until the grains' rms speed is
+    below `velocity`: a cohesive bed takes longer to come to rest than a cohesionless one. The speed reached
+    is printed for the run's meta.json."""
+    return (f"variable vrms equal sqrt(2*ke/mass(all))\nvariable settle loop {chunks}\nlabel settle\n"
+            f'if "${{vrms}} < {velocity:.9g}" then "jump SELF settled"\n'
+            f"run {chunk}\nnext settle\njump SELF settle\nlabel settled\n"
+            'print "screwprop: settled: rms speed ${vrms}"\n')
+
+
 def pour_deck(m: Material, w: Wall, box: tuple, periodic: str, depth: float, dt: float, check_fraction: float,
-              packing: float, settle_time: float, seed: int, restart_out: str, dump_out: str) -> str:
+              packing: float, settle_time: float, seed: int, restart_out: str, dump_out: str,
+              settle_velocity: float) -> str:
     """Rain grains into the box at a loose packing, settle, strike off everything above `depth`, settle
-    again, and write the restart file and the grains' positions (for the surface, density and porosity)."""
+    again until the grains are still, and write the restart file and the grains' positions (for the surface,
+    density and porosity)."""
     (x0, x1), (y0, y1), (z0, _) = box
     fill_top = z0 + depth * 0.62 / packing + m.d_mean
     pad = 0.5 * max(m.diameters) * 1.01
@@ -154,6 +178,7 @@ def pour_deck(m: Material, w: Wall, box: tuple, periodic: str, depth: float, dt:
             + f"region above block INF INF INF INF {z0 + depth:.9g} INF units box\n"
               "delete_atoms region above\n"
             + f"run {max(1, settle // 2)}\n"
+            + _settle_until_still(settle_velocity)
             + f"write_restart {restart_out}\n"
             + f"write_dump all custom {dump_out} id type radius mass x y z\n")
 
@@ -183,7 +208,7 @@ def plate_deck(m: Material, w: Wall, box: tuple, dt: float, check_fraction: floa
             + "fix gravi all gravity 9.81 vector 0 0 -1\n"
             + f"fix plate all mesh/surface/stress file plate.stl type 2 move {xc:.9g} 0 {surface:.9g} "
               f"reference_point {xc:.9g} {0.5 * (y0 + y1):.9g} {surface:.9g}\n"
-            + f"fix wplate all wall/gran {_contact_model(m)} mesh n_meshes 1 meshes plate\n"
+            + f"fix wplate all wall/gran {_contact_model(m)} mesh n_meshes 1 meshes plate{_model_keywords(m)}\n"
             + f"fix press all move/mesh mesh plate linear 0 0 {-speed:.9g}\n"
             + "fix integr all nve/sphere\n"
             + "thermo_style custom step atoms ke f_ts[1] f_ts[2]\nthermo 2000\nthermo_modify lost ignore norm no\n"
@@ -208,9 +233,9 @@ def shear_deck(m: Material, w: Wall, box: tuple, dt: float, check_fraction: floa
     out = header(m, w, box, "xy", dt, check_fraction, restart, steps)
     model = _contact_model(m)
     if interface:
-        out += f"fix wfloor all wall/gran {model} primitive type 2 zplane {z0:.9g} shear x {speed:.9g}\n"
+        out += f"fix wfloor all wall/gran {model} primitive type 2 zplane {z0:.9g} shear x {speed:.9g}{_model_keywords(m)}\n"
     else:
-        out += f"fix wfloor all wall/gran {model} primitive type 2 zplane {z0:.9g}\n"
+        out += f"fix wfloor all wall/gran {model} primitive type 2 zplane {z0:.9g}{_model_keywords(m)}\n"
     out += (f"region rtop block INF INF INF INF {surface - band:.9g} INF units box\n"
             f"region rbot block INF INF INF INF INF {z0 + band:.9g} units box\n"
             "group top region rtop\ngroup bottom region rbot\n")
@@ -256,7 +281,7 @@ def screw_deck(m: Material, w: Wall, box: tuple, dt: float, check_fraction: floa
             + "fix gravi all gravity 9.81 vector 0 0 -1\n"
             + f"fix drive all mesh/surface/stress file drive.stl type 2 move {x_start:.9g} {y_axis:.9g} "
               f"{z_axis:.9g} reference_point {x_start:.9g} {y_axis:.9g} {z_axis:.9g}\n"
-            + f"fix wdrive all wall/gran {_contact_model(m)} mesh n_meshes 1 meshes drive\n"
+            + f"fix wdrive all wall/gran {_contact_model(m)} mesh n_meshes 1 meshes drive{_model_keywords(m)}\n"
             + f"variable vx equal {vx}\nvariable vy equal 0\nvariable vz equal {vz}\n"
             + f"variable om equal {omega:.9g}\n"
             + "fix advance all move/mesh mesh drive linear/variable v_vx v_vy v_vz\n"

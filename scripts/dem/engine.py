@@ -72,7 +72,7 @@ def prepare(camp: Campaign, run: Run, paths: Paths) -> tuple[str, dict, dict]:
         kind = run.spec["bed"]
         deck = decks.pour_deck(m, camp.wall, box, _PERIODIC[kind], run.spec["size"]["depth"], dt, chk,
                                c["pour"]["packing_at_insertion"], c["pour"]["settle_time"], run.spec["seed"],
-                               "bed.restart", "bed.dump")
+                               "bed.restart", "bed.dump", c["pour"]["settle_velocity"])
         info.update(box=box, periodic=_PERIODIC[kind], seed=run.spec["seed"], bed=kind,
                     steps=int(1.5 * round(c["pour"]["settle_time"] / dt)))
         return deck, files, info
@@ -193,6 +193,9 @@ def execute(camp: Campaign, run: Run, paths: Paths, version: str, stop_flag=None
             "wall_seconds": round(wall, 2), "cpu_seconds": round(cpu, 2)}
     meta.update({k: v for k, v in info.items()})
     meta.update(_log_summary(log))
+    settled = re.findall(r"^screwprop: settled: rms speed (\S+)$", log, flags=re.M)
+    if settled:
+        meta["settled_rms_speed"] = float(settled[-1])
     stops = re.findall(r"^screwprop: stop: (.+)$", log, flags=re.M)
     if run.kind in ("screw", "pull"):
         meta["stop"] = stops[0] if stops else "steps"
