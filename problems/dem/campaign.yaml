@@ -44,7 +44,7 @@ beds:                           # poured and settled once per material, bed and 
   plate: {length: 240 mm, width: 30 mm, depth: 120 mm}   # periodic along y: the plates are strips (L/b -> inf)
   shear: {length: 60 mm, width: 30 mm, depth: 45 mm}     # periodic along x and y: a shear box without end walls
 pour:
-  packing_at_insertion: 0.42
+  packing_at_insertion: 0.35
   settle_time: 0.25 s
   settle_velocity: 10 mm/s      # then on until the grains' rms speed is below this (cohesive beds take longer)
   seed: 1                       # the bed seed of every run but the seed-scatter runs

@@ -141,14 +141,21 @@ def _prime(seed: int, k: int) -> int:
     return n
 
 
-def _settle_until_still(velocity: float, chunk: int = 1000, chunks: int = 40) -> str:
+def _settle_until_still(velocity: float, chunk: int = 1000, chunks: int = 40, label: str = "settle") -> str:
     """Go on settling, `chunk` steps at a time (at most `chunks` times), until the grains' rms speed is
-    below `velocity`: a cohesive bed takes longer to come to rest than a cohesionless one. The speed reached
-    is printed for the run's meta.json."""
-    return (f"variable vrms equal sqrt(2*ke/mass(all))\nvariable settle loop {chunks}\nlabel settle\n"
-            f'if "${{vrms}} < {velocity:.9g}" then "jump SELF settled"\n'
-            f"run {chunk}\nnext settle\njump SELF settle\nlabel settled\n"
-            'print "screwprop: settled: rms speed ${vrms}"\n')
+    below `velocity`: the fill must have landed before it is struck off, and a cohesive bed takes longer to
+    come to rest than a cohesionless one. The speed reached is printed for the run's meta.json."""
+    return (f"variable vrms equal sqrt(2*ke/mass(all))\nvariable {label} loop {chunks}\nlabel {label}\n"
+            f'if "${{vrms}} < {velocity:.9g}" then "jump SELF {label}_done"\n'
+            f"run {chunk}\nnext {label}\njump SELF {label}\nlabel {label}_done\n"
+            f'print "screwprop: {label}: rms speed ${{vrms}}"\n')
+
+
+def fill_height(depth: float, packing: float, m: Material) -> float:
+    """Height of the loose fill that settles to more than `depth`: the beds settle to a solid fraction of
+    0.54-0.60 (measured), and insert/pack reaches less than `packing` in a narrow box, so the fill is depth x
+    0.9 / packing high, plus two grains; the strike-off removes what is above `depth`."""
+    return depth * 0.9 / packing + 2 * m.d_mean
 
 
 def pour_deck(m: Material, w: Wall, box: tuple, periodic: str, depth: float, dt: float, check_fraction: float,
@@ -158,7 +165,7 @@ def pour_deck(m: Material, w: Wall, box: tuple, periodic: str, depth: float, dt:
     again until the grains are still, and write the restart file and the grains' positions (for the surface,
     density and porosity)."""
     (x0, x1), (y0, y1), (z0, _) = box
-    fill_top = z0 + depth * 0.62 / packing + m.d_mean
+    fill_top = z0 + fill_height(depth, packing, m)
     pad = 0.5 * max(m.diameters) * 1.01
     lo = lambda a, axis: a if axis in periodic else a + pad
     hi = lambda a, axis: a if axis in periodic else a - pad
@@ -175,6 +182,7 @@ def pour_deck(m: Material, w: Wall, box: tuple, periodic: str, depth: float, dt:
             + "thermo_style custom step atoms ke c_rke f_ts[1] f_ts[2]\nthermo 1000\n"
               "thermo_modify lost ignore norm no\n"
             + f"run {settle}\n"
+            + _settle_until_still(settle_velocity, label="fall")
             + f"region above block INF INF INF INF {z0 + depth:.9g} INF units box\n"
               "delete_atoms region above\n"
             + f"run {max(1, settle // 2)}\n"

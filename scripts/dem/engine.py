@@ -27,7 +27,9 @@ _PERIODIC = {"plate": "y", "shear": "xy", "screw": ""}
 
 
 def engine_version(executable: str) -> str:
-    out = subprocess.run([executable, "-h"], capture_output=True, text=True, stdin=subprocess.DEVNULL)
+    import tempfile
+    with tempfile.TemporaryDirectory() as scratch:      # even -h writes log.liggghts into the working folder
+        out = subprocess.run([executable, "-h"], capture_output=True, text=True, stdin=subprocess.DEVNULL, cwd=scratch)
     match = re.search(r"LIGGGHTS \(Version ([^,]+)", out.stdout)
     return match.group(1) if match else "unknown"
 
@@ -47,7 +49,7 @@ def bed_box(camp: Campaign, run: Run) -> tuple:
     """The box a bed is poured in: high enough for the loose fill and for the tallest drive above it."""
     spec = run.spec
     m, size = spec["material"], spec["size"]
-    fill_top = size["depth"] * 0.62 / camp.raw["pour"]["packing_at_insertion"] + 2 * m.d_mean
+    fill_top = decks.fill_height(size["depth"], camp.raw["pour"]["packing_at_insertion"], m) + 2 * m.d_mean
     top = size["depth"] + 4 * m.d_mean
     if spec["bed"] == "screw":
         top += 2 * max(g.tip_radius for g in camp.drives.values())
@@ -193,7 +195,7 @@ def execute(camp: Campaign, run: Run, paths: Paths, version: str, stop_flag=None
             "wall_seconds": round(wall, 2), "cpu_seconds": round(cpu, 2)}
     meta.update({k: v for k, v in info.items()})
     meta.update(_log_summary(log))
-    settled = re.findall(r"^screwprop: settled: rms speed (\S+)$", log, flags=re.M)
+    settled = re.findall(r"^screwprop: settle: rms speed (\S+)$", log, flags=re.M)
     if settled:
         meta["settled_rms_speed"] = float(settled[-1])
     stops = re.findall(r"^screwprop: stop: (.+)$", log, flags=re.M)
@@ -204,6 +206,9 @@ def execute(camp: Campaign, run: Run, paths: Paths, version: str, stop_flag=None
     if run.kind == "bed":
         state = bed_state(read_dump(scratch / "bed.dump"), info["box"], info["periodic"], run.spec["material"].d_mean)
         meta["state"] = state.__dict__
+        if state.surface < run.spec["size"]["depth"] - run.spec["material"].d_mean:
+            raise RuntimeError(f"{run.id}: the bed settled to {state.surface * 1e3:.1f} mm, short of its depth "
+                               f"{run.spec['size']['depth'] * 1e3:g} mm: too little fill (decks.fill_height)")
         old = paths.out(run.id) / "meta.json"
         if old.exists():            # poured again (its restart file was gone): LIGGGHTS on one rank repeats itself
             with open(old) as f:

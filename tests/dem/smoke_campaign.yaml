@@ -20,7 +20,7 @@ beds:
   screw: {length: 50 mm, width: 30 mm, depth: 16 mm}
   plate: {length: 60 mm, width: 12 mm, depth: 24 mm}
   shear: {length: 24 mm, width: 12 mm, depth: 20 mm}
-pour: {packing_at_insertion: 0.42, settle_time: 0.05 s, settle_velocity: 5 mm/s, seed: 1}
+pour: {packing_at_insertion: 0.3, settle_time: 0.05 s, settle_velocity: 5 mm/s, seed: 1}
 bevameter:
   plate_widths: [8 mm, 16 mm]
   press_to: 0.5
