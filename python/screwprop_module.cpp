@@ -880,7 +880,12 @@ PYBIND11_MODULE(screwprop, m) {
       "payload",
       [](const PyProblem& p, const py::object& substrate) {
         return per_substrate<PayloadResult>(
-            p, substrate, [&](const Substrate& s) { return max_payload(p.problem->vehicle, s); },
+            p, substrate,
+            [&](const Substrate& s) {
+              PayloadResult r = max_payload(p.problem->vehicle, s);
+              add_payload_window(r, p.problem->vehicle, s, window_scan_top(*p.problem));  // as `payload`
+              return r;
+            },
             [&](nlohmann::json& j, const Substrate& s, const PayloadResult& r) {  // as `payload --json`
               const auto tau = motor_torque_at_max(p.problem->vehicle, s, r);
               j["motor_torque_at_max_nm"] = tau ? nlohmann::json(*tau) : nlohmann::json();

@@ -168,9 +168,16 @@ json run_case(const BatchCase& c, const fs::path& out, ProblemCache& cache, cons
     }
     case StudyKind::payload: {
       const Problem p = cache.with(c);
-      const PayloadResult r = max_payload(p.vehicle, one_substrate(p));
+      const Substrate sub = one_substrate(p);
+      PayloadResult r = max_payload(p.vehicle, sub);
+      add_payload_window(r, p.vehicle, sub, window_scan_top(p));
       status = std::string(status_name(r.status));
-      outputs = {{"max_payload_kg", r.status == PayloadStatus::ok ? json(r.max_payload) : json(nullptr)}};
+      // The first payload window of a rover that fails empty (docs/model.md §9.5), null where there is none.
+      const bool w = r.window && r.window->found;
+      outputs = {{"max_payload_kg", r.status == PayloadStatus::ok ? json(r.max_payload) : json(nullptr)},
+                 {"window_min_payload_kg", w ? json(r.window->lower) : json(nullptr)},
+                 {"window_max_payload_kg", w ? json(r.window->upper) : json(nullptr)},
+                 {"limit_below", w ? json(std::string(limit_name(r.window->limit_below))) : json(nullptr)}};
       break;
     }
     case StudyKind::sweep: {

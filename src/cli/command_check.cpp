@@ -1,6 +1,7 @@
 // `screwprop check` and `screwprop payload`: one evaluation per substrate at the file's design.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <iostream>
 #include <numbers>
 
@@ -149,11 +150,37 @@ int run_check(const CommonArgs& args) {
   return kExitOk;
 }
 
+namespace {
+// "a - b" for a payload window, "none" when the scan found none, "-" when there is none to look for.
+std::string window_cell(const PayloadResult& r) {
+  if (!r.window) return "-";
+  if (!r.window->found) return "none";
+  return fmt::format("{} - {}{}", num(r.window->lower, 8), num(r.window->upper, 8), r.window->open_above ? "+" : "");
+}
+
+std::string window_note(const std::string& substrate, const PayloadWindow& w) {
+  const std::string scan = fmt::format("scan to {} kg in steps of {} kg", num(w.scan_top), num(w.resolution));
+  if (!w.found) return fmt::format("{}: no payload up to {} kg holds every limit ({})", substrate, num(w.scan_top), scan);
+  return fmt::format("{}: every limit holds from {} kg to {} kg{} (below it: {} fails; {}{}; {})", substrate,
+                     num(w.lower, 8), num(w.upper, 8), w.open_above ? ", the end of the scan" : "",
+                     limit_name(w.limit_below), w.open_above ? "" : fmt::format("above it: {} fails; ", limit_name(w.limit_above)),
+                     w.more_windows ? "more windows follow" : "no other window", scan);
+}
+}  // namespace
+
 int run_payload(const CommonArgs& args) {
   const Problem p = load_problem(args.problem, args.sets);
   const auto subs = select_substrates(p, args.substrates);
   std::vector<PayloadResult> results;
-  for (const auto& s : subs) results.push_back(max_payload(p.vehicle, s));
+  std::optional<double> scan_top;  // read only when a rover fails empty
+  for (const auto& s : subs) {
+    results.push_back(max_payload(p.vehicle, s));
+    PayloadResult& r = results.back();
+    if (r.status == PayloadStatus::infeasible || r.status == PayloadStatus::immobile) {
+      if (!scan_top) scan_top = window_scan_top(p);
+      add_payload_window(r, p.vehicle, s, *scan_top);
+    }
+  }
   std::vector<std::optional<double>> torque;
   for (std::size_t i = 0; i < subs.size(); ++i) torque.push_back(motor_torque_at_max(p.vehicle, subs[i], results[i]));
   if (args.json) {
@@ -163,31 +190,46 @@ int run_payload(const CommonArgs& args) {
     std::cout << out.dump(2) << "\n";
     return kExitOk;
   }
+  const bool windows = std::any_of(results.begin(), results.end(), [](const PayloadResult& r) { return r.window.has_value(); });
   if (tier_on(p.vehicle)) {
-    Table t({"substrate", "status", "max payload [kg]", "limit", "U at max", "U_b at max", "slip at max", "sinkage [m]",
-             "tau at max [N m]"});
+    std::vector<std::string> head{"substrate", "status", "max payload [kg]", "limit", "U at max", "U_b at max", "slip at max",
+                                  "sinkage [m]", "tau at max [N m]"};
+    if (windows) head.emplace_back("payload window [kg]");
+    Table t(head);
     std::vector<std::string> notes;
     for (std::size_t i = 0; i < subs.size(); ++i) {
       const auto& r = results[i];
       const bool ok = r.status == PayloadStatus::ok && r.at_max;
-      t.add({subs[i].name, std::string(status_name(r.status)), ok ? num(r.max_payload, 8) : "-",
-             r.status == PayloadStatus::unbounded ? "-" : std::string(limit_name(r.limit)),
-             ok ? num(r.utilization_at_max, 10) : "-", ok ? num(r.at_max->tier->bearing.utilization) : "-",
-             ok ? num(r.at_max->tier->slip) : "-", ok ? num(r.at_max->tier->sinkage) : "-", torque[i] ? num(*torque[i]) : "-"});
+      std::vector<std::string> row{subs[i].name, std::string(status_name(r.status)), ok ? num(r.max_payload, 8) : "-",
+                                   r.status == PayloadStatus::unbounded ? "-" : std::string(limit_name(r.limit)),
+                                   ok ? num(r.utilization_at_max, 10) : "-", ok ? num(r.at_max->tier->bearing.utilization) : "-",
+                                   ok ? num(r.at_max->tier->slip) : "-", ok ? num(r.at_max->tier->sinkage) : "-",
+                                   torque[i] ? num(*torque[i]) : "-"};
+      if (windows) row.push_back(window_cell(r));
+      t.add(row);
       if (!r.reason.empty()) notes.push_back(fmt::format("{}: {}", subs[i].name, r.reason));
+      if (r.window) notes.push_back(window_note(subs[i].name, *r.window));
     }
     std::cout << fmt::format("{}: maximum central-console payload (terramechanics tier)\n", p.name) << t.str();
     for (const auto& n : notes) std::cout << n << "\n";
     return kExitOk;
   }
-  Table t({"substrate", "status", "max payload [kg]", "U at max", "tau at max [N m]"});
+  std::vector<std::string> head{"substrate", "status", "max payload [kg]", "U at max", "tau at max [N m]"};
+  if (windows) head.emplace_back("payload window [kg]");
+  Table t(head);
+  std::vector<std::string> notes;
   for (std::size_t i = 0; i < subs.size(); ++i) {
     const auto& r = results[i];
     const bool ok = r.status == PayloadStatus::ok;
-    t.add({subs[i].name, std::string(status_name(r.status)), ok ? num(r.max_payload, 8) : "-",
-           ok ? num(r.utilization_at_max, 10) : "-", torque[i] ? num(*torque[i]) : "-"});
+    std::vector<std::string> row{subs[i].name, std::string(status_name(r.status)), ok ? num(r.max_payload, 8) : "-",
+                                 ok ? num(r.utilization_at_max, 10) : "-", torque[i] ? num(*torque[i]) : "-"};
+    if (windows) row.push_back(window_cell(r));
+    t.add(row);
+    if (!r.reason.empty()) notes.push_back(fmt::format("{}: {}", subs[i].name, r.reason));
+    if (r.window) notes.push_back(window_note(subs[i].name, *r.window));
   }
   std::cout << fmt::format("{}: maximum central-console payload\n", p.name) << t.str();
+  for (const auto& n : notes) std::cout << n << "\n";
   return kExitOk;
 }
 

@@ -1,5 +1,7 @@
 #include "screwprop/config/optimize_section.hpp"
 
+#include "screwprop/model/payload.hpp"
+
 #include <limits>
 
 #include "screwprop/config/choices.hpp"
@@ -127,6 +129,21 @@ void check_spec(const Problem& p, const YAML::Node& sec, const OptimizeSpec& s, 
   }
 }
 }  // namespace
+
+bool has_optimize_section(const Problem& p) { return static_cast<bool>(p.document->root["optimize"]); }
+
+double window_scan_top(const Problem& p) {
+  // Only the payload bound: the rest of the section (bounds checked at the box's corners, reliability) is
+  // the optimiser's business, and `payload` must not fail on it.
+  const YAML::Node sec = has_optimize_section(p) ? p.document->root["optimize"] : YAML::Node();
+  if (!sec || !sec.IsMap() || !sec["payload"]) return default_window_scan_top(p.vehicle);
+  return guard_yaml(p.path, [&] {
+    const Origin o{p.path, {}};
+    const auto [lower, upper] = read_interval(sec["payload"], dim::mass, o, "optimize.payload");
+    if (!(upper > lower)) o.fail("optimize.payload", sec["payload"], "needs lower < upper");
+    return upper;
+  });
+}
 
 OptimizeSection read_optimize_section(const Problem& p) {
   return guard_yaml(p.path, [&] {

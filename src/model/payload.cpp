@@ -141,6 +141,8 @@ PayloadResult element_payload_limit(const Geometry& g, const Vehicle& v, const S
   out.evaluations += 2;
   if (m < 0) {
     out.status = PayloadStatus::infeasible;
+    out.reason = fmt::format("the substrate element fails already without payload (U = {:.6g})",
+                             utilization(principal_values(tensor_at(0.0)), sub, criterion));
   } else if (!std::isfinite(m)) {
     out.status = PayloadStatus::unbounded;
     out.max_payload = std::numeric_limits<double>::infinity();
@@ -331,6 +333,86 @@ PayloadResult max_payload(const Geometry& g, const Vehicle& v, const Substrate& 
 }
 
 PayloadResult max_payload(const Vehicle& v, const Substrate& sub) { return max_payload(valid_geometry(v), v, sub); }
+
+std::optional<PayloadLimit> failing_limit_at(const Vehicle& v, const Substrate& sub, double payload) {
+  Vehicle at = v;
+  at.rover.payload = payload;
+  CheckResult c;
+  try {
+    c = check_design(at, sub);
+  } catch (const DesignError& e) {
+    // A Bekker sinkage that leaves the element's geometry (geometry.cpp's domain check): the surface over the
+    // ballast's top under more weight (the drive is buried), or with blade_tip the tips less than h deep under
+    // less (the ballast is out of the soil: the element has no top, so the element is what fails).
+    if (e.key() != "model.sinkage") throw;
+    return e.detail().find("buries the drive") != std::string::npos ? PayloadLimit::buried : PayloadLimit::element;
+  }
+  if (!c.tier) {
+    if (c.fails) return PayloadLimit::element;
+    return std::nullopt;
+  }
+  if (c.tier->status == TierStatus::buried) return PayloadLimit::buried;
+  if (c.tier->status == TierStatus::immobile) return PayloadLimit::immobile;
+  const int k = failing_limit(tier_margins(c, v, sub));
+  if (k >= 0) return kTierLimitNames[k];
+  return std::nullopt;
+}
+
+double default_window_scan_top(const Vehicle& v) {
+  return 100.0 * rover_mass(0.0, drive_mass(valid_geometry(v), v.drive.length, v.drive));
+}
+
+namespace {
+
+// The edge between a failing payload a and a holding payload b (either order), by bisection on whether every
+// limit holds, to kWindowTolerance relative: returns the holding side.
+double window_edge(const Vehicle& v, const Substrate& sub, double fails, double holds) {
+  for (int it = 0; it < kSearchIterations; ++it) {
+    if (std::abs(holds - fails) <= kWindowTolerance * std::max(std::abs(holds), std::abs(fails)) ||
+        std::abs(holds - fails) <= kPayloadTolerance)
+      return holds;
+    const double mid = 0.5 * (holds + fails);
+    (failing_limit_at(v, sub, mid) ? fails : holds) = mid;
+  }
+  throw DesignError("", "the payload window's edge was not refined in the iteration cap");
+}
+
+}  // namespace
+
+std::optional<PayloadWindow> payload_window(const Vehicle& v, const Substrate& sub, double scan_top) {
+  if (!(std::isfinite(scan_top) && scan_top > 0))
+    throw DesignError("optimize.payload", fmt::format("the payload window's scan needs a positive finite top, got {}", scan_top));
+  if (!failing_limit_at(v, sub, 0.0)) return std::nullopt;   // the window starts at 0: status and max payload say it
+  PayloadWindow w;
+  w.scan_top = scan_top;
+  w.resolution = scan_top / kWindowScanSteps;
+  auto at = [&](int k) { return scan_top * k / kWindowScanSteps; };
+  int k = 1;
+  while (k <= kWindowScanSteps && failing_limit_at(v, sub, at(k))) ++k;
+  if (k > kWindowScanSteps) return w;                          // nothing holds on the scan
+  w.found = true;
+  w.lower = window_edge(v, sub, at(k - 1), at(k));
+  // What fails just below the window: the first failing limit a tolerance under its edge.
+  const double below = w.lower * (1 - 2 * kWindowTolerance) - kPayloadTolerance;
+  w.limit_below = failing_limit_at(v, sub, std::max(0.0, below)).value_or(PayloadLimit::element);
+  int j = k + 1;
+  while (j <= kWindowScanSteps && !failing_limit_at(v, sub, at(j))) ++j;
+  if (j > kWindowScanSteps) {
+    w.upper = scan_top;
+    w.open_above = true;
+    return w;
+  }
+  w.upper = window_edge(v, sub, at(j), std::max(w.lower, at(j - 1)));
+  w.limit_above = failing_limit_at(v, sub, w.upper * (1 + 2 * kWindowTolerance) + kPayloadTolerance)
+                      .value_or(PayloadLimit::element);
+  for (int q = j + 1; q <= kWindowScanSteps && !w.more_windows; ++q) w.more_windows = !failing_limit_at(v, sub, at(q));
+  return w;
+}
+
+void add_payload_window(PayloadResult& r, const Vehicle& v, const Substrate& sub, double scan_top) {
+  if (r.status == PayloadStatus::infeasible || r.status == PayloadStatus::immobile)
+    r.window = payload_window(v, sub, scan_top);
+}
 
 BladeForceWindow blade_force_window(const Geometry& g, double drive_load, const Contact& contact,
                                     const Substrate& sub, FailureCriterion criterion) {

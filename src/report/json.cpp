@@ -150,12 +150,31 @@ void put_optimize_setup(nlohmann::json& out, const OptimizeSpec& spec, bool all_
   for (const auto& v : spec.variables) out["variables"].push_back({{"key", v.key}, {"lower", v.lower}, {"upper", v.upper}});
 }
 
+namespace {
+// The first payload window of a rover that fails empty (docs/model.md §9.5): null ends where the scan found none.
+void add_window_json(nlohmann::json& j, const PayloadWindow& w) {
+  const auto or_null = [&](double x) { return w.found ? nlohmann::json(x) : nlohmann::json(nullptr); };
+  j["window_min_payload_kg"] = or_null(w.lower);
+  j["window_max_payload_kg"] = or_null(w.upper);
+  j["window_open_above"] = w.found ? nlohmann::json(w.open_above) : nlohmann::json(nullptr);
+  j["limit_below"] = w.found ? nlohmann::json(std::string(limit_name(w.limit_below))) : nlohmann::json(nullptr);
+  j["limit_above"] = w.found && !w.open_above ? nlohmann::json(std::string(limit_name(w.limit_above))) : nlohmann::json(nullptr);
+  j["more_windows"] = w.more_windows;
+  j["window_scan_top_kg"] = w.scan_top;
+  j["window_scan_resolution_kg"] = w.resolution;
+}
+}  // namespace
+
 nlohmann::json to_json(const PayloadResult& r) {
   nlohmann::json j{{"status", std::string(status_name(r.status))},
                    {"max_payload_kg", r.status == PayloadStatus::ok ? nlohmann::json(r.max_payload) : nlohmann::json(nullptr)},
                    {"utilization_at_max", r.status == PayloadStatus::ok ? nlohmann::json(r.utilization_at_max) : nlohmann::json(nullptr)},
                    {"evaluations", r.evaluations}};
-  if (!r.tier) return j;
+  if (r.window) add_window_json(j, *r.window);
+  if (!r.tier) {
+    if (!r.reason.empty()) j["reason"] = r.reason;
+    return j;
+  }
   j["limit"] = r.status == PayloadStatus::unbounded ? nlohmann::json(nullptr) : nlohmann::json(std::string(limit_name(r.limit)));
   if (!r.reason.empty()) j["reason"] = r.reason;
   if (r.at_max) {

@@ -123,3 +123,78 @@ TEST(BladeForceWindow, SteadyForceAtMaxPayloadIsOnAnEdge) {
     EXPECT_NEAR(edge, N, 1e-6 * N) << sub.name << " window [" << w.lower << ", " << w.upper << "]";
   }
 }
+
+namespace {
+// The lightest drive of the paper's grid (0.5 D, 0.5 h) under the whole tier with a 40 N pull: empty, the fixed
+// pull's blade force breaks the element; heavier, the weight presses the element and adds traction, and every
+// limit holds from about 3 to 15 kg (tests/reference/compare_tier_cli.py checks the edges independently).
+Vehicle pulling_light_drive() {
+  Vehicle v = fixtures::paper_vehicle();
+  v.drive.ballast_diameter = 0.024;
+  v.drive.blade_height = 0.0045;
+  v.rover.drawbar_pull = 40;
+  v.options.sinkage = SinkageModel::bekker;
+  v.options.bearing_check = BearingCheck::on;
+  v.options.motion_resistance = MotionResistance::compaction;
+  v.options.traction = TractionModel::janosi;
+  return v;
+}
+Substrate sandy_loam_tier() { return fixtures::with_tier_values(fixtures::sandy_loam(), 0.5, 770, 51910, 0.015); }
+}  // namespace
+
+TEST(PayloadWindow, AHeavierRoverHoldsWhereTheEmptyOneFailsAndTheEdgesAreSharp) {
+  const Vehicle v = pulling_light_drive();
+  const Substrate sub = sandy_loam_tier();
+  PayloadResult r = max_payload(v, sub);
+  ASSERT_EQ(r.status, PayloadStatus::infeasible);   // status and max payload keep their meaning
+  add_payload_window(r, v, sub, 500.0);
+  ASSERT_TRUE(r.window.has_value());
+  const PayloadWindow& w = *r.window;
+  EXPECT_DOUBLE_EQ(w.scan_top, 500.0);
+  EXPECT_DOUBLE_EQ(w.resolution, 500.0 / kWindowScanSteps);
+  ASSERT_TRUE(w.found);
+  EXPECT_GT(w.lower, 1.0);
+  EXPECT_LT(w.lower, w.upper);
+  EXPECT_FALSE(w.open_above);
+  // Every limit holds at both edges and between them.
+  for (double f : {0.0, 0.25, 0.5, 0.75, 1.0})
+    EXPECT_FALSE(failing_limit_at(v, sub, w.lower + f * (w.upper - w.lower)).has_value()) << "f " << f;
+  // The edges are refined to kWindowTolerance relative: just outside each, the named limit fails.
+  const auto below = failing_limit_at(v, sub, w.lower * (1 - 4 * kWindowTolerance));
+  ASSERT_TRUE(below.has_value());
+  EXPECT_EQ(*below, w.limit_below);
+  EXPECT_EQ(w.limit_below, PayloadLimit::element);
+  const auto above = failing_limit_at(v, sub, w.upper * (1 + 4 * kWindowTolerance));
+  ASSERT_TRUE(above.has_value());
+  EXPECT_EQ(*above, w.limit_above);
+  // A coarser scan finds the same edges (they are the predicate's, not the grid's).
+  const auto coarse = payload_window(v, sub, 100.0);
+  ASSERT_TRUE(coarse && coarse->found);
+  EXPECT_NEAR(coarse->lower, w.lower, 4 * kWindowTolerance * w.lower);
+  EXPECT_NEAR(coarse->upper, w.upper, 4 * kWindowTolerance * w.upper);
+}
+
+TEST(PayloadWindow, NoneWhereTheEmptyRoverHoldsOrIsBuried) {
+  const Vehicle v = fixtures::paper_vehicle();
+  PayloadResult r = max_payload(v, fixtures::snow());
+  ASSERT_EQ(r.status, PayloadStatus::ok);
+  add_payload_window(r, v, fixtures::snow(), 500.0);
+  EXPECT_FALSE(r.window.has_value());                       // the window starts at 0: max_payload says it
+  EXPECT_FALSE(payload_window(v, fixtures::snow(), 500.0).has_value());
+  Substrate weak = fixtures::snow();
+  weak.cohesion = 50;                                        // fails at every payload: a scan that finds none
+  PayloadResult none = max_payload(v, weak);
+  ASSERT_EQ(none.status, PayloadStatus::infeasible);
+  add_payload_window(none, v, weak, 500.0);
+  ASSERT_TRUE(none.window.has_value());
+  EXPECT_FALSE(none.window->found);
+  EXPECT_THROW(payload_window(v, weak, 0.0), DesignError);
+}
+
+TEST(PayloadWindow, TheCoreModelsInfeasibleSaysWhy) {
+  const Vehicle v = fixtures::paper_vehicle();
+  Substrate weak = fixtures::snow();
+  weak.cohesion = 50;
+  const PayloadResult r = max_payload(v, weak);
+  EXPECT_NE(r.reason.find("fails already without payload (U = "), std::string::npos) << r.reason;
+}

@@ -46,6 +46,7 @@ class Stats:
         self.compared = 0
         self.statuses = {}
         self.notes = set()
+        self.windows = {"found": 0, "none": 0}
 
     def compare(self, label, key, got, want, scale=None):
         self.compared += 1
@@ -57,7 +58,7 @@ class Stats:
             d = max(diffs) if len(fg) == len(fw) else math.inf
         elif want is None or got is None:
             d = 0.0 if got == want else math.inf
-        elif isinstance(want, str):
+        elif isinstance(want, (str, bool)):
             d = 0.0 if got == want else math.inf
         elif not math.isfinite(want):
             d = 0.0 if (got is None or got == want) else math.inf
@@ -191,6 +192,8 @@ def compare_payload(st, label, got, want, opts, design, sub):
     if want["status"] == "infeasible" and "limit" in got:
         if got["limit"] not in want["limits_at_0"]:
             st.compare(label, "payload.limit", got["limit"], want["limit"])
+    if want["status"] in ("infeasible", "immobile"):
+        compare_window(st, label, got, design, sub, opts)
     if want["status"] != "ok":
         return
     st.compare(label, "max_payload_kg", got["max_payload_kg"], want["m"], 1e-12)
@@ -243,6 +246,24 @@ def compare_payload(st, label, got, want, opts, design, sub):
         st.notes.add("utilization_at_max matches " + (" / ".join(hit) if hit else f"none of {sorted(cands)}"))
 
 
+WINDOW_SCAN_TOP = 500.0  # paper_maarco.yaml's optimize.payload bound: the top of the window scan (docs/model.md §9.5)
+
+
+def compare_window(st, label, got, design, sub, opts):
+    """The first payload window of a rover that fails empty against the reference's own scan and bisection."""
+    st.compare(label, "window_scan_top_kg", got.get("window_scan_top_kg"), WINDOW_SCAN_TOP)
+    want = tier.payload_window(design, sub, opts, WINDOW_SCAN_TOP)
+    st.windows[("found" if want and want["found"] else "none")] += 1
+    if want is None or not want["found"]:
+        st.compare(label, "window_min_payload_kg", got.get("window_min_payload_kg"), None)
+        return
+    st.compare(label, "window_min_payload_kg", got.get("window_min_payload_kg"), want["lower"], 1e-12)
+    st.compare(label, "window_max_payload_kg", got.get("window_max_payload_kg"), want["upper"], 1e-12)
+    st.compare(label, "window_open_above", got.get("window_open_above"), want["open_above"])
+    st.compare(label, "limit_below", got.get("limit_below"), want["limit_below"])
+    st.compare(label, "more_windows", got.get("more_windows"), want["more_windows"])
+
+
 BASE_OPTS = dict(pitch_mode="fixed_angle", sinkage_reference="ballast", load_sharing="distributed",
                  failure_criterion="paper", sinkage="bekker", bearing_check="off", motion_resistance="compaction",
                  traction="janosi", max_slip=0.2)
@@ -264,6 +285,14 @@ EXTRA = [
           DP=0.0), dict(BASE_OPTS, bearing_check="on", traction="no_slip"), dict(K=0.025)),
     (dict(D=0.048, h=0.009, L=0.319, s=0.0165, m_hd=2.25, m_cc=10.0, mu1=0.35, mu2=0.2, pitch=math.radians(10),
           DP=5.0), dict(BASE_OPTS, bearing_check="on", sinkage="fixed"), dict(K=0.025)),
+    # a 40 N pull on light drives of the paper's grid: infeasible empty, with a window of payloads above
+    # (docs/model.md §9.5, "Payload windows"): sandy loam and snow have one, the others none
+    (dict(D=0.024, h=0.0045, L=0.319, s=0.0165, m_hd=2.25, m_cc=10.0, mu1=0.35, mu2=0.2, pitch=math.radians(10),
+          DP=40.0), dict(BASE_OPTS, bearing_check="on"), dict()),
+    (dict(D=0.0676, h=0.0126818, L=0.319, s=0.0165, m_hd=2.25, m_cc=10.0, mu1=0.35, mu2=0.2, pitch=math.radians(10),
+          DP=40.0), dict(BASE_OPTS, bearing_check="on"), dict()),
+    (dict(D=0.0785, h=0.0085909, L=0.319, s=0.0165, m_hd=2.25, m_cc=10.0, mu1=0.35, mu2=0.2, pitch=math.radians(10),
+          DP=40.0), dict(BASE_OPTS, bearing_check="on"), dict()),
     # every option on, with each substrate file's own K (no override)
     (dict(D=0.048, h=0.009, L=0.319, s=0.0165, m_hd=2.25, m_cc=4.0, mu1=0.35, mu2=0.2, pitch=math.radians(10),
           DP=8.0), dict(BASE_OPTS, bearing_check="on"), dict()),
@@ -311,7 +340,7 @@ def main():
                  build_args(design, opts, override, 1))
     print(f"compare_tier_cli: {st.compared} values over {cases} designs x {len(SUBSTRATES)} substrates, "
           f"{st.failures} disagree beyond {REL} relative")
-    print(f"check statuses {check_status}; payload statuses {st.statuses}")
+    print(f"check statuses {check_status}; payload statuses {st.statuses}; payload windows {st.windows}")
     for note in sorted(st.notes):
         print("note:", note)
     print("max relative difference per quantity:")

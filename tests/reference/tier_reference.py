@@ -229,6 +229,40 @@ def max_payload(design, sub, opts, cap=1e7):
     return dict(status="ok", m=lo, limit=bad_hi[0], limits_at_hi=bad_hi, res=res)
 
 
+def payload_window(design, sub, opts, top, steps=200, rtol=1e-10):
+    """The first window of payloads in [0, top] on which every limit holds, for a rover that fails empty
+    (docs/model.md §9.5): a scan of `steps` even steps, each edge refined by bisection on the predicate to
+    rtol. Returns None when the empty rover holds (the window starts at 0), else dict(found, lower, upper,
+    open_above, limit_below, limit_above, more_windows)."""
+    def fails(m):
+        return limits_failing(design, sub, opts, m)[0]
+
+    if not fails(0.0):
+        return None
+    grid = [top * k / steps for k in range(steps + 1)]
+    k = next((k for k in range(1, steps + 1) if not fails(grid[k])), None)
+    if k is None:
+        return dict(found=False, more_windows=False)
+
+    def edge(bad, good):
+        while abs(good - bad) > rtol * max(abs(good), abs(bad)):
+            mid = 0.5 * (good + bad)
+            if fails(mid):
+                bad = mid
+            else:
+                good = mid
+        return good, bad
+
+    lower, below = edge(grid[k - 1], grid[k])
+    out = dict(found=True, lower=lower, limit_below=fails(below)[0])
+    j = next((j for j in range(k + 1, steps + 1) if fails(grid[j])), None)
+    if j is None:
+        return dict(out, upper=top, open_above=True, limit_above=None, more_windows=False)
+    upper, above = edge(grid[j], grid[j - 1])
+    more = any(not fails(grid[q]) for q in range(j + 1, steps + 1))
+    return dict(out, upper=upper, open_above=False, limit_above=fails(above)[0], more_windows=more)
+
+
 # ---------------------------------------------------------------------------------------------- self test
 def self_test():
     import mpmath

@@ -28,6 +28,13 @@ struct OptimizeSection {
 /// section is an error too (there is nothing to optimise).
 OptimizeSection read_optimize_section(const Problem& p);
 
+/// Whether the problem file has an `optimize:` section at all.
+bool has_optimize_section(const Problem& p);
+
+/// The top of the payload-window scan (docs/model.md §9.5): the section's payload bound, else 100 x the
+/// empty rover's mass.
+double window_scan_top(const Problem& p);
+
 /// One key of the `optimize:` section as `screwprop keys` and docs/config.md list it.
 struct SectionKeyDoc {
   std::string key, unit, default_value, meaning;

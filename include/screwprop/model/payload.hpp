@@ -28,6 +28,26 @@ enum class PayloadLimit {
 };
 std::string_view limit_name(PayloadLimit l);
 
+/// The first window of payloads that hold every limit when the empty rover fails (docs/model.md §9.5,
+/// "Payload windows"): more weight can give more traction, or press an element that the fixed blade forces of a
+/// light drive break. Found by a scan of [0, scan_top] at `resolution` and refined by bisection on "every limit
+/// holds" to kWindowTolerance relative, so a window narrower than the resolution can be missed (said so).
+struct PayloadWindow {
+  bool found = false;              ///< a payload in [0, scan_top] holds every limit
+  double lower = 0;                ///< window_min_payload_kg: the lowest payload from which every limit holds
+  double upper = 0;                ///< window_max_payload_kg: the top of that window (its holding side)
+  bool open_above = false;         ///< every limit still holds at scan_top: upper = scan_top is the scan's end
+  PayloadLimit limit_below = PayloadLimit::element;  ///< what fails just below `lower`
+  PayloadLimit limit_above = PayloadLimit::none;     ///< what fails just above `upper` (none when open_above)
+  bool more_windows = false;       ///< a payload above the window, within the scan, holds every limit again
+  double scan_top = 0;             ///< [kg]
+  double resolution = 0;           ///< the scan's step [kg]
+};
+
+/// The scan's number of steps and the refinement's relative tolerance.
+inline constexpr int kWindowScanSteps = 200;
+inline constexpr double kWindowTolerance = 1e-9;
+
 struct PayloadResult {
   PayloadStatus status = PayloadStatus::ok;
   double max_payload = 0;       ///< m_cc* [kg]; meaningful only with status ok
@@ -38,6 +58,7 @@ struct PayloadResult {
   PayloadLimit limit = PayloadLimit::element;  ///< what binds at m_cc* (or fails at 0 when infeasible)
   std::string reason;                          ///< why, for infeasible, buried and immobile
   std::optional<CheckResult> at_max;           ///< the tier's check at m_cc* (every limit's value there)
+  std::optional<PayloadWindow> window;         ///< set by add_payload_window for a rover that fails empty
 };
 
 /// Absolute floor of the payload root tolerance [kg]; the relative part is 4 machine epsilons.
@@ -49,6 +70,21 @@ inline constexpr double kUnboundedPayload = 1e7;
 /// limit of docs/model.md §9.5 holding there. Ignores v.rover.payload.
 PayloadResult max_payload(const Vehicle& v, const Substrate& sub);
 PayloadResult max_payload(const Geometry& g, const Vehicle& v, const Substrate& sub);
+
+/// Whether every limit holds at payload m_cc, and if not, the first that fails (the order of §9.5: element,
+/// bearing, slip, immobile; buried before all). Ignores v.rover.payload.
+std::optional<PayloadLimit> failing_limit_at(const Vehicle& v, const Substrate& sub, double payload);
+
+/// The first payload window of a rover whose empty state fails (status infeasible or immobile), scanned on
+/// [0, scan_top]; nullopt for the other statuses (ok starts its window at 0; a buried empty rover only sinks
+/// deeper with more weight).
+std::optional<PayloadWindow> payload_window(const Vehicle& v, const Substrate& sub, double scan_top);
+
+/// The default top of the window scan: 100 x the empty rover's mass [kg].
+double default_window_scan_top(const Vehicle& v);
+
+/// Fills r.window when r's status calls for one (see payload_window).
+void add_payload_window(PayloadResult& r, const Vehicle& v, const Substrate& sub, double scan_top);
 
 /// The motor torque per drive the rover needs at the result's maximum payload (eq 50; with the tier, with its
 /// thrust, docs/model.md §9.3) [N m]; nullopt unless the result is ok.
