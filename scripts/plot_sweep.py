@@ -2,7 +2,9 @@
 """Heatmaps of maximum payload from a `screwprop sweep` folder: one panel per substrate CSV.
 
 usage: /usr/bin/python3 scripts/plot_sweep.py SWEEP_DIR [--out FILE.png] [--title TEXT]
-Cells are labelled with the payload in kg; infeasible, unbounded and invalid designs are marked. A 1-D sweep
+Cells are labelled with the payload in kg; infeasible, unbounded and invalid designs are marked, and where the
+sweep ran with --windows, a design that fails empty but holds every limit over a window of heavier payloads is
+marked with that window (docs/model.md §9.5). A 1-D sweep
 (`sweep --x` alone: CSVs without a y column) is drawn as lines instead, one per substrate on one panel, with
 the points that carry no payload marked on the axis by their status.
 """
@@ -19,6 +21,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 MARK = {"infeasible": "fails\nempty", "unbounded": "unbnd", "invalid": "n/a"}
+# What the marks mean, under the maps (a reader should not have to know the CSV's vocabulary).
+KEY = ("fails empty: a limit fails already without payload; unbnd: no limit fails at any payload; "
+       "n/a: the design is outside the model's domain (the CSV's message says why); "
+       "hatched: fails empty, but every limit holds over a window of heavier payloads (a-b kg where it fits; "
+       "the CSV's window_min/max_payload_kg)")
 
 
 def label(column):
@@ -43,9 +50,26 @@ def read_grid(path):
         status[i][j] = r["status"]
         if r["status"] == "ok":
             grid[i, j] = float(r["max_payload_kg"])
+        elif r.get("window_min_payload_kg"):
+            status[i][j] = f"{float(r['window_min_payload_kg']):.1f}-\n{float(r['window_max_payload_kg']):.1f} kg"
     xs = sorted({float(r[xkey]) for r in rows})
     ys = sorted({float(r[ykey]) for r in rows})
     return xkey, ykey, xf, yf, xs, ys, grid, status
+
+
+def _unit(column):
+    """(' [mm]', 1e3) for a length column, and the like: the axis label's unit and the factor from SI."""
+    if column.endswith("_m"):
+        return " [mm]", 1e3
+    if column.endswith("_deg"):
+        return " [deg]", 1.0
+    if column.endswith("_kg"):
+        return " [kg]", 1.0
+    return "", 1.0
+
+
+def _every(n, most=8):
+    return max(1, math.ceil(n / most))
 
 
 def is_line(path):
@@ -105,20 +129,33 @@ def plot(sweep_dir, out=None, title=None):
                 if status[i][j] == "ok":
                     ax.text(j, i, f"{grid[i, j]:.1f}", ha="center", va="center", fontsize=8,
                             color="white" if grid[i, j] < mid else "black")
+                elif status[i][j].endswith(" kg"):          # a payload window: hatched, its range where it fits
+                    ax.add_patch(plt.Rectangle((j - 0.5, i - 0.5), 1, 1, fill=False, hatch="///",
+                                               edgecolor="darkorange", lw=0))
+                    if len(xf) <= 8:
+                        ax.text(j, i, status[i][j], ha="center", va="center", fontsize=6, color="saddlebrown",
+                                fontweight="bold")
                 else:
                     ax.text(j, i, MARK.get(status[i][j], status[i][j]), ha="center", va="center", fontsize=7,
                             color="crimson")
-        ax.set_xticks(range(len(xf)), [f"{f:g}x\n{x * 1e3:.0f} mm" for f, x in zip(xf, xs)], fontsize=8)
-        ax.set_yticks(range(len(yf)), [f"{f:g}x ({y * 1e3:.1f} mm)" for f, y in zip(yf, ys)], fontsize=8)
-        ax.set_xlabel(f"{label(xkey)}: factor of the file's value, and mm")
-        ax.set_ylabel(f"{label(ykey)}: factor (mm)")
+        # Ticks in the quantity's unit (a factor of a file value the reader never sees says little), thinned
+        # to at most eight a side.
+        ux, sx = _unit(xkey)
+        uy, sy = _unit(ykey)
+        tx, ty = _every(len(xf)), _every(len(yf))
+        ax.set_xticks(range(0, len(xf), tx), [f"{x * sx:.3g}" for x in xs[::tx]], fontsize=8)
+        ax.set_yticks(range(0, len(yf), ty), [f"{y * sy:.3g}" for y in ys[::ty]], fontsize=8)
+        ax.set_xlabel(f"{label(xkey)}{ux}")
+        ax.set_ylabel(f"{label(ykey)}{uy}")
         ax.set_title(os.path.basename(path)[:-4].replace("_", " "))
-        fig.colorbar(im, ax=ax, label="maximum payload m_cc* [kg]")
+        if finite.size:   # a map without one payload has nothing for a colour bar to explain
+            fig.colorbar(im, ax=ax, label="maximum payload m_cc* [kg]")
     for ax in list(axes.flat)[n:]:
         ax.axis("off")
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    fig.text(0.5, 0.01, KEY, ha="center", va="bottom", fontsize=7, wrap=True)
     out = out or os.path.join(sweep_dir, "payload_maps.png")
     fig.savefig(out, dpi=110)
     plt.close(fig)

@@ -2,16 +2,56 @@
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <iostream>
 
 #include "screwprop/cli/commands.hpp"
+#include "screwprop/config/optimize_section.hpp"
+#include "screwprop/model/keys.hpp"
+#include "screwprop/model/payload.hpp"
 #include "screwprop/report/json.hpp"
 #include "screwprop/report/table.hpp"
 #include "screwprop/study/sweep.hpp"
 #include "screwprop/io/atomic_file.hpp"
 
 namespace screwprop::cli {
+
+namespace {
+// The sweep with three more columns: where a point fails empty, the first window of payloads on which every limit
+// holds (docs/model.md §9.5), empty cells elsewhere. Each such point scans its payloads with the scalar model,
+// so the rows go through SweepPoints rather than the kernel's column fast path.
+SweepSummary stream_sweep_with_windows(const Problem& p, const Substrate& s, const SweepAxis& x, const SweepAxis& y,
+                                       bool tier, int threads, AtomicFileWriter& csv) {
+  std::string header = sweep_csv_header(x, y, tier);
+  header.insert(header.size() - 1, ",window_min_payload_kg,window_max_payload_kg,limit_below");
+  csv.append(header);
+  std::optional<double> top;
+  std::string rows;
+  const SweepSummary sum = stream_sweep(
+      p.vehicle, s, x, y,
+      [&](const SweepPoint& pt) {
+        if (rows.size() > (1u << 20)) csv.append(rows), rows.clear();
+        append_sweep_csv_row(rows, x, y, pt, tier);
+        rows.pop_back();  // the newline: the window's cells follow
+        if (pt.status == SweepStatus::infeasible || pt.status == SweepStatus::immobile) {
+          Vehicle v = p.vehicle;
+          set_value(v, x.key, pt.x);
+          if (!y.key.empty()) set_value(v, y.key, pt.y);
+          if (!top) top = window_scan_top(p);
+          const auto w = payload_window(v, s, *top);
+          if (w && w->found) {
+            rows += fmt::format(",{:.17g},{:.17g},{}\n", w->lower, w->upper, limit_name(w->limit_below));
+            return;
+          }
+        }
+        rows += ",,,\n";
+      },
+      threads);
+  csv.append(rows);
+  return sum;
+}
+}  // namespace
 
 int run_sweep(const CommonArgs& args, const SweepArgs& sweep) {
   const Problem p = load_problem(args.problem, args.sets);
@@ -34,9 +74,10 @@ int run_sweep(const CommonArgs& args, const SweepArgs& sweep) {
     // Rows go to the file as the chunks come (through a temporary file renamed at the end, io/atomic_file.hpp):
     // memory of a few chunks, whatever the grid.
     AtomicFileWriter csv(file);
-    csv.append(sweep_csv_header(x, y, tier));
-    const SweepSummary sum =
-        stream_sweep_csv(p.vehicle, s, x, y, [&](std::string_view rows) { csv.append(rows); }, sweep.threads);
+    const SweepSummary sum = sweep.windows ? stream_sweep_with_windows(p, s, x, y, tier, sweep.threads, csv)
+                                           : (csv.append(sweep_csv_header(x, y, tier)),
+                                              stream_sweep_csv(p.vehicle, s, x, y, [&](std::string_view rows) { csv.append(rows); },
+                                                               sweep.threads));
     csv.commit();
     out["results"].push_back({{"substrate", s.name}, {"csv", file}, {"points", sum.points}, {"ok", sum.ok},
                               {"infeasible", sum.infeasible}, {"unbounded", sum.unbounded}, {"invalid", sum.invalid},

@@ -36,6 +36,9 @@ int main(int argc, char** argv) {
   sw->add_option("--out", sweep.out, "output folder (one CSV per substrate and sweep.json)")->required()->check(non_empty);
   sw->add_option("-j,--threads", sweep.threads, "worker threads (0: one per core; the CSV is the same)")
       ->check(CLI::Range(0, 1024));
+  sw->add_flag("--windows", sweep.windows,
+               "add window_min_payload_kg, window_max_payload_kg, limit_below: the first window of payloads that "
+               "hold every limit at each point that fails empty (docs/model.md 9.5; slower where many do)");
 
   CommonArgs traction_args;
   TractionArgs traction;

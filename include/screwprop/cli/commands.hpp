@@ -55,7 +55,8 @@ int run_traction(const CommonArgs& args, const TractionArgs& traction);
 
 struct SweepArgs {
   std::string x, y, out;
-  int threads = 1;  ///< -j: worker threads of the payload kernel (0: the hardware's)
+  int threads = 1;       ///< -j: worker threads of the payload kernel (0: the hardware's)
+  bool windows = false;  ///< --windows: the first payload window of every point that fails empty (§9.5)
 };
 int run_sweep(const CommonArgs& args, const SweepArgs& sweep);
 
