@@ -53,6 +53,15 @@ json matrix_json(const Eigen::MatrixXd& m) {
   return out;
 }
 
+std::string weighting_name(PressureWeighting w) {
+  switch (w) {
+    case PressureWeighting::uniform: return "uniform";
+    case PressureWeighting::relative: return "relative";
+    case PressureWeighting::estimated: return "estimated";
+  }
+  return "?";
+}
+
 json sinkage_json(const SinkageData& d, const BekkerFit& f) {
   json pts = json::array();
   for (std::size_t i = 0; i < d.points.size(); ++i) {
@@ -63,7 +72,11 @@ json sinkage_json(const SinkageData& d, const BekkerFit& f) {
   return {{"file", d.file},
           {"fnv1a", file_hash(d.file)},
           {"plate", d.circular ? "radius" : "width"},
-          {"weighting", f.weighting == PressureWeighting::relative ? "relative" : "uniform"},
+          {"weighting", weighting_name(f.weighting)},
+          {"covariance_estimator", f.covariance_estimator == Covariance::sandwich ? "sandwich (HC3)" : "classical"},
+          {"noise_model", f.weighting == PressureWeighting::estimated
+                              ? json{{"floor_sd_pa", f.noise_floor_sd}, {"relative_sd", f.noise_relative_sd}}
+                              : json()},
           {"bekker_n", est_json(f.n)},
           {"bekker_k_c", est_json(f.k_c)},
           {"bekker_k_phi", est_json(f.k_phi)},
@@ -141,7 +154,7 @@ std::string substrate_yaml(const FitSubstrateArgs& a, const SinkageData* sd, con
     y += fmt::format("# Bekker p = (k_c/b + k_phi) z^n over {} plate sizes ({} b, {} points, {} weights): R^2 = {:.5f}, rms residual {:.3g} kPa; "
                      "dropped: {}\n",
                      sd->plate_sizes, sd->circular ? "radius" : "width", bf->points,
-                     bf->weighting == PressureWeighting::relative ? "relative" : "uniform", bf->r_squared, bf->rms_residual * 1e-3,
+                     weighting_name(bf->weighting), bf->r_squared, bf->rms_residual * 1e-3,
                      rows_text(bf->dropped));
     y += fmt::format("bekker_n: {:.6g}         # se {:.3g}\n", bf->n.value, bf->n.se);
     if (bf->k_c.value < 0)
@@ -172,7 +185,10 @@ int run_fit_substrate(const FitSubstrateArgs& a) {
     throw ConfigError("fit-substrate", "--shear", 0, "a substrate file needs cohesion and friction_angle: give the shear tests");
   if (!a.out.empty() && !(a.density > 0))
     throw ConfigError("fit-substrate", "--density", 0, "a substrate file needs the bulk density (not fitted): give --density in kg/m^3");
-  const auto weighting = a.weights == "relative" ? PressureWeighting::relative : PressureWeighting::uniform;
+  const auto weighting = a.weights == "relative"  ? PressureWeighting::relative
+                         : a.weights == "uniform" ? PressureWeighting::uniform
+                                                  : PressureWeighting::estimated;
+  const auto covariance = a.covariance == "classical" ? Covariance::classical : Covariance::sandwich;
   const auto strength = a.strength == "residual" ? ShearStrength::residual : ShearStrength::peak;
   std::optional<SinkageData> sd;
   std::optional<BekkerFit> bf;
@@ -181,7 +197,7 @@ int run_fit_substrate(const FitSubstrateArgs& a) {
   if (!a.sinkage.empty()) {
     sd = read_sinkage_csv(a.sinkage);
     try {
-      bf = fit_bekker(*sd, weighting);
+      bf = fit_bekker(*sd, weighting, covariance);
     } catch (const std::invalid_argument& e) {
       throw ConfigError(a.sinkage, "", 0, e.what());
     }
@@ -189,7 +205,7 @@ int run_fit_substrate(const FitSubstrateArgs& a) {
   if (!a.shear.empty()) {
     hd = read_shear_csv(a.shear);
     try {
-      sf = fit_shear(*hd, strength);
+      sf = fit_shear(*hd, strength, covariance);
     } catch (const std::invalid_argument& e) {
       throw ConfigError(a.shear, "", 0, e.what());
     }

@@ -118,8 +118,14 @@ int main(int argc, char** argv) {
   fsub->add_option("--name", fit.name, "name of the substrate")->required();
   fsub->add_option("--out", fit.out, "write a substrate file (YAML); needs --shear and --density")->check(non_empty);
   fsub->add_option("--density", fit.density, "bulk density [kg/m^3] for the substrate file (not fitted)")->check(CLI::PositiveNumber);
-  fsub->add_option("--weights", fit.weights, "Bekker fit: uniform (same sd for every pressure, default) | relative (sd proportional to p)")
-      ->check(CLI::IsMember({"uniform", "relative"}));
+  fsub->add_option("--weights", fit.weights,
+                   "Bekker fit: estimated (the spread sd^2 = a + b p^2 from a first fit's residuals, default) | uniform "
+                   "(same sd for every pressure) | relative (sd proportional to p)")
+      ->check(CLI::IsMember({"estimated", "uniform", "relative"}));
+  fsub->add_option("--covariance", fit.covariance,
+                   "standard errors of the Bekker and Janosi fits: sandwich (HC3, right whatever the readings' spread, "
+                   "default) | classical (s^2 (J^T W J)^-1, right only when the weights match the spread)")
+      ->check(CLI::IsMember({"sandwich", "classical"}));
   fsub->add_option("--strength", fit.strength, "Mohr-Coulomb points: peak (largest shear stress of a test, default) | residual (last)")
       ->check(CLI::IsMember({"peak", "residual"}));
   fsub->add_option("--json-out", fit.json_out, "also write the --json answer to this file (for scripts/plot_substrate_fit.py)")

@@ -21,6 +21,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Residuals r(x) and their Jacobian dr/dx, for Eigen's MINPACK-style Levenberg-Marquardt.
 struct LsqProblem {
   int m = 0, nx = 0;
+  Covariance covariance = Covariance::sandwich;
   std::function<void(const VectorXd&, VectorXd&)> residual;
   std::function<void(const VectorXd&, MatrixXd&)> jacobian;
 };
@@ -42,10 +43,26 @@ struct LmFunctor {
 struct LmResult {
   VectorXd x;
   VectorXd r;
-  MatrixXd cov;  // s^2 (J^T J)^-1 at the solution
+  MatrixXd cov;            // the covariance the fit reports (Covariance below)
+  MatrixXd cov_classical;  // s^2 (J^T J)^-1 at the solution: right only when every reading has the same sd
   double s = 0;
   int dof = 0, iterations = 0;
 };
+
+// The heteroscedasticity-consistent covariance HC3 (MacKinnon & White 1985; Long & Ervin 2000 recommend it for
+// small samples): (J^T J)^-1 [sum_i J_i^T J_i r_i^2 / (1 - h_ii)^2] (J^T J)^-1, h the hat matrix's diagonal.
+// It stays right when the readings' spread grows with the reading, which bevameters give and the classical
+// s^2 (J^T J)^-1 misses (docs/model.md §9.8). `inv` is (J^T J)^-1 of the same (column-scaled) Jacobian.
+MatrixXd hc3(const MatrixXd& j, const VectorXd& r, const MatrixXd& inv) {
+  MatrixXd meat = MatrixXd::Zero(j.cols(), j.cols());
+  for (int i = 0; i < j.rows(); ++i) {
+    const Eigen::RowVectorXd ji = j.row(i);
+    const double h = (ji * inv * ji.transpose())(0, 0);
+    const double w = r[i] / std::max(1 - h, 1e-12);
+    meat += ji.transpose() * ji * (w * w);
+  }
+  return inv * meat * inv;
+}
 
 LmResult solve(const LsqProblem& p, VectorXd x, const char* what) {
   LmFunctor f{p};
@@ -80,7 +97,9 @@ LmResult solve(const LsqProblem& p, VectorXd x, const char* what) {
         "the readings do not determine the {} parameters (rank {} of {}): give readings at more than one sinkage or displacement",
         what, qr.rank(), p.nx));
   const MatrixXd inv = (js.transpose() * js).inverse();
-  out.cov = norms.cwiseInverse().asDiagonal() * inv * norms.cwiseInverse().asDiagonal() * (out.s * out.s);
+  const auto unscale = [&](const MatrixXd& c) { return MatrixXd(norms.cwiseInverse().asDiagonal() * c * norms.cwiseInverse().asDiagonal()); };
+  out.cov_classical = unscale(inv * (out.s * out.s));
+  out.cov = p.covariance == Covariance::sandwich ? unscale(hc3(js, out.r, inv)) : out.cov_classical;
   return out;
 }
 
@@ -146,14 +165,58 @@ VectorXd bekker_start(const std::vector<const PlatePoint*>& pts, const std::vect
 
 double bekker_pressure(double n, double k_c, double k_phi, double b, double z) { return (k_c / b + k_phi) * std::pow(z, n); }
 
-BekkerFit fit_bekker(const SinkageData& d, PressureWeighting weighting) {
+namespace {
+// Weights from the residuals of a first, uniform fit (docs/model.md §9.8): the readings' variance modelled as
+// sigma^2(p) = a + b p^2 (a transducer floor and a class of the reading), a and b >= 0 by least squares on the
+// squared residuals; each reading weighted by 1 / sigma(p_fitted). b = 0 gives uniform weights back.
+std::vector<double> estimated_weights(const SinkageData& d, const BekkerFit& first, double& floor_sd, double& relative_sd) {
+  std::vector<double> f2, r2;
+  for (std::size_t i = 0; i < d.points.size(); ++i) {
+    if (!first.used[i]) continue;
+    const auto& p = d.points[i];
+    const double fitted = p.p - first.residuals[i];
+    f2.push_back(fitted * fitted);
+    r2.push_back(first.residuals[i] * first.residuals[i]);
+  }
+  const int m = static_cast<int>(f2.size());
+  MatrixXd a(m, 2);
+  VectorXd y(m);
+  for (int i = 0; i < m; ++i) a(i, 0) = 1, a(i, 1) = f2[static_cast<std::size_t>(i)], y[i] = r2[static_cast<std::size_t>(i)];
+  Eigen::Vector2d ab = a.colPivHouseholderQr().solve(y);
+  if (ab[1] < 0) ab = {y.mean(), 0.0};                                  // no growth with the reading: uniform
+  if (ab[0] < 0) ab = {0.0, y.dot(a.col(1)) / a.col(1).squaredNorm()};  // all proportional
+  floor_sd = std::sqrt(ab[0]);
+  relative_sd = std::sqrt(ab[1]);
+  std::vector<double> w(d.points.size(), 1.0);
+  double mean = 0;
+  int count = 0;
+  for (std::size_t i = 0; i < d.points.size(); ++i) {
+    const double fitted = first.used[i] ? d.points[i].p - first.residuals[i] : d.points[i].p;
+    const double sd = std::sqrt(ab[0] + ab[1] * fitted * fitted);
+    w[i] = sd > 0 ? 1 / sd : 1.0;
+    if (first.used[i]) mean += w[i], ++count;
+  }
+  for (auto& v : w) v /= (count ? mean / count : 1.0);                   // weights of mean 1: s keeps its scale
+  return w;
+}
+}  // namespace
+
+BekkerFit fit_bekker(const SinkageData& d, PressureWeighting weighting, Covariance covariance) {
   BekkerFit out;
   out.weighting = weighting;
+  out.covariance_estimator = covariance;
   out.used.assign(d.points.size(), false);
+  std::vector<double> weight_of(d.points.size(), 1.0);
+  if (weighting == PressureWeighting::estimated) {
+    const BekkerFit first = fit_bekker(d, PressureWeighting::uniform, covariance);
+    weight_of = estimated_weights(d, first, out.noise_floor_sd, out.noise_relative_sd);
+  }
+  for (std::size_t i = 0; i < d.points.size(); ++i)
+    if (weighting == PressureWeighting::relative && d.points[i].p > 0) weight_of[i] = 1 / d.points[i].p;
   std::vector<int> index;  // input points in the fit
   for (std::size_t i = 0; i < d.points.size(); ++i) {
     const auto& p = d.points[i];
-    if (p.z > 0 && (weighting == PressureWeighting::uniform || p.p > 0)) index.push_back(static_cast<int>(i));
+    if (p.z > 0 && (weighting != PressureWeighting::relative || p.p > 0)) index.push_back(static_cast<int>(i));
   }
   VectorXd x;
   LmResult res;
@@ -163,7 +226,7 @@ BekkerFit fit_bekker(const SinkageData& d, PressureWeighting weighting) {
     std::vector<double> sizes;
     for (int i : index) {
       pts.push_back(&d.points[static_cast<std::size_t>(i)]);
-      w.push_back(weighting == PressureWeighting::relative ? 1 / pts.back()->p : 1.0);
+      w.push_back(weight_of[static_cast<std::size_t>(i)]);
       sizes.push_back(pts.back()->b);
     }
     std::sort(sizes.begin(), sizes.end());
@@ -173,6 +236,7 @@ BekkerFit fit_bekker(const SinkageData& d, PressureWeighting weighting) {
     LsqProblem pr;
     pr.m = static_cast<int>(pts.size());
     pr.nx = 3;
+    pr.covariance = covariance;
     pr.residual = [&](const VectorXd& v, VectorXd& r) {
       for (int i = 0; i < pr.m; ++i) {
         const auto* p = pts[static_cast<std::size_t>(i)];
@@ -227,7 +291,7 @@ BekkerFit fit_bekker(const SinkageData& d, PressureWeighting weighting) {
   return out;
 }
 
-ShearFit fit_shear(const ShearData& d, ShearStrength strength) {
+ShearFit fit_shear(const ShearData& d, ShearStrength strength, Covariance covariance) {
   ShearFit out;
   out.strength = strength;
   // The tests in the order they appear, each with its points.
@@ -319,6 +383,7 @@ ShearFit fit_shear(const ShearData& d, ShearStrength strength) {
     LsqProblem pr;
     pr.m = static_cast<int>(pts.size());
     pr.nx = m + 1;
+    pr.covariance = covariance;
     pr.residual = [&](const VectorXd& v, VectorXd& r) {
       const double kk = std::exp(v[0]);
       for (int i = 0; i < pr.m; ++i) {

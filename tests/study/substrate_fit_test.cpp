@@ -148,3 +148,96 @@ TEST(SubstrateFit, UndeterminedParametersAreRefused) {
 }
 }  // namespace
 }  // namespace screwprop
+
+namespace screwprop {
+namespace {
+
+// The noises bevameters give (issue 30): additive (a transducer's floor), proportional (2 % of the reading:
+// a load cell's class) and both at once.
+enum class Noise { additive, proportional, mixed };
+double noisy(double v, Noise n, Normal& g) {
+  const double add = n == Noise::proportional ? 0.0 : kSdP / 4, rel = n == Noise::additive ? 0.0 : 0.02;
+  return v + std::hypot(add, rel * v) * g();
+}
+
+// Plates pressed from 1 mm to 60 mm in even steps: a plate test's pressures span two decades, and with
+// proportional noise the deep readings carry most of the spread.
+SinkageData synthetic_sinkage_noise(std::uint64_t seed, Noise n) {
+  Normal g(seed);
+  SinkageData d;
+  d.file = "synthetic";
+  int row = 2;
+  for (double b : {0.05, 0.10, 0.20})
+    for (int i = 0; i < 12; ++i) {
+      const double z = 0.001 * std::pow(60.0, i / 11.0);
+      d.points.push_back({std::to_string(b), b, z, noisy(bekker_pressure(kN, kKc, kKphi, b, z), n, g), row++});
+    }
+  d.plate_sizes = 3;
+  return d;
+}
+
+ShearData synthetic_shear_noise(std::uint64_t seed, Noise n) {
+  Normal g(seed);
+  ShearData d;
+  d.file = "synthetic";
+  int row = 2;
+  for (double sigma : {10e3, 20e3, 40e3, 60e3}) {
+    const double tmax = kC + sigma * std::tan(kPhi);
+    for (int i = 0; i <= 25; ++i) {
+      const double j = 0.004 * i;
+      const double t = tmax * (1 - std::exp(-j / kK));
+      const double add = n == Noise::proportional ? 0.0 : kSdTau / 2, rel = n == Noise::additive ? 0.0 : 0.02;
+      d.points.push_back({std::to_string(sigma), sigma, j, t + std::hypot(add, rel * t) * g(), row++});
+    }
+  }
+  d.normal_pressures = 4;
+  return d;
+}
+
+struct Coverage {
+  int n = 0, k_c = 0, k_phi = 0, c = 0, phi = 0, K = 0;
+};
+
+Coverage coverage(Noise noise, Covariance cov, int seeds, PressureWeighting weighting = PressureWeighting::uniform) {
+  Coverage out;
+  for (int s = 0; s < seeds; ++s) {
+    const auto f = fit_bekker(synthetic_sinkage_noise(9000 + static_cast<std::uint64_t>(s), noise), weighting, cov);
+    out.n += covers(f.n, kN), out.k_c += covers(f.k_c, kKc), out.k_phi += covers(f.k_phi, kKphi);
+    const auto h = fit_shear(synthetic_shear_noise(19000 + static_cast<std::uint64_t>(s), noise),
+                             ShearStrength::residual, cov);
+    out.c += covers(h.cohesion, kC), out.phi += covers(h.friction_angle, kPhi), out.K += covers(h.K, kK);
+  }
+  return out;
+}
+
+const char* name(Noise n) { return n == Noise::additive ? "additive" : n == Noise::proportional ? "proportional" : "mixed"; }
+
+}  // namespace
+
+// The default fit (weights from the residuals' spread, HC3 standard errors) on readings whose spread is
+// additive, proportional or both: measured over 1000 seeds (SCREWPROP_FIT_SEEDS=1000) every parameter's 95 %
+// interval covered in 90.7-97.4 % of them; over the default 200 seeds the test asks 90-99 %.
+TEST(SubstrateFit, SandwichIntervalsCoverUnderEveryNoise) {
+  const int seeds = seed_count();
+  for (Noise noise : {Noise::additive, Noise::proportional, Noise::mixed}) {
+    const Coverage c = coverage(noise, Covariance::sandwich, seeds, PressureWeighting::estimated);
+    std::printf("estimated weights + sandwich, %s noise, 95%% coverage over %d seeds: n %d k_c %d k_phi %d | c %d phi %d K %d\n",
+                name(noise), seeds, c.n, c.k_c, c.k_phi, c.c, c.phi, c.K);
+    for (int v : {c.n, c.k_c, c.k_phi, c.c, c.phi, c.K}) {
+      EXPECT_GE(v, 0.90 * seeds) << name(noise);
+      EXPECT_LE(v, 0.99 * seeds) << name(noise);
+    }
+  }
+}
+
+TEST(SubstrateFit, TheClassicalCovarianceFailsUnderProportionalNoise) {
+  // What the default was before (issue 30): s^2 (J^T J)^-1 with uniform weights assumes one spread for every
+  // reading; under 2 % proportional noise some of its 95 % intervals cover far less often.
+  const int seeds = seed_count();
+  const Coverage c = coverage(Noise::proportional, Covariance::classical, seeds);
+  std::printf("classical, proportional noise, 95%% coverage over %d seeds: n %d k_c %d k_phi %d | c %d phi %d K %d\n",
+              seeds, c.n, c.k_c, c.k_phi, c.c, c.phi, c.K);
+  EXPECT_LT(std::min({c.n, c.k_c, c.k_phi, c.K}), 0.90 * seeds);
+}
+
+}  // namespace screwprop

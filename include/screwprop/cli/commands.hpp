@@ -113,7 +113,8 @@ int run_merge(const MergeArgs& args);
 
 struct FitSubstrateArgs {
   std::string sinkage, shear, name, out, json_out;
-  std::string weights = "uniform";  ///< uniform | relative (Bekker fit)
+  std::string weights = "estimated";  ///< estimated | uniform | relative (Bekker fit)
+  std::string covariance = "sandwich";  ///< sandwich | classical (standard errors of the nonlinear fits)
   std::string strength = "peak";    ///< peak | residual (Mohr-Coulomb points)
   double density = 0;               ///< [kg/m^3], required with --out (not fitted)
   bool json = false;

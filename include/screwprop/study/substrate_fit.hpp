@@ -29,9 +29,16 @@ struct DroppedPoint {
 /// more without those points (once only: the rule is not applied to the refit).
 inline constexpr double kOutlierLimit = 4.0;
 
+/// How the standard errors of a fit are estimated (docs/model.md §9.8).
+enum class Covariance {
+  sandwich,   ///< heteroscedasticity-consistent (HC3): right whatever the readings' spread does (default)
+  classical,  ///< s^2 (J^T W J)^-1: right only when the weights match the readings' spread
+};
+
 enum class PressureWeighting {
-  uniform,   ///< every pressure reading has the same standard deviation (default)
-  relative,  ///< a reading's standard deviation is proportional to the reading (weights 1/p^2)
+  uniform,    ///< every pressure reading has the same standard deviation (default)
+  relative,   ///< a reading's standard deviation is proportional to the reading (weights 1/p^2)
+  estimated,  ///< the spread estimated from a uniform fit's residuals, sd^2 = a + b p^2, and weighted by it
 };
 
 struct BekkerFit {
@@ -42,13 +49,16 @@ struct BekkerFit {
   double s = 0;              ///< residual standard deviation of the weighted residuals
   int points = 0, dof = 0, iterations = 0;
   PressureWeighting weighting = PressureWeighting::uniform;
+  double noise_floor_sd = 0, noise_relative_sd = 0;  ///< the spread model of `estimated` weighting [Pa], [-]
+  Covariance covariance_estimator = Covariance::sandwich;
   std::vector<double> residuals;  ///< measured - fitted [Pa], per point of the data used (-0 for dropped points)
   std::vector<bool> used;         ///< per point of the input: false when dropped (or z = 0 / p = 0)
   std::vector<DroppedPoint> dropped;
 };
 
 /// Throws std::invalid_argument when fewer than two plate sizes or fewer than four usable points (z > 0, p > 0).
-BekkerFit fit_bekker(const SinkageData& d, PressureWeighting weighting = PressureWeighting::uniform);
+BekkerFit fit_bekker(const SinkageData& d, PressureWeighting weighting = PressureWeighting::estimated,
+                     Covariance covariance = Covariance::sandwich);
 
 enum class ShearStrength {
   peak,      ///< the largest shear stress of each test (default)
@@ -80,7 +90,8 @@ struct ShearFit {
 };
 
 /// Throws std::invalid_argument for fewer than two normal pressures or a test without a positive shear stress.
-ShearFit fit_shear(const ShearData& d, ShearStrength strength = ShearStrength::peak);
+ShearFit fit_shear(const ShearData& d, ShearStrength strength = ShearStrength::peak,
+                   Covariance covariance = Covariance::sandwich);
 
 /// The Bekker pressure at sinkage z under a plate of size b.
 double bekker_pressure(double n, double k_c, double k_phi, double b, double z);
