@@ -40,7 +40,7 @@ materials:
     cohesion_energy_density: 300 kJ/m^3
 
 beds:                           # poured and settled once per material, bed and seed; reused through restarts
-  screw: {length: 270 mm, width: 96 mm, depth: 45 mm}
+  screw: {length: 230 mm, width: 96 mm, depth: 40 mm}
   plate: {length: 240 mm, width: 30 mm, depth: 120 mm}   # periodic along y: the plates are strips (L/b -> inf)
   shear: {length: 60 mm, width: 30 mm, depth: 45 mm}     # periodic along x and y: a shear box without end walls
 pour:
@@ -59,8 +59,8 @@ bevameter:
   interface_pressures: [2 kPa, 5 kPa, 10 kPa]
 
 drives:                         # the drive's geometry; the STL is generated from it
-  g1: {ballast_diameter: 12 mm, blade_height: 12 mm, pitch_length: 36 mm, length: 54 mm, blade_thickness: 3 mm}
-  g2: {ballast_diameter: 24 mm, blade_height: 12 mm, pitch_length: 36 mm, length: 54 mm, blade_thickness: 3 mm}
+  g1: {ballast_diameter: 12 mm, blade_height: 12 mm, pitch_length: 36 mm, length: 36 mm, blade_thickness: 3 mm}
+  g2: {ballast_diameter: 24 mm, blade_height: 12 mm, pitch_length: 36 mm, length: 36 mm, blade_thickness: 3 mm}
 
 screw_runs:
   rotation_rate: 4 rev/s
