@@ -7,11 +7,11 @@ cohesion: 2.14444 kPa
 friction_angle: 25.3931 deg
 # density is not fitted: given with --density
 density: 1500 kg/m^3
-# Bekker p = (k_c/b + k_phi) z^n over 3 plate sizes (width b, 30 points, uniform weights): R^2 = 0.99640, rms residual 1.59 kPa; dropped: none
-bekker_n: 0.899861         # se 0.0148
-bekker_k_c: 31549.7       # se 1.92e+03 N/m^(n+1)
-bekker_k_phi: 976752     # se 5e+04 N/m^(n+2); corr(k_c, k_phi) = 0.608
-# Janosi-Hanamoto tau = tau_max (1 - exp(-j/K)), one tau_max per test: K = 9.98 ± 0.11 mm, R^2 = 0.99910; dropped: none
+# Bekker p = (k_c/b + k_phi) z^n over 3 plate sizes (width b, 30 points, estimated weights): R^2 = 0.99640, rms residual 1.59 kPa; dropped: none
+bekker_n: 0.899861         # se 0.0146
+bekker_k_c: 31549.7       # se 1.96e+03 N/m^(n+1)
+bekker_k_phi: 976752     # se 4.55e+04 N/m^(n+2); corr(k_c, k_phi) = 0.570
+# Janosi-Hanamoto tau = tau_max (1 - exp(-j/K)), one tau_max per test: K = 9.98 ± 0.088 mm, R^2 = 0.99910; dropped: none
 shear_deformation_modulus: 9.9801 mm
 # The measured scatter, for the uncertainty study (it draws cohesion, friction_angle, density); the
 # standard errors of the Bekker values and K are in the comments above.
