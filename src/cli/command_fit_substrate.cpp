@@ -30,6 +30,12 @@ constexpr double kDeg = 180 / std::numbers::pi;
 
 json num_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 json est_json(const Estimate& e) { return {{"value", e.value}, {"se", num_or_null(e.se)}, {"ci95", num_or_null(e.ci95)}}; }
+json warnings_json(const std::vector<FitWarning>& w) {
+  json out = json::array();
+  for (const auto& x : w) out.push_back({{"kind", x.kind}, {"message", x.message}});
+  return out;
+}
+
 json dropped_json(const std::vector<DroppedPoint>& d) {
   json out = json::array();
   for (const auto& p : d) out.push_back({{"row", p.row}, {"standardised_residual", p.standardised_residual}});
@@ -89,6 +95,7 @@ json sinkage_json(const SinkageData& d, const BekkerFit& f) {
           {"iterations", f.iterations},
           {"outlier_rule", fmt::format("|standardised residual| > {:g}: dropped, refit once", kOutlierLimit)},
           {"dropped", dropped_json(f.dropped)},
+          {"warnings", warnings_json(f.warnings)},
           {"points", pts}};
 }
 
@@ -118,6 +125,7 @@ json shear_json(const ShearData& d, const ShearFit& f) {
           {"janosi_dof", f.k_dof},
           {"outlier_rule", fmt::format("|standardised residual| > {:g}: dropped, refit once (Janosi-Hanamoto points)", kOutlierLimit)},
           {"dropped", dropped_json(f.k_dropped)},
+          {"warnings", warnings_json(f.warnings)},
           {"curves", curves},
           {"points", pts}};
 }
@@ -137,7 +145,9 @@ std::string rows_text(const std::vector<DroppedPoint>& d) {
 std::string substrate_yaml(const FitSubstrateArgs& a, const SinkageData* sd, const BekkerFit* bf, const ShearData& hd,
                            const ShearFit& sf) {
   std::string y = fmt::format("# Fitted by screwprop fit-substrate from bevameter tests (docs/config.md, \"Fitting a substrate\").\n"
-                              "# Hashes are FNV-1a 64 of the files' bytes. Standard errors (se) from s^2 (J^T W J)^-1.\n");
+                              "# Hashes are FNV-1a 64 of the files' bytes. Standard errors (se): {} (docs/model.md 9.8).\n",
+                              a.covariance == "classical" ? "s^2 (J^T W J)^-1" : "HC3 sandwich for Bekker and Janosi-Hanamoto, "
+                                                                                 "s^2 (A^T A)^-1 for the Mohr-Coulomb line");
   y += fmt::format("name: {}\n", a.name);
   std::string src = fmt::format("shear {} (fnv1a {})", hd.file, file_hash(hd.file));
   if (sd) src = fmt::format("plate sinkage {} (fnv1a {}); ", sd->file, file_hash(sd->file)) + src;
@@ -165,6 +175,9 @@ std::string substrate_yaml(const FitSubstrateArgs& a, const SinkageData* sd, con
   }
   y += fmt::format("# Janosi-Hanamoto tau = tau_max (1 - exp(-j/K)), one tau_max per test: K = {} mm, R^2 = {:.5f}; dropped: {}\n",
                    pm(sf.K, 1e3), sf.k_r_squared, rows_text(sf.k_dropped));
+  for (const auto* w : {bf ? &bf->warnings : nullptr, &sf.warnings})   // what the fits' residuals say against them
+    if (w)
+      for (const auto& x : *w) y += fmt::format("# warning: {}\n", x.message);
   y += fmt::format("shear_deformation_modulus: {:.6g} mm\n", sf.K.value * 1e3);
   if (std::isfinite(sf.cohesion.se) && sf.cohesion.se > 0 && sf.friction_angle.se > 0) {
     y += "# The measured scatter, for the uncertainty study (it draws cohesion, friction_angle, density); the\n"
@@ -243,6 +256,9 @@ int run_fit_substrate(const FitSubstrateArgs& a) {
                              sf->curves.size(), a.strength, sf->mc_r_squared, sf->k_points, sf->k_r_squared, sf->k_rms_residual * 1e-3,
                              rows_text(sf->k_dropped));
   std::cout << fmt::format("Outlier rule: |standardised residual| > {:g} is dropped and the fit run once more.\n", kOutlierLimit);
+  for (const auto* w : {bf ? &bf->warnings : nullptr, sf ? &sf->warnings : nullptr})
+    if (w)
+      for (const auto& x : *w) std::cout << "warning: " << x.message << "\n";
   if (!a.out.empty()) std::cout << "Wrote " << a.out << "\n";
   return kExitOk;
 }

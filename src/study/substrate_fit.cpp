@@ -163,6 +163,77 @@ VectorXd bekker_start(const std::vector<const PlatePoint*>& pts, const std::vect
 
 }  // namespace
 
+double runs_test_z(const std::vector<std::vector<double>>& sequences) {
+  double runs = 0, mean = 0, var = 0;
+  int used = 0;
+  for (const auto& r : sequences) {
+    double np = 0, nm = 0;
+    int seq_runs = 0;
+    int last = 0;
+    for (double v : r) {
+      const int sign = v > 0 ? 1 : (v < 0 ? -1 : 0);
+      if (sign == 0) continue;
+      (sign > 0 ? np : nm) += 1;
+      if (sign != last) ++seq_runs;
+      last = sign;
+    }
+    const double n = np + nm;
+    if (n < 2) continue;
+    runs += seq_runs;
+    mean += 2 * np * nm / n + 1;
+    var += n > 1 ? 2 * np * nm * (2 * np * nm - n) / (n * n * (n - 1)) : 0;
+    used += static_cast<int>(n);
+  }
+  return used >= 10 && var > 0 ? (runs - mean) / std::sqrt(var) : kNaN;
+}
+
+namespace {
+std::vector<double> ranks(const std::vector<double>& v) {
+  std::vector<std::size_t> order(v.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return v[a] < v[b]; });
+  std::vector<double> r(v.size());
+  for (std::size_t i = 0; i < order.size();) {  // ties get their mean rank
+    std::size_t j = i;
+    while (j + 1 < order.size() && v[order[j + 1]] == v[order[i]]) ++j;
+    for (std::size_t k = i; k <= j; ++k) r[order[k]] = 0.5 * static_cast<double>(i + j);
+    i = j + 1;
+  }
+  return r;
+}
+}  // namespace
+
+double spread_trend(const std::vector<double>& fitted, const std::vector<double>& residuals) {
+  if (fitted.size() < 10) return kNaN;
+  std::vector<double> a(residuals.size());
+  for (std::size_t i = 0; i < a.size(); ++i) a[i] = std::abs(residuals[i]);
+  const auto rx = ranks(fitted), ry = ranks(a);
+  const double n = static_cast<double>(rx.size()), m = (n - 1) / 2;
+  double sxy = 0, sxx = 0, syy = 0;
+  for (std::size_t i = 0; i < rx.size(); ++i)
+    sxy += (rx[i] - m) * (ry[i] - m), sxx += (rx[i] - m) * (rx[i] - m), syy += (ry[i] - m) * (ry[i] - m);
+  return sxx > 0 && syy > 0 ? sxy / std::sqrt(sxx * syy) : kNaN;
+}
+
+namespace {
+// The thresholds of the diagnostics: a runs test at z < -3 (one-sided p ~ 0.001: rarely by chance), a spread
+// trend above 0.5 with at least 10 readings, parameters correlated beyond 0.99.
+constexpr double kRunsZ = -3.0, kSpreadTrend = 0.5, kInseparable = 0.99;
+
+void diagnose_residuals(std::vector<FitWarning>& out, const std::vector<std::vector<double>>& sequences,
+                        const std::vector<double>& fitted, const std::vector<double>& weighted, const char* what,
+                        bool suggest_weights) {
+  const double z = runs_test_z(sequences);
+  if (z < kRunsZ)
+    out.push_back({"structured", fmt::format("the {} residuals run in long stretches of one sign (runs test z = {:.2f}): "
+                                             "the model misses the curves' shape", what, z)});
+  const double rho = spread_trend(fitted, weighted);
+  if (rho > kSpreadTrend)
+    out.push_back({"fanning", fmt::format("the {} residuals' spread grows with the reading (Spearman rho = {:.2f}){}", what, rho,
+                                          suggest_weights ? ": fit with --weights estimated or relative" : "")});
+}
+}  // namespace
+
 double bekker_pressure(double n, double k_c, double k_phi, double b, double z) { return (k_c / b + k_phi) * std::pow(z, n); }
 
 namespace {
@@ -182,9 +253,23 @@ std::vector<double> estimated_weights(const SinkageData& d, const BekkerFit& fir
   MatrixXd a(m, 2);
   VectorXd y(m);
   for (int i = 0; i < m; ++i) a(i, 0) = 1, a(i, 1) = f2[static_cast<std::size_t>(i)], y[i] = r2[static_cast<std::size_t>(i)];
-  Eigen::Vector2d ab = a.colPivHouseholderQr().solve(y);
-  if (ab[1] < 0) ab = {y.mean(), 0.0};                                  // no growth with the reading: uniform
-  if (ab[0] < 0) ab = {0.0, y.dot(a.col(1)) / a.col(1).squaredNorm()};  // all proportional
+  // Squared residuals scatter like sd^2 chi^2_1, so the regression is reweighted by 1/sd^4 of the previous
+  // estimate (three rounds; iteratively reweighted least squares for a variance function).
+  Eigen::Vector2d ab(y.mean(), 0.0);
+  for (int round = 0; round < 4; ++round) {
+    VectorXd w(m);
+    for (int i = 0; i < m; ++i) {
+      const double v = round == 0 ? 1.0 : std::max(ab[0] + ab[1] * a(i, 1), 1e-300);
+      w[i] = 1 / v;
+    }
+    Eigen::Vector2d next = (w.asDiagonal() * a).colPivHouseholderQr().solve(w.asDiagonal() * y);
+    if (next[1] < 0) next = {y.mean(), 0.0};                                  // no growth with the reading: uniform
+    if (next[0] < 0) {                                                       // all proportional
+      const VectorXd wa = w.asDiagonal() * a.col(1);
+      next = {0.0, wa.dot(w.asDiagonal() * y) / wa.squaredNorm()};
+    }
+    ab = next;
+  }
   floor_sd = std::sqrt(ab[0]);
   relative_sd = std::sqrt(ab[1]);
   std::vector<double> w(d.points.size(), 1.0);
@@ -288,6 +373,32 @@ BekkerFit fit_bekker(const SinkageData& d, PressureWeighting weighting, Covarian
   double ss = 0;
   for (double v : r) ss += v * v;
   out.rms_residual = std::sqrt(ss / static_cast<double>(r.size()));
+  // Diagnostics: residuals per plate in the order of sinkage; the spread trend on the weighted residuals
+  // (what the fit assumed of equal spread).
+  std::map<double, std::vector<std::pair<double, double>>> by_plate;
+  std::vector<double> fitted, weighted;
+  for (int i : index) {
+    const auto& p = d.points[static_cast<std::size_t>(i)];
+    const double ri = out.residuals[static_cast<std::size_t>(i)];
+    by_plate[p.b].push_back({p.z, ri});
+    fitted.push_back(p.p - ri);
+    weighted.push_back(ri * weight_of[static_cast<std::size_t>(i)]);
+  }
+  std::vector<std::vector<double>> sequences;
+  for (auto& [b, pts] : by_plate) {
+    std::sort(pts.begin(), pts.end());
+    sequences.emplace_back();
+    for (const auto& [z, ri] : pts) sequences.back().push_back(ri);
+  }
+  diagnose_residuals(out.warnings, sequences, fitted, weighted, "plate-sinkage", weighting == PressureWeighting::uniform);
+  const double corr = out.covariance(1, 2) / std::sqrt(out.covariance(1, 1) * out.covariance(2, 2));
+  if (std::abs(corr) > kInseparable)
+    out.warnings.push_back({"inseparable", fmt::format("k_c and k_phi are nearly inseparable (correlation {:.4f}): the plate "
+                                                       "sizes do not tell them apart; test plates that differ more", corr)});
+  if (out.k_c.value < 0)
+    out.warnings.push_back({"pinned", fmt::format("k_c is fitted below zero ({:.4g} N/m^(n+1)), outside its range: a substrate file "
+                                                  "writes 0, and the fit's intervals do not hold for the value written",
+                                                  out.k_c.value)});
   return out;
 }
 
@@ -438,6 +549,17 @@ ShearFit fit_shear(const ShearData& d, ShearStrength strength, Covariance covari
   double ss = 0;
   for (double v : tr) ss += v * v;
   out.k_rms_residual = std::sqrt(ss / static_cast<double>(tr.size()));
+  std::vector<std::vector<double>> sequences(static_cast<std::size_t>(m));
+  std::vector<double> fitted;
+  for (int i : index) {   // the readings are in file order, within a test by displacement (the reader checks it)
+    const auto& p = d.points[static_cast<std::size_t>(i)];
+    sequences[static_cast<std::size_t>(curve_of[p.test])].push_back(out.k_residuals[static_cast<std::size_t>(i)]);
+    fitted.push_back(p.tau - out.k_residuals[static_cast<std::size_t>(i)]);
+  }
+  diagnose_residuals(out.warnings, sequences, fitted, tr, "shear-displacement", false);
+  if (out.cohesion.value < 0)
+    out.warnings.push_back({"pinned", fmt::format("the cohesion is fitted below zero ({:.4g} Pa): a substrate file writes 0",
+                                                  out.cohesion.value)});
   return out;
 }
 

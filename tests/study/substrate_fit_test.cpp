@@ -216,7 +216,7 @@ const char* name(Noise n) { return n == Noise::additive ? "additive" : n == Nois
 
 // The default fit (weights from the residuals' spread, HC3 standard errors) on readings whose spread is
 // additive, proportional or both: measured over 1000 seeds (SCREWPROP_FIT_SEEDS=1000) every parameter's 95 %
-// interval covered in 90.7-97.4 % of them; over the default 200 seeds the test asks 90-99 %.
+// interval covered in 92.4-97.4 % of them; over the default 200 seeds the test asks 90-99 %.
 TEST(SubstrateFit, SandwichIntervalsCoverUnderEveryNoise) {
   const int seeds = seed_count();
   for (Noise noise : {Noise::additive, Noise::proportional, Noise::mixed}) {
@@ -238,6 +238,63 @@ TEST(SubstrateFit, TheClassicalCovarianceFailsUnderProportionalNoise) {
   std::printf("classical, proportional noise, 95%% coverage over %d seeds: n %d k_c %d k_phi %d | c %d phi %d K %d\n",
               seeds, c.n, c.k_c, c.k_phi, c.c, c.phi, c.K);
   EXPECT_LT(std::min({c.n, c.k_c, c.k_phi, c.K}), 0.90 * seeds);
+}
+
+}  // namespace screwprop
+
+namespace screwprop {
+namespace {
+bool has_warning(const std::vector<FitWarning>& w, const std::string& kind) {
+  return std::any_of(w.begin(), w.end(), [&](const FitWarning& x) { return x.kind == kind; });
+}
+}  // namespace
+
+TEST(SubstrateFit, CleanDataRaiseNoWarning) {
+  EXPECT_TRUE(fit_bekker(synthetic_sinkage(11)).warnings.empty());
+  EXPECT_TRUE(fit_shear(synthetic_shear(11), ShearStrength::residual).warnings.empty());
+}
+
+TEST(SubstrateFit, AHumpedShearCurveIsWarnedAsStructured) {
+  // Wong's type B curve: a peak at j ~ 2 K then a fall to 70 % of it; Janosi-Hanamoto cannot follow it.
+  ShearData d = synthetic_shear(12);
+  for (auto& p : d.points) {
+    const double tmax = kC + p.sigma * std::tan(kPhi), k_w = 0.008, k_r = 0.7;
+    const double e = std::exp(1 - p.j / k_w);
+    p.tau = tmax * k_r * (1 + (1 / (k_r * (1 - std::exp(-1.0))) - 1) * e) * (1 - std::exp(-p.j / k_w));
+  }
+  const auto f = fit_shear(d, ShearStrength::peak);
+  EXPECT_TRUE(has_warning(f.warnings, "structured")) << (f.warnings.empty() ? "" : f.warnings[0].message);
+  EXPECT_GT(f.k_r_squared, 0.9);   // a high R^2 alone would not have said it
+}
+
+TEST(SubstrateFit, ProportionalNoiseUnderUniformWeightsIsWarnedAsFanning) {
+  int warned = 0, warned_estimated = 0;
+  for (int s = 0; s < 20; ++s) {
+    const auto d = synthetic_sinkage_noise(700 + static_cast<std::uint64_t>(s), Noise::proportional);
+    warned += has_warning(fit_bekker(d, PressureWeighting::uniform).warnings, "fanning");
+    warned_estimated += has_warning(fit_bekker(d, PressureWeighting::estimated).warnings, "fanning");
+  }
+  EXPECT_GE(warned, 15);            // the trend in |r| is strong under 2 % proportional noise
+  EXPECT_LE(warned_estimated, 3);   // and gone once the weights follow the spread
+}
+
+TEST(SubstrateFit, InseparableAndPinnedValuesAreWarned) {
+  SinkageData close = synthetic_sinkage(13);
+  for (auto& p : close.points) p.b = p.b > 0.15 ? 0.0505 : (p.b > 0.07 ? 0.0503 : 0.05);  // plate sizes within 1 %
+  for (auto& p : close.points) p.p = bekker_pressure(kN, kKc, kKphi, p.b, p.z) + 200 * std::sin(1e3 * p.z + p.b);
+  EXPECT_TRUE(has_warning(fit_bekker(close, PressureWeighting::uniform).warnings, "inseparable"));
+  // A soil with a tiny k_c: noise puts the fitted value below zero in some seeds, and the fit says so.
+  int pinned = 0, negative = 0;
+  for (int s = 0; s < 40; ++s) {
+    SinkageData d = synthetic_sinkage(800 + static_cast<std::uint64_t>(s));
+    Normal g(900 + static_cast<std::uint64_t>(s));
+    for (auto& p : d.points) p.p = bekker_pressure(kN, 50.0, kKphi, p.b, p.z) + kSdP * g();
+    const auto f = fit_bekker(d, PressureWeighting::uniform);
+    negative += f.k_c.value < 0;
+    pinned += has_warning(f.warnings, "pinned");
+  }
+  EXPECT_GT(negative, 0);
+  EXPECT_EQ(pinned, negative);
 }
 
 }  // namespace screwprop

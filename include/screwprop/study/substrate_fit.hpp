@@ -41,6 +41,21 @@ enum class PressureWeighting {
   estimated,  ///< the spread estimated from a uniform fit's residuals, sd^2 = a + b p^2, and weighted by it
 };
 
+/// What a fit's residuals and covariance say against it (docs/model.md §9.8, "Diagnostics"): each a sentence
+/// with the statistic that raised it; none when the fit has nothing to warn of.
+struct FitWarning {
+  std::string kind;     ///< structured | fanning | inseparable | pinned
+  std::string message;
+};
+
+/// The Wald-Wolfowitz runs test pooled over sequences (each a plate's or a shear test's residuals in the order
+/// of sinkage or displacement): z = (runs - E) / sd; far below 0 means long runs of one sign, a model that
+/// misses the curve's shape. NaN for too few readings.
+double runs_test_z(const std::vector<std::vector<double>>& sequences);
+
+/// Spearman's rank correlation of |residual| with the fitted value: near +1, a spread that grows with the reading.
+double spread_trend(const std::vector<double>& fitted, const std::vector<double>& residuals);
+
 struct BekkerFit {
   Estimate n, k_c, k_phi;    ///< k_c [N/m^(n+1)], k_phi [N/m^(n+2)]
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  ///< of (n, k_c, k_phi), SI
@@ -54,6 +69,7 @@ struct BekkerFit {
   std::vector<double> residuals;  ///< measured - fitted [Pa], per point of the data used (-0 for dropped points)
   std::vector<bool> used;         ///< per point of the input: false when dropped (or z = 0 / p = 0)
   std::vector<DroppedPoint> dropped;
+  std::vector<FitWarning> warnings;
 };
 
 /// Throws std::invalid_argument when fewer than two plate sizes or fewer than four usable points (z > 0, p > 0).
@@ -87,6 +103,7 @@ struct ShearFit {
   std::vector<double> k_residuals;  ///< measured - fitted [Pa], per input point (0 for dropped)
   std::vector<bool> k_used;
   std::vector<DroppedPoint> k_dropped;
+  std::vector<FitWarning> warnings;
 };
 
 /// Throws std::invalid_argument for fewer than two normal pressures or a test without a positive shear stress.
