@@ -139,8 +139,9 @@ def main(argv=None) -> int:
     finished_count = 0
     with ThreadPoolExecutor(max_workers=jobs) as pool:
         running = {}
-        # beds first (they unblock everything after them), then the plan's order
-        pending = sorted(todo, key=lambda r: r.kind != "bed")
+        # the main runs first (their beds before them: they unblock the rest), then the seed and convergence
+        # groups; within each, the plan's order
+        pending = sorted(todo, key=lambda r: (r.group != "main", r.kind != "bed"))
         while pending or running:
             if stop.is_set():
                 break
