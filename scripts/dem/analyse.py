@@ -150,7 +150,8 @@ def fit_substrates(camp, runs, results: Path, screwprop: Path, bevameter: dict) 
         density = bed["state"]["bulk_density"] if bed else camp.materials[mname].density * 0.6
         cmd = [str(screwprop), "fit-substrate", "--sinkage", str(folder / "sinkage.csv"), "--shear",
                str(folder / "shear.csv"), "--name", f"dem_{mname}", "--density", f"{density:.1f}",
-               "--out", str(folder / f"dem_{mname}.yaml"), "--json-out", str(folder / "fit.json")]
+               "--out", str(folder / f"dem_{mname}.yaml"), "--json-out", str(folder / "fit.json"),
+               "--shear-model", "auto"]   # a dense bed's shear curves may peak and soften (docs/model.md 9.8)
         if not screwprop.exists():
             print(f"analyse: {screwprop} not found (build it: cmake --preset release && cmake --build --preset "
                   "release): no substrate fitted", file=sys.stderr)

@@ -30,6 +30,14 @@ constexpr double kDeg = 180 / std::numbers::pi;
 
 json num_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 json est_json(const Estimate& e) { return {{"value", e.value}, {"se", num_or_null(e.se)}, {"ci95", num_or_null(e.ci95)}}; }
+json hump_json(const HumpFit& h) {
+  json peaks = json::array();
+  for (const auto& p : h.peaks) peaks.push_back(est_json(p));
+  return {{"peak_displacement_m", est_json(h.K_w)}, {"residual_ratio", est_json(h.K_r)}, {"peaks_pa", peaks},
+          {"r_squared", num_or_null(h.r_squared)}, {"rms_residual_pa", h.rms_residual}, {"aic", h.aic},
+          {"points", h.points}, {"dof", h.dof}};
+}
+
 json warnings_json(const std::vector<FitWarning>& w) {
   json out = json::array();
   for (const auto& x : w) out.push_back({{"kind", x.kind}, {"message", x.message}});
@@ -126,6 +134,9 @@ json shear_json(const ShearData& d, const ShearFit& f) {
           {"outlier_rule", fmt::format("|standardised residual| > {:g}: dropped, refit once (Janosi-Hanamoto points)", kOutlierLimit)},
           {"dropped", dropped_json(f.k_dropped)},
           {"warnings", warnings_json(f.warnings)},
+          {"janosi_aic", f.k_aic},
+          {"shape", f.chosen == ShearModel::hump ? "hump" : "janosi"},
+          {"hump", f.hump ? hump_json(*f.hump) : json()},
           {"curves", curves},
           {"points", pts}};
 }
@@ -175,6 +186,11 @@ std::string substrate_yaml(const FitSubstrateArgs& a, const SinkageData* sd, con
   }
   y += fmt::format("# Janosi-Hanamoto tau = tau_max (1 - exp(-j/K)), one tau_max per test: K = {} mm, R^2 = {:.5f}; dropped: {}\n",
                    pm(sf.K, 1e3), sf.k_r_squared, rows_text(sf.k_dropped));
+  if (sf.hump)
+    y += fmt::format("# Wong's hump (type B): K_w = {} mm, K_r = {}, R^2 = {:.5f}, AIC {:.1f} against Janosi-Hanamoto's {:.1f}: "
+                     "the curves {}. The tier has no hump: shear_deformation_modulus is Janosi-Hanamoto's K.\n",
+                     pm(sf.hump->K_w, 1e3), pm(sf.hump->K_r, 1), sf.hump->r_squared, sf.hump->aic, sf.k_aic,
+                     sf.chosen == ShearModel::hump ? "have a hump" : "follow Janosi-Hanamoto");
   for (const auto* w : {bf ? &bf->warnings : nullptr, &sf.warnings})   // what the fits' residuals say against them
     if (w)
       for (const auto& x : *w) y += fmt::format("# warning: {}\n", x.message);
@@ -218,7 +234,9 @@ int run_fit_substrate(const FitSubstrateArgs& a) {
   if (!a.shear.empty()) {
     hd = read_shear_csv(a.shear);
     try {
-      sf = fit_shear(*hd, strength, covariance);
+      sf = fit_shear(*hd, strength, covariance,
+                     a.shear_model == "hump" ? ShearModel::hump : a.shear_model == "auto" ? ShearModel::auto_select
+                                                                                          : ShearModel::janosi);
     } catch (const std::invalid_argument& e) {
       throw ConfigError(a.shear, "", 0, e.what());
     }
@@ -255,6 +273,10 @@ int run_fit_substrate(const FitSubstrateArgs& a) {
                              "rms residual {:.3g} kPa, dropped: {}\n",
                              sf->curves.size(), a.strength, sf->mc_r_squared, sf->k_points, sf->k_r_squared, sf->k_rms_residual * 1e-3,
                              rows_text(sf->k_dropped));
+  if (sf && sf->hump)
+    std::cout << fmt::format("Wong's hump: K_w = {} mm, K_r = {}, R^2 = {:.5f}; AIC {:.1f} (Janosi-Hanamoto {:.1f}): {}\n",
+                             pm(sf->hump->K_w, 1e3), pm(sf->hump->K_r, 1), sf->hump->r_squared, sf->hump->aic, sf->k_aic,
+                             sf->chosen == ShearModel::hump ? "the curves have a hump" : "Janosi-Hanamoto holds");
   std::cout << fmt::format("Outlier rule: |standardised residual| > {:g} is dropped and the fit run once more.\n", kOutlierLimit);
   for (const auto* w : {bf ? &bf->warnings : nullptr, sf ? &sf->warnings : nullptr})
     if (w)

@@ -126,6 +126,10 @@ int main(int argc, char** argv) {
                    "standard errors of the Bekker and Janosi fits: sandwich (HC3, right whatever the readings' spread, "
                    "default) | classical (s^2 (J^T W J)^-1, right only when the weights match the spread)")
       ->check(CLI::IsMember({"sandwich", "classical"}));
+  fsub->add_option("--shear-model", fit.shear_model,
+                   "shear curves: janosi (tau_max (1 - e^-j/K), default) | hump (Wong's type B: a peak at K_w and a "
+                   "fall to K_r of it) | auto (the lower AIC, by more than 10, decides)")
+      ->check(CLI::IsMember({"janosi", "hump", "auto"}));
   fsub->add_option("--strength", fit.strength, "Mohr-Coulomb points: peak (largest shear stress of a test, default) | residual (last)")
       ->check(CLI::IsMember({"peak", "residual"}));
   fsub->add_option("--json-out", fit.json_out, "also write the --json answer to this file (for scripts/plot_substrate_fit.py)")

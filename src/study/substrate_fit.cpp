@@ -163,6 +163,77 @@ VectorXd bekker_start(const std::vector<const PlatePoint*>& pts, const std::vect
 
 }  // namespace
 
+HumpFit fit_hump(const ShearData& d, const std::vector<ShearCurve>& curves) {
+  const int m = static_cast<int>(curves.size());
+  std::map<std::string, int> curve_of;
+  for (int k = 0; k < m; ++k) curve_of[curves[static_cast<std::size_t>(k)].test] = k;
+  // x = (ln K_w, K_r, tau_p,1..m); start: K_w where each test peaks (median), K_r = last / peak (mean).
+  VectorXd x(m + 2);
+  std::vector<double> kw;
+  double kr = 0;
+  for (int k = 0; k < m; ++k) {
+    double top = 0, at = 0, last = 0;
+    for (const auto& p : d.points)
+      if (p.test == curves[static_cast<std::size_t>(k)].test) {
+        if (p.tau > top) top = p.tau, at = p.j;
+        last = p.tau;
+      }
+    x[k + 2] = top;
+    kw.push_back(std::max(at, 1e-6));
+    kr += top > 0 ? std::clamp(last / top, 0.05, 1.0) : 1.0;
+  }
+  std::sort(kw.begin(), kw.end());
+  x[0] = std::log(kw[kw.size() / 2]);
+  x[1] = kr / m;
+  const double em1 = 1 - std::exp(-1.0);
+  LsqProblem pr;
+  pr.m = static_cast<int>(d.points.size());
+  pr.nx = m + 2;
+  auto shape = [&](double j, double kwv, double krv, double* d_kw, double* d_kr) {
+    const double a = 1 / (krv * em1) - 1, e1 = std::exp(1 - j / kwv), e2 = std::exp(-j / kwv);
+    const double f = krv * (1 + a * e1) * (1 - e2);
+    if (d_kw) {  // d f / d ln K_w = K_w df/dK_w
+      const double dk = krv * (a * e1 * j / (kwv * kwv) * (1 - e2) + (1 + a * e1) * (-e2 * j / (kwv * kwv)));
+      *d_kw = dk * kwv;
+    }
+    if (d_kr) *d_kr = (1 + a * e1) * (1 - e2) + krv * (-1 / (krv * krv * em1)) * e1 * (1 - e2);
+    return f;
+  };
+  pr.residual = [&](const VectorXd& v, VectorXd& r) {
+    for (int i = 0; i < pr.m; ++i) {
+      const auto& p = d.points[static_cast<std::size_t>(i)];
+      r[i] = p.tau - v[curve_of[p.test] + 2] * shape(p.j, std::exp(v[0]), v[1], nullptr, nullptr);
+    }
+  };
+  pr.jacobian = [&](const VectorXd& v, MatrixXd& j) {
+    j.setZero();
+    for (int i = 0; i < pr.m; ++i) {
+      const auto& p = d.points[static_cast<std::size_t>(i)];
+      const int c = curve_of[p.test] + 2;
+      double dkw = 0, dkr = 0;
+      const double f = shape(p.j, std::exp(v[0]), v[1], &dkw, &dkr);
+      j(i, 0) = -v[c] * dkw;
+      j(i, 1) = -v[c] * dkr;
+      j(i, c) = -f;
+    }
+  };
+  const LmResult fit = solve(pr, x, "hump (Wong type B)");
+  HumpFit out;
+  const double kwv = std::exp(fit.x[0]);
+  out.K_w = {kwv, kwv * std::sqrt(fit.cov(0, 0)), kwv * std::sqrt(fit.cov(0, 0)) * t95(fit.dof)};
+  out.K_r = estimate(fit.x[1], std::sqrt(fit.cov(1, 1)), fit.dof);
+  for (int k = 0; k < m; ++k) out.peaks.push_back(estimate(fit.x[k + 2], std::sqrt(fit.cov(k + 2, k + 2)), fit.dof));
+  std::vector<double> y, r;
+  for (int i = 0; i < pr.m; ++i) y.push_back(d.points[static_cast<std::size_t>(i)].tau), r.push_back(fit.r[i]);
+  out.r_squared = r_squared(y, r);
+  const double ss = fit.r.squaredNorm();
+  out.rms_residual = std::sqrt(ss / pr.m);
+  out.aic = pr.m * std::log(ss / pr.m) + 2.0 * pr.nx;
+  out.points = pr.m;
+  out.dof = fit.dof;
+  return out;
+}
+
 double runs_test_z(const std::vector<std::vector<double>>& sequences) {
   double runs = 0, mean = 0, var = 0;
   int used = 0;
@@ -402,7 +473,7 @@ BekkerFit fit_bekker(const SinkageData& d, PressureWeighting weighting, Covarian
   return out;
 }
 
-ShearFit fit_shear(const ShearData& d, ShearStrength strength, Covariance covariance) {
+ShearFit fit_shear(const ShearData& d, ShearStrength strength, Covariance covariance, ShearModel model) {
   ShearFit out;
   out.strength = strength;
   // The tests in the order they appear, each with its points.
@@ -454,6 +525,10 @@ ShearFit fit_shear(const ShearData& d, ShearStrength strength, Covariance covari
   if (!(tp > 0)) throw std::invalid_argument(fmt::format("the Mohr-Coulomb line falls with normal pressure (tan phi = {:.4g}): no friction angle", tp));
   out.friction_angle = estimate(std::atan(tp), std::sqrt(out.covariance(1, 1)) / (1 + tp * tp), out.mc_dof);
 
+  bool janosi_ok = true;
+  std::vector<std::vector<double>> janosi_sequences;
+  std::vector<double> janosi_fitted, janosi_residuals;
+  try {
   // Janosi-Hanamoto: tau = A_k (1 - exp(-j/K)), one asymptote A_k per test and one K, x = (ln K, A_1..A_m).
   std::vector<int> index(d.points.size());
   for (std::size_t i = 0; i < index.size(); ++i) index[i] = static_cast<int>(i);
@@ -556,7 +631,33 @@ ShearFit fit_shear(const ShearData& d, ShearStrength strength, Covariance covari
     sequences[static_cast<std::size_t>(curve_of[p.test])].push_back(out.k_residuals[static_cast<std::size_t>(i)]);
     fitted.push_back(p.tau - out.k_residuals[static_cast<std::size_t>(i)]);
   }
-  diagnose_residuals(out.warnings, sequences, fitted, tr, "shear-displacement", false);
+  out.k_aic = static_cast<double>(tr.size()) * std::log(ss / static_cast<double>(tr.size())) + 2.0 * (m + 1);
+  janosi_sequences = sequences;
+  janosi_fitted = fitted;
+  janosi_residuals = tr;
+  } catch (const std::invalid_argument&) {
+    // A humped curve can leave Janosi-Hanamoto without a K (the fit runs off to K -> 0); with a hump asked for
+    // or allowed, the hump fit answers instead.
+    if (model == ShearModel::janosi) throw;
+    janosi_ok = false;
+  }
+  if (model != ShearModel::janosi) {
+    out.hump = fit_hump(d, out.curves);
+    out.chosen = !janosi_ok || model == ShearModel::hump || out.hump->aic < out.k_aic - kHumpAic ? ShearModel::hump
+                                                                                                  : ShearModel::janosi;
+  }
+  if (!janosi_ok) {
+    // The Janosi-Hanamoto K of the same initial stiffness, d tau/dj at j = 0 (the tier has no hump):
+    // tau_p K_r (1 + a e) / K_w = tau_p / K, so K = K_w / (K_r (1 + a e)), a = 1/(K_r (1 - 1/e)) - 1.
+    const HumpFit& h = *out.hump;
+    const double a = 1 / (h.K_r.value * (1 - std::exp(-1.0))) - 1, f = h.K_r.value * (1 + a * std::exp(1.0));
+    out.K = {h.K_w.value / f, h.K_w.se / f, h.K_w.ci95 / f};
+    out.k_aic = std::numeric_limits<double>::infinity();
+    out.warnings.push_back({"structured", "Janosi-Hanamoto cannot follow the shear curves (its fit has no K): the hump "
+                                          "fit stands, and shear_deformation_modulus is the K of its initial stiffness"});
+  }
+  if (janosi_ok && out.chosen == ShearModel::janosi)
+    diagnose_residuals(out.warnings, janosi_sequences, janosi_fitted, janosi_residuals, "shear-displacement", false);
   if (out.cohesion.value < 0)
     out.warnings.push_back({"pinned", fmt::format("the cohesion is fitted below zero ({:.4g} Pa): a substrate file writes 0",
                                                   out.cohesion.value)});

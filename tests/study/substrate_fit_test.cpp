@@ -298,3 +298,31 @@ TEST(SubstrateFit, InseparableAndPinnedValuesAreWarned) {
 }
 
 }  // namespace screwprop
+
+namespace screwprop {
+TEST(SubstrateFit, TheHumpModelIsChosenForAHumpAndNotOtherwise) {
+  const double k_w = 0.008, k_r = 0.7;
+  ShearData d = synthetic_shear(21);
+  Normal g(22);
+  for (auto& p : d.points) {
+    const double tmax = kC + p.sigma * std::tan(kPhi);
+    const double e = std::exp(1 - p.j / k_w);
+    p.tau = tmax * k_r * (1 + (1 / (k_r * (1 - std::exp(-1.0))) - 1) * e) * (1 - std::exp(-p.j / k_w)) + kSdTau * g();
+  }
+  const auto humped = fit_shear(d, ShearStrength::peak, Covariance::sandwich, ShearModel::auto_select);
+  ASSERT_TRUE(humped.hump.has_value());
+  EXPECT_EQ(humped.chosen, ShearModel::hump);
+  EXPECT_TRUE(covers(humped.hump->K_w, k_w)) << humped.hump->K_w.value;
+  EXPECT_TRUE(covers(humped.hump->K_r, k_r)) << humped.hump->K_r.value;
+  EXPECT_LT(humped.hump->aic, humped.k_aic - kHumpAic);   // (Janosi-Hanamoto may have found no K at all: +inf)
+  // The hump explains the curves: no runs-test warning; K is finite and positive (Janosi's, or the hump's
+  // initial-stiffness equivalent, said so in a warning).
+  EXPECT_FALSE(std::any_of(humped.warnings.begin(), humped.warnings.end(),
+                           [](const FitWarning& w) { return w.message.find("runs test") != std::string::npos; }));
+  EXPECT_GT(humped.K.value, 0.0);
+  EXPECT_TRUE(std::isfinite(humped.K.value));
+  const auto plain = fit_shear(synthetic_shear(23), ShearStrength::peak, Covariance::sandwich, ShearModel::auto_select);
+  ASSERT_TRUE(plain.hump.has_value());
+  EXPECT_EQ(plain.chosen, ShearModel::janosi);
+}
+}  // namespace screwprop

@@ -115,6 +115,7 @@ struct FitSubstrateArgs {
   std::string sinkage, shear, name, out, json_out;
   std::string weights = "estimated";  ///< estimated | uniform | relative (Bekker fit)
   std::string covariance = "sandwich";  ///< sandwich | classical (standard errors of the nonlinear fits)
+  std::string shear_model = "janosi";   ///< janosi | hump | auto (the shear curves' shape)
   std::string strength = "peak";    ///< peak | residual (Mohr-Coulomb points)
   double density = 0;               ///< [kg/m^3], required with --out (not fitted)
   bool json = false;

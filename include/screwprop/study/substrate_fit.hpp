@@ -5,6 +5,7 @@
 // tau = tau_max (1 - exp(-j/K)). Weighted least squares with Eigen's Levenberg-Marquardt (analytic Jacobians);
 // standard errors from s^2 (J^T W J)^-1.
 #include <Eigen/Dense>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -89,6 +90,25 @@ struct ShearCurve {
   int strength_row = 0;
 };
 
+/// Wong's type B shear curve, a peak and a fall to a residual (Wong, Theory of Ground Vehicles, §2.4):
+/// tau = tau_p K_r {1 + [1/(K_r (1 - 1/e)) - 1] e^(1 - j/K_w)} (1 - e^(-j/K_w)), tau = tau_p at j = K_w and
+/// tau -> K_r tau_p far on; one K_w and one K_r for every test, one peak tau_p per test.
+struct HumpFit {
+  Estimate K_w;            ///< displacement at the peak [m]
+  Estimate K_r;            ///< residual over peak [-]
+  std::vector<Estimate> peaks;  ///< tau_p per test, in the order of ShearFit::curves [Pa]
+  double r_squared = 0, rms_residual = 0, aic = 0;
+  int points = 0, dof = 0;
+};
+
+/// How the shear curves' shape is chosen: Janosi-Hanamoto (default), Wong's hump, or the one with the lower
+/// Akaike information criterion by more than kHumpAic (auto).
+enum class ShearModel { janosi, hump, auto_select };
+inline constexpr double kHumpAic = 10.0;  ///< AIC difference that counts as decisive (Burnham & Anderson)
+
+/// Fits Wong's hump curve to every test at once; throws std::invalid_argument when it cannot.
+HumpFit fit_hump(const ShearData& d, const std::vector<ShearCurve>& curves);
+
 struct ShearFit {
   ShearStrength strength = ShearStrength::peak;
   Estimate cohesion;        ///< c [Pa]
@@ -104,11 +124,14 @@ struct ShearFit {
   std::vector<bool> k_used;
   std::vector<DroppedPoint> k_dropped;
   std::vector<FitWarning> warnings;
+  double k_aic = 0;                ///< the Janosi-Hanamoto fit's AIC, N ln(RSS/N) + 2 p
+  std::optional<HumpFit> hump;     ///< with ShearModel hump or auto
+  ShearModel chosen = ShearModel::janosi;  ///< the shape the data are said to follow
 };
 
 /// Throws std::invalid_argument for fewer than two normal pressures or a test without a positive shear stress.
 ShearFit fit_shear(const ShearData& d, ShearStrength strength = ShearStrength::peak,
-                   Covariance covariance = Covariance::sandwich);
+                   Covariance covariance = Covariance::sandwich, ShearModel model = ShearModel::janosi);
 
 /// The Bekker pressure at sinkage z under a plate of size b.
 double bekker_pressure(double n, double k_c, double k_phi, double b, double z);
