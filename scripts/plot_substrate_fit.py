@@ -10,6 +10,7 @@ far as the answer has them). Points the outlier rule dropped are drawn as crosse
 import json
 import math
 import os
+import textwrap
 import sys
 
 import matplotlib
@@ -24,6 +25,24 @@ def group(points, key):
     for p in points:
         out.setdefault(p[key], []).append(p)
     return out
+
+
+def bekker_band(s, b, z, fit):
+    """The 95 % prediction band of a plate's fitted curve: the fit's own uncertainty by the delta method on
+    the reported covariance of (n, k_c, k_phi), plus a new reading's spread (the estimated noise model, else
+    the rms residual). 1.96 standard deviations: the fits have tens of degrees of freedom."""
+    n, kc, kphi = (s[k]["value"] for k in ("bekker_n", "bekker_k_c", "bekker_k_phi"))
+    cov = np.array(s["covariance"])
+    zn = z**n
+    g = np.stack([(kc / b + kphi) * zn * np.log(z), zn / b, zn], axis=1)
+    var_fit = np.einsum("ij,jk,ik->i", g, cov, g)
+    noise = s.get("noise_model") or {}
+    if noise:
+        var_read = noise["floor_sd_pa"] ** 2 + (noise["relative_sd"] * fit) ** 2
+    else:
+        var_read = np.full_like(fit, s["rms_residual_pa"] ** 2)
+    half = 1.96 * np.sqrt(var_fit + var_read)
+    return fit - half, fit + half
 
 
 def sinkage_row(axes, s):
@@ -41,8 +60,12 @@ def sinkage_row(axes, s):
         ax_d.plot(z[used] * 1e3, p[used] / 1e3, "o", color=c, ms=4, label=label)
         if (~used).any():
             ax_d.plot(z[~used] * 1e3, p[~used] / 1e3, "x", color=c, ms=7)
-        zz = np.linspace(0, z.max() * 1.05, 200)
-        ax_d.plot(zz * 1e3, (kc / b + kphi) * zz**n / 1e3, "-", color=c, lw=1)
+        zz = np.linspace(z.max() * 1e-3, z.max() * 1.05, 200)
+        fit = (kc / b + kphi) * zz**n
+        ax_d.plot(zz * 1e3, fit / 1e3, "-", color=c, lw=1)
+        lo, hi = bekker_band(s, b, zz, fit)
+        ax_d.fill_between(zz * 1e3, lo / 1e3, hi / 1e3, color=c, alpha=0.12, lw=0,
+                          label="95 % prediction band" if i == 0 else None)
         ax_r.plot(z[used] * 1e3, res[used] / 1e3, "o", color=c, ms=4)
     ax_d.set_xlabel("sinkage z [mm]")
     ax_d.set_ylabel("pressure p [kPa]")
@@ -72,7 +95,15 @@ def shear_row(axes, s):
         if (~used).any():
             ax_d.plot(j[~used] * 1e3, tau[~used] / 1e3, "x", color=c, ms=7)
         jj = np.linspace(0, j.max() * 1.05, 200)
-        ax_d.plot(jj * 1e3, tmax * (1 - np.exp(-jj / k)) / 1e3, "-", color=c, lw=1)
+        fit = tmax * (1 - np.exp(-jj / k))
+        ax_d.plot(jj * 1e3, fit / 1e3, "-", color=c, lw=1)
+        # 95 % prediction band: the asymptote's and K's standard errors (their correlation is not in the JSON,
+        # so it is left out) and a new reading's spread (the fit's rms residual).
+        se_t, se_k = curves[test]["tau_max_pa"]["se"], s["shear_deformation_modulus_m"]["se"]
+        var = ((1 - np.exp(-jj / k)) * se_t) ** 2 + (tmax * np.exp(-jj / k) * jj / k**2 * se_k) ** 2 \
+            + s["janosi_rms_residual_pa"] ** 2
+        ax_d.fill_between(jj * 1e3, (fit - 1.96 * np.sqrt(var)) / 1e3, (fit + 1.96 * np.sqrt(var)) / 1e3, color=c,
+                          alpha=0.12, lw=0, label="95 % prediction band" if i == 0 else None)
         ax_r.plot(j[used] * 1e3, res[used] / 1e3, "o", color=c, ms=3)
     ax_d.set_xlabel("shear displacement j [mm]")
     ax_d.set_ylabel("shear stress τ [kPa]")
@@ -112,9 +143,13 @@ def plot(fit_json, outdir):
         if key == "sinkage":
             sinkage_row(axes[r], fit[key])
             axes[r][2].axis("off")
-            axes[r][2].text(0, 0.5, f"plate-sinkage data: {os.path.basename(fit[key]['file'])}\n"
-                            f"{fit[key]['points_used']} points used, {fit[key]['weighting']} weights\n"
-                            f"outlier rule: {fit[key]['outlier_rule']}", fontsize=8, va="center")
+            warnings = [w["message"] for k in rows for w in fit[k].get("warnings", [])]
+            text = (f"plate-sinkage data: {os.path.basename(fit[key]['file'])}\n"
+                    f"{fit[key]['points_used']} points used, {fit[key]['weighting']} weights, "
+                    f"{fit[key].get('covariance_estimator', 'classical')} errors\n"
+                    f"outlier rule: {fit[key]['outlier_rule']}\n\n")
+            text += "\n".join(textwrap.fill("warning: " + w, 60) for w in warnings) if warnings else "no warning from the fits"
+            axes[r][2].text(0, 0.5, text, fontsize=8, va="center", color="black")
         else:
             shear_row(axes[r], fit[key])
     fig.suptitle(f"screwprop fit-substrate: {fit['name']}")
