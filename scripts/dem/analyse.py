@@ -94,6 +94,19 @@ def interface_friction(meta: dict, s: dict) -> tuple[float, float, float]:
     return normal, shear, shear / normal
 
 
+def _write_curves(path: Path, header: str, columns: list, runs: list, curve, labels, x_scale: float,
+                  y_scale: float) -> None:
+    """One CSV of fit-substrate's formats: per run, its label cells and its (x, y) curve in the columns' units."""
+    with open(path, "w", newline="") as f:
+        f.write(f"{header} (scripts/dem/analyse.py)\n")
+        w = csv.writer(f)
+        w.writerow(columns)
+        for meta, d in runs:
+            xs, ys = curve(meta, load_series(d))
+            for x, y in zip(xs, ys):
+                w.writerow([*labels(meta), f"{x * x_scale:.4f}", f"{y * y_scale:.5f}"])
+
+
 def write_bevameter(camp, runs, results: Path) -> dict[str, dict]:
     out = {}
     for mname in camp.materials:
@@ -105,25 +118,14 @@ def write_bevameter(camp, runs, results: Path) -> dict[str, dict]:
         info = {"plates": len(plates), "shears": len(shears), "interfaces": len(faces)}
         header = f"# DEM virtual bevameter, material {mname}: campaign sha256 {camp.sha256[:16]}"
         if plates:
-            with open(folder / "sinkage.csv", "w", newline="") as f:
-                f.write(f"{header} (scripts/dem/analyse.py)\n")
-                w = csv.writer(f)
-                w.writerow(["test", "plate_width [mm]", "sinkage [mm]", "pressure [kPa]"])
-                for meta, d in sorted(plates, key=lambda x: x[0]["width"]):
-                    z, p = plate_curve(meta, load_series(d))
-                    for zi, pi in zip(z, p):
-                        w.writerow([f"plate_b{meta['width'] * 1e3:g}mm", f"{meta['width'] * 1e3:g}", f"{zi * 1e3:.4f}",
-                                    f"{pi / 1e3:.5f}"])
+            _write_curves(folder / "sinkage.csv", header, ["test", "plate_width [mm]", "sinkage [mm]", "pressure [kPa]"],
+                          sorted(plates, key=lambda x: x[0]["width"]), plate_curve,
+                          lambda meta: (f"plate_b{meta['width'] * 1e3:g}mm", f"{meta['width'] * 1e3:g}"), 1e3, 1e-3)
         if shears:
-            with open(folder / "shear.csv", "w", newline="") as f:
-                f.write(f"{header} (scripts/dem/analyse.py)\n")
-                w = csv.writer(f)
-                w.writerow(["test", "normal_pressure [kPa]", "displacement [mm]", "shear_stress [kPa]"])
-                for meta, d in sorted(shears, key=lambda x: x[0]["pressure"]):
-                    j, tau = shear_curve(meta, load_series(d))
-                    for ji, ti in zip(j, tau):
-                        w.writerow([f"shear_p{meta['pressure'] / 1e3:g}kPa", f"{meta['pressure'] / 1e3:g}",
-                                    f"{ji * 1e3:.4f}", f"{ti / 1e3:.5f}"])
+            _write_curves(folder / "shear.csv", header,
+                          ["test", "normal_pressure [kPa]", "displacement [mm]", "shear_stress [kPa]"],
+                          sorted(shears, key=lambda x: x[0]["pressure"]), shear_curve,
+                          lambda meta: (f"shear_p{meta['pressure'] / 1e3:g}kPa", f"{meta['pressure'] / 1e3:g}"), 1e3, 1e-3)
         if faces:
             rows = [interface_friction(meta, load_series(d)) for meta, d in sorted(faces, key=lambda x: x[0]["pressure"])]
             sn, st = np.array([r[0] for r in rows]), np.array([r[1] for r in rows])
