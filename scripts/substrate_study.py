@@ -296,9 +296,11 @@ The ctest asserts {100 * lo_b:g}–{100 * hi_b:g} % at {n_lo} seeds.
 
 ## Limits
 
-* The coverage is shown for the noise model the fit assumes (independent Gaussian, constant sd; or, with
-  `--weights relative`, proportional). Real bevameter scatter (plate-to-plate, layering, rate effects) is
-  larger and correlated within a test; the intervals then understate the uncertainty.
+* The coverage is shown for independent Gaussian readings. The default fit (weights from the residuals'
+  spread, HC3 standard errors; docs/model.md §9.8) holds its 95 % intervals at 92-97 % whether that spread is
+  constant, proportional to the reading or both (tests/study/substrate_fit_test.cpp). Real bevameter scatter
+  (plate-to-plate, layering, rate effects) is also correlated within a test; the intervals then understate the
+  uncertainty, and the fit's runs-test warning is the sign to look for.
 * The Mohr–Coulomb fit has only as many points as normal pressures; with two it has no standard errors.
 * The library rows added here (`sandy_loam_michigan`, `clayey_soil_13`) come from a secondary source (public
   code quoting Wong's table); their density and K are stated assumptions. Wong's other rows (LETE sand,
