@@ -36,6 +36,7 @@ def _arguments(argv):
     p.add_argument("--work", default=str(ROOT / ".dem-work"), help="scratch: restart files, dumps, logs")
     p.add_argument("-j", "--jobs", type=int, help="runs side by side (default: the file's engine.parallel_runs)")
     p.add_argument("--only", action="append", help="run ids matching this glob (and the beds they need)")
+    p.add_argument("--first", action="append", help="run ids matching this glob go first (after their beds)")
     p.add_argument("--list", action="store_true", help="print the plan and what is finished, run nothing")
     p.add_argument("--task", type=int, help="run number TASK (0-based) of the plan, or of --stage's runs")
     p.add_argument("--stage", choices=["beds", "tests"],
@@ -141,7 +142,10 @@ def main(argv=None) -> int:
         running = {}
         # the main runs first (their beds before them: they unblock the rest), then the seed and convergence
         # groups; within each, the plan's order
-        pending = sorted(todo, key=lambda r: (r.group != "main", r.kind != "bed"))
+        first = lambda r: any(fnmatch.fnmatch(r.id, pat) for pat in (args.first or []))
+        wanted_beds = {n for r in todo if first(r) for n in r.needs}
+        pending = sorted(todo, key=lambda r: (not (first(r) or r.id in wanted_beds), r.group != "main",
+                                              r.kind != "bed"))
         while pending or running:
             if stop.is_set():
                 break
@@ -151,6 +155,9 @@ def main(argv=None) -> int:
                 if all(n in done for n in r.needs) and all(engine.bed_restart_ready(paths, n) for n in r.needs
                                                            if camp.run(n).kind == "bed"):
                     pending.remove(r)
+                    if finished(r):            # another runner (a Slurm task, a second command) finished it
+                        done.add(r.id)
+                        continue
                     running[pool.submit(engine.execute, camp, r, paths, version, stop)] = r
             if not running:
                 blocked = ", ".join(r.id for r in pending[:3])
