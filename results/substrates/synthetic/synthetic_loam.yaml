@@ -1,5 +1,5 @@
 # Fitted by screwprop fit-substrate from bevameter tests (docs/config.md, "Fitting a substrate").
-# Hashes are FNV-1a 64 of the files' bytes. Standard errors (se) from s^2 (J^T W J)^-1.
+# Hashes are FNV-1a 64 of the files' bytes. Standard errors (se): HC3 sandwich for Bekker and Janosi-Hanamoto, s^2 (A^T A)^-1 for the Mohr-Coulomb line (docs/model.md 9.8).
 name: synthetic_loam
 source: "fit-substrate: plate sinkage results/substrates/synthetic/sinkage.csv (fnv1a dfc7614e4842308a); shear results/substrates/synthetic/shear.csv (fnv1a a38ec5cd253e5149)"
 # Mohr-Coulomb through the peak shear stress of 4 tests: c = 2.144 ± 0.097 kPa, phi = 25.39 ± 0.12 deg, R^2 = 0.9999
