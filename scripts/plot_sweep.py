@@ -21,11 +21,15 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 MARK = {"infeasible": "fails\nempty", "unbounded": "unbnd", "invalid": "n/a"}
-# What the marks mean, under the maps (a reader should not have to know the CSV's vocabulary).
-KEY = ("fails empty: a limit fails already without payload; unbnd: no limit fails at any payload; "
-       "n/a: the design is outside the model's domain (the CSV's message says why); "
-       "hatched: fails empty, but every limit holds over a window of heavier payloads (a-b kg where it fits; "
-       "the CSV's window_min/max_payload_kg)")
+# What each mark means, under the maps (a reader should not have to know the CSV's vocabulary); only the
+# marks a figure shows are explained.
+KEY = {"infeasible": "fails empty: a limit fails already without payload",
+       "unbounded": "unbnd: no limit fails at any payload",
+       "invalid": "n/a: the design is outside the model's domain (the CSV's message says why)",
+       "buried": "buried: the empty rover sinks its bearing cylinder 2R deep",
+       "immobile": "immobile: the empty rover cannot give its thrust at any slip",
+       "window": "hatched: fails empty, but every limit holds over a window of heavier payloads "
+                 "(a-b kg where it fits; the CSV's window_min/max_payload_kg)"}
 
 
 def label(column):
@@ -119,8 +123,10 @@ def plot(sweep_dir, out=None, title=None):
     cols = 2 if n > 1 else 1
     rows = math.ceil(n / cols)
     fig, axes = plt.subplots(rows, cols, figsize=(6.2 * cols, 5.0 * rows), squeeze=False)
+    shown = set()
     for ax, path in zip(axes.flat, files):
         xkey, ykey, xf, yf, xs, ys, grid, status = read_grid(path)
+        shown.update("window" if st.endswith(" kg") else st for row in status for st in row if st != "ok")
         im = ax.imshow(grid, origin="lower", cmap="viridis", aspect="auto")
         finite = grid[np.isfinite(grid)]
         mid = (finite.min() + finite.max()) / 2 if finite.size else 0
@@ -154,8 +160,12 @@ def plot(sweep_dir, out=None, title=None):
         ax.axis("off")
     if title:
         fig.suptitle(title)
-    fig.tight_layout(rect=(0, 0.04, 1, 1))
-    fig.text(0.5, 0.01, KEY, ha="center", va="bottom", fontsize=7, wrap=True)
+    key = "; ".join(KEY[k] for k in KEY if k in shown)
+    if key:
+        fig.tight_layout(rect=(0, 0.025 * (1 + len(key) // 160) / rows, 1, 1))
+        fig.text(0.5, 0.005, key, ha="center", va="bottom", fontsize=7, wrap=True)
+    else:
+        fig.tight_layout()
     out = out or os.path.join(sweep_dir, "payload_maps.png")
     fig.savefig(out, dpi=110)
     plt.close(fig)
