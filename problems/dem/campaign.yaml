@@ -64,10 +64,10 @@ drives:                         # the drive's geometry; the STL is generated fro
 
 screw_runs:
   rotation_rate: 4 rev/s
-  loads: [4 N, 8 N]             # vertical force per drive W, servoed
+  loads: [2 N, 4 N]             # vertical force per drive W, servoed (at 8 N both beds let the drive auger to the floor: results/dem/trials/)
   slips: [0.05, 0.1, 0.2, 0.4]  # slip-controlled: v = (1 - i) P w / 2 pi
   drawbar_pulls: [0 N, 1 N]     # pull-controlled: the axial force servoed to this drawbar pull
-  pull_load: 8 N
+  pull_load: 4 N
   pull_geometry: g1
   travel_revolutions: 3         # the steady window: whole revolutions after one drive length of travel
   servo_gain: 2 m/s             # vertical speed per unit relative force error (F_z - W)/W
@@ -76,11 +76,11 @@ screw_runs:
   print_interval: 2 ms          # time-series decimation
 
 seeds:                          # the DEM's own scatter: one case on further bed seeds
-  case: {material: glass_beads, geometry: g1, load: 8 N, slip: 0.2}
+  case: {material: glass_beads, geometry: g1, load: 4 N, slip: 0.2}
   extra: [2, 3, 4]
 
 convergence:                    # each a relative change of the same case beside the seed scatter
-  case: {material: glass_beads, geometry: g1, load: 8 N, slip: 0.2}
+  case: {material: glass_beads, geometry: g1, load: 4 N, slip: 0.2}
   rotation_factor: 0.5
   diameter_factor: 0.75
   bed_factor: 1.5
