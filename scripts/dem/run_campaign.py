@@ -155,7 +155,8 @@ def main(argv=None) -> int:
                 if all(n in done for n in r.needs) and all(engine.bed_restart_ready(paths, n) for n in r.needs
                                                            if camp.run(n).kind == "bed"):
                     pending.remove(r)
-                    if finished(r):            # another runner (a Slurm task, a second command) finished it
+                    if finished(r) and (r.kind != "bed" or engine.bed_restart_ready(paths, r.id)):
+                        # another runner (a Slurm task, a second command) finished it meanwhile
                         done.add(r.id)
                         continue
                     running[pool.submit(engine.execute, camp, r, paths, version, stop)] = r
