@@ -250,7 +250,15 @@ def screw_steady(meta: dict, s: dict, d_mean: float) -> dict:
     row["tip_depth_end_mm"] = tip_depth_end * 1e3
     row["floor_clear_end_mm"] = float(s["z"][-1] - meta["tip_radius"] - meta["box"][2][0]) * 1e3
     if w is None:
-        row["status"] = "not steady"
+        # A drive that reached the floor before its window kept sinking: the tier's `buried`, or slip-sinkage,
+        # is what it shows, and that is a result to predict, not a failed run.
+        if meta.get("stop") == "floor":
+            row["status"] = "augered to the floor"
+            last = t >= t[-1] - period
+            if last.sum() > 2:
+                row["sinkage_rate_mm_per_rev"] = float(np.polyfit(t[last], sink[last] * 1e3, 1)[0] * period)
+        else:
+            row["status"] = "not steady"
         return row
     row["window_s"] = f"{w.start:.3f}-{w.end:.3f}"
     row["revolutions"] = w.batches
