@@ -307,11 +307,12 @@ def screw_deck(m: Material, w: Wall, box: tuple, dt: float, check_fraction: floa
             + f"variable k loop {int(math.ceil(steps / chunk))}\n"
             + "label chunk\n"
             + f"run {chunk}\n"
-            + f'if "${{k}} == {max(1, int(math.ceil(steps / chunk)) // 2)}" then '
+            + f'if "${{k}} == {max(1, int(math.ceil(steps / chunk)) // 4)}" then '
               '"write_dump all custom snapshot.dump id radius x y z vx vy vz modify region slice"\n'
             + f'if "${{front}} > {x_stop:.9g}" then "print \'screwprop: stop: end of bed\'" "jump SELF done"\n'
             + f'if "${{axis}} < {z_floor_stop:.9g}" then "print \'screwprop: stop: floor\'" "jump SELF done"\n'
             + "next k\n"
             + "jump SELF chunk\n"
             + "label done\n"
+            + "write_dump all custom snapshot_end.dump id radius x y z vx vy vz modify region slice\n"
             + 'print "screwprop: run finished"\n')

@@ -278,12 +278,15 @@ def _publish(paths: Paths, run: Run, scratch: Path, deck: str, files: dict, meta
             for line in lines[1:]:
                 if line and not line.startswith("#"):
                     f.write(",".join(line.split()) + "\n")
-    snapshot = scratch / "snapshot.dump"
-    if snapshot.exists():       # the grains of a slice through the axis, mid-run: the report's rendering
+    # The grains of a slice through the axis, a quarter into the run and at its end: the report's rendering.
+    for name, when in (("snapshot", "a quarter into the run"), ("snapshot_end", "at the end of the run")):
+        snapshot = scratch / f"{name}.dump"
+        if not snapshot.exists():
+            continue
         cols = read_dump(snapshot)
         keys = ["x", "y", "z", "vx", "vy", "vz", "radius"]
-        with open(tmp / "snapshot.csv", "w") as f:
-            f.write(f"# {run.id}: grains within 1.5 diameters of the drive's axis plane, mid-run\n")
+        with open(tmp / f"{name}.csv", "w") as f:
+            f.write(f"# {run.id}: grains within 1.5 diameters of the drive's axis plane, {when}\n")
             f.write(",".join(keys) + "\n")
             for row in zip(*(cols[k] for k in keys)):
                 f.write(",".join(f"{v:.6g}" for v in row) + "\n")

@@ -45,12 +45,13 @@ def _num(row, key):
 
 def fig_bed(results: Path, runs: dict, out: Path) -> str | None:
     """Grains of a slice through the drive's axis mid-run, coloured by speed, with the drive's outline."""
-    pick = [(m, d) for m, d in runs.values() if m["kind"] == "screw" and (d / "snapshot.csv").exists()]
+    pick = [(m, d, name) for m, d in runs.values() for name in ("snapshot", "snapshot_end")
+            if m["kind"] == "screw" and (d / f"{name}.csv").exists()]
     if not pick:
         return None
-    pick.sort(key=lambda md: (md[0]["group"] != "main", md[0]["id"]))
-    meta, d = pick[0]
-    with open(d / "snapshot.csv") as f:
+    pick.sort(key=lambda md: (md[0]["group"] != "main", md[0]["id"], md[2]))
+    meta, d, name = pick[0]
+    with open(d / f"{name}.csv") as f:
         rows = [line for line in f if not line.startswith("#")]
     names = rows[0].strip().split(",")
     data = np.loadtxt(rows[1:], delimiter=",", ndmin=2)
@@ -70,7 +71,8 @@ def fig_bed(results: Path, runs: dict, out: Path) -> str | None:
     ax.set_aspect("equal")
     ax.set_xlabel("x along the travel [mm]")
     ax.set_ylabel("z [mm]")
-    ax.set_title(f"{meta['id']}: grains within 1.5 d of the axis plane, mid-run")
+    ax.set_title(f"{meta['id']}: grains within 1.5 d of the axis plane, "
+                 f"{'a quarter into the run' if name == 'snapshot' else 'at its end'}", fontsize=10)
     fig.colorbar(sc, ax=ax, label="grain speed [mm/s]", shrink=0.8)
     ax.legend(loc="upper right", fontsize=8)
     fig.tight_layout()
@@ -105,6 +107,10 @@ def fig_bevameter(results: Path, camp, out: Path) -> list[str]:
         ax.set_title(f"{mname}: plate sinkage (strip plates)", fontsize=10)
         ax.legend(fontsize=7)
         ax = axes[row][1]
+        if not (results / mname / "shear.csv").exists():
+            ax.text(0.5, 0.5, "no shear tests finished yet", ha="center", va="center", transform=ax.transAxes)
+            ax.set_axis_off()
+            continue
         data = _read_csv(results / mname / "shear.csv")
         for sigma in sorted({float(r["normal_pressure [kPa]"]) for r in data}):
             pts = [(float(r["displacement [mm]"]), float(r["shear_stress [kPa]"])) for r in data
