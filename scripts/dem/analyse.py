@@ -44,14 +44,33 @@ def load_meta(run_dir: Path) -> dict:
         return json.load(f)
 
 
-def finished_runs(results: Path, camp) -> dict[str, tuple[dict, Path]]:
-    out = {}
+def finished_runs(results: Path, camp, work: Path | None = None) -> dict[str, tuple[dict, Path]]:
+    """The planned runs whose results are those of the deck and meshes the campaign makes now: a run left from
+    an earlier form of its deck (its input hash differs) is left out, and said so."""
+    import engine
+    paths = engine.Paths(results, work or ROOT / ".dem-work")
+    out, stale = {}, []
     for r in camp.runs:
         d = results / "runs" / r.id
-        if (d / "meta.json").exists():
-            meta = load_meta(d)
-            if meta.get("campaign_sha256") == camp.sha256 or True:   # the run's own input hash decides reruns
-                out[r.id] = (meta, d)
+        if not (d / "meta.json").exists():
+            continue
+        meta = load_meta(d)
+        if r.kind != "bed" and r.needs[0] not in out:
+            stale.append(r.id)          # its bed is not (or no longer) finished
+            continue
+        try:
+            deck, files, _ = engine.prepare(camp, r, paths)
+        except (FileNotFoundError, KeyError):
+            stale.append(r.id)
+            continue
+        version = meta.get("engine", "").removeprefix("LIGGGHTS ")
+        if meta.get("input_sha256") != engine.input_hash(deck, files, version):
+            stale.append(r.id)
+            continue
+        out[r.id] = (meta, d)
+    if stale:
+        print(f"analyse: {len(stale)} runs left out, their results not of today's decks: {', '.join(stale[:4])}"
+              f"{' ...' if len(stale) > 4 else ''}", file=sys.stderr)
     return out
 
 

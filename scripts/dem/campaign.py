@@ -250,8 +250,10 @@ def _check_geometry(camp: Campaign, where: str) -> None:
                                 f"than {rules['floor_clearance_tip_radii']:g} tip radius below the tips of drive "
                                 f"'{dname}' once its ballast reaches the surface (needs "
                                 f"{(g.blade_height + rules['floor_clearance_tip_radii'] * r) * 1e3:g} mm)")
+        m_big = max(m.d_mean for m in camp.materials.values())
         need = (2 * rules["wall_clearance_tip_radii"] * r + 2 * g.length
-                + sr["travel_revolutions"] * (1 - min(sr["slips"])) * g.pitch)
+                + sr["travel_revolutions"] * (1 - min(sr["slips"])) * g.pitch
+                + 2 * m_big)   # the start one grain off the clearance, and a chunk's overshoot before the stop check
         if bed["length"] < need:
             raise CampaignError(f"{where}: key 'beds.screw.length': {bed['length'] * 1e3:g} mm is too short for "
                                 f"drive '{dname}' to travel one drive length and {sr['travel_revolutions']:g} "

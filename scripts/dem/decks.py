@@ -231,8 +231,8 @@ def shear_deck(m: Material, w: Wall, box: tuple, dt: float, check_fraction: floa
     """A periodic shear box: the grains of the bottom 1.5 diameters are held still, those of the top 1.5
     diameters form a rough platen that carries the normal load (fix aveforce) and, for the soil shear test,
     moves along x at constant speed (its x and y forces zeroed after they are summed: the shear force).
-    For the interface test the platen is held in x instead and the floor below a grain-free gap is a plane of
-    the wall material sliding along x (wall/gran shear): the layer then slides over the wall material.
+    For the interface test the platen is held in x instead and the floor is a plane of the wall material
+    sliding along x (wall/gran shear): the layer then slides over the wall material.
     The platen's grains are integrated without rotation (fix nve), so they stay rough, and share one mass."""
     (x0, x1), (y0, y1), (z0, _) = box
     area = (x1 - x0) * (y1 - y0)
@@ -279,17 +279,25 @@ def screw_deck(m: Material, w: Wall, box: tuple, dt: float, check_fraction: floa
     drive's rear reaches x_stop (its front then one tip radius from the end wall), or when the axis falls
     below z_floor_stop (the tips about to reach the floor: the drive has augered through the bed)."""
     vz = _clamp(f"{servo_gain / load:.9g}*(f_drive[3]-{load:.9g})", servo_vmax)
+    chunk = max(every, 1000)
+    integral = ""
     if axial["mode"] == "slip":
         vx = f"{axial['speed']:.9g}"
     else:
-        vx = _clamp(f"{axial['free_speed']:.9g}+{axial['gain']:.9g}*(f_drive[1]-{axial['pull']:.9g})",
-                    axial["vmax"])
-    chunk = max(every, 1000)
+        # Proportional about a base speed v_vb that integral action moves after every chunk by the chunk's mean
+        # axial-force error: a proportional law alone settles at F_x = DP - i v_free / gain, not at DP.
+        vx = _clamp(f"v_vb+{axial['gain']:.9g}*(f_drive[1]-{axial['pull']:.9g})", axial["vmax"])
+        integral = (f"variable vb equal {axial['free_speed']:.9g}\n"
+                    f"fix fxave all ave/time 1 {chunk} {chunk} f_drive[1]\n")
+        update = (f"variable vbnext equal v_vb+{axial['integral_gain']:.9g}*(f_fxave-{axial['pull']:.9g})\n"
+                  "variable vbnow equal ${vbnext}\n"
+                  "variable vb delete\nvariable vb equal ${vbnow}\nvariable vbnow delete\n")
     return (header(m, w, box, "", dt, check_fraction, restart, steps) + primitive_walls(m, box, "")
             + "fix gravi all gravity 9.81 vector 0 0 -1\n"
             + f"fix drive all mesh/surface/stress file drive.stl type 2 move {x_start:.9g} {y_axis:.9g} "
               f"{z_axis:.9g} reference_point {x_start:.9g} {y_axis:.9g} {z_axis:.9g}\n"
             + f"fix wdrive all wall/gran {_contact_model(m)} mesh n_meshes 1 meshes drive{_model_keywords(m)}\n"
+            + integral
             + f"variable vx equal {vx}\nvariable vy equal 0\nvariable vz equal {vz}\n"
             + f"variable om equal {omega:.9g}\n"
             + "fix advance all move/mesh mesh drive linear/variable v_vx v_vy v_vz\n"
@@ -307,6 +315,7 @@ def screw_deck(m: Material, w: Wall, box: tuple, dt: float, check_fraction: floa
             + f"variable k loop {int(math.ceil(steps / chunk))}\n"
             + "label chunk\n"
             + f"run {chunk}\n"
+            + (update if axial["mode"] != "slip" else "")
             + f'if "${{k}} == {max(1, int(math.ceil(steps / chunk)) // 4)}" then '
               '"write_dump all custom snapshot.dump id radius x y z vx vy vz modify region slice"\n'
             + f'if "${{front}} > {x_stop:.9g}" then "print \'screwprop: stop: end of bed\'" "jump SELF done"\n'

@@ -125,7 +125,7 @@ def _screw(camp, run, m, dt, chk, restart, box, surface, every):
         duration = (g.length + n_rev * (1 - run.spec["slip"]) * g.pitch) / v
     else:
         axial = {"mode": "pull", "free_speed": free_speed, "gain": sr["pull_gain"], "pull": run.spec["pull"],
-                 "vmax": 2 * free_speed}
+                 "vmax": 2 * free_speed, "integral_gain": 0.4 * sr["pull_gain"]}
         duration = g.length / (0.5 * free_speed) + n_rev * 2 * math.pi / omega
     steps = int(math.ceil(1.02 * duration / dt))
     deck = decks.screw_deck(m, camp.wall, box, dt, chk, restart, x_start, y_axis, z_axis, omega, run.spec["load"],
