@@ -883,7 +883,7 @@ PYBIND11_MODULE(screwprop, m) {
             p, substrate,
             [&](const Substrate& s) {
               PayloadResult r = max_payload(p.problem->vehicle, s);
-              add_payload_window(r, p.problem->vehicle, s, window_scan_top(*p.problem));  // as `payload`
+              add_payload_window(r, *p.problem, s);  // as `payload`
               return r;
             },
             [&](nlohmann::json& j, const Substrate& s, const PayloadResult& r) {  // as `payload --json`

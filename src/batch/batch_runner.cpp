@@ -170,7 +170,7 @@ json run_case(const BatchCase& c, const fs::path& out, ProblemCache& cache, cons
       const Problem p = cache.with(c);
       const Substrate sub = one_substrate(p);
       PayloadResult r = max_payload(p.vehicle, sub);
-      add_payload_window(r, p.vehicle, sub, window_scan_top(p));
+      add_payload_window(r, p, sub);
       status = std::string(status_name(r.status));
       // The first payload window of a rover that fails empty (docs/model.md §9.5), null where there is none.
       const bool w = r.window && r.window->found;

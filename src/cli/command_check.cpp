@@ -172,14 +172,9 @@ int run_payload(const CommonArgs& args) {
   const Problem p = load_problem(args.problem, args.sets);
   const auto subs = select_substrates(p, args.substrates);
   std::vector<PayloadResult> results;
-  std::optional<double> scan_top;  // read only when a rover fails empty
   for (const auto& s : subs) {
     results.push_back(max_payload(p.vehicle, s));
-    PayloadResult& r = results.back();
-    if (r.status == PayloadStatus::infeasible || r.status == PayloadStatus::immobile) {
-      if (!scan_top) scan_top = window_scan_top(p);
-      add_payload_window(r, p.vehicle, s, *scan_top);
-    }
+    add_payload_window(results.back(), p, s);
   }
   std::vector<std::optional<double>> torque;
   for (std::size_t i = 0; i < subs.size(); ++i) torque.push_back(motor_torque_at_max(p.vehicle, subs[i], results[i]));

@@ -34,7 +34,7 @@ SweepSummary stream_sweep_with_windows(const Problem& p, const Substrate& s, con
         if (rows.size() > (1u << 20)) csv.append(rows), rows.clear();
         append_sweep_csv_row(rows, x, y, pt, tier);
         rows.pop_back();  // the newline: the window's cells follow
-        if (pt.status == SweepStatus::infeasible || pt.status == SweepStatus::immobile) {
+        if (pt.status != SweepStatus::invalid && wants_window(pt.payload)) {
           Vehicle v = p.vehicle;
           set_value(v, x.key, pt.x);
           if (!y.key.empty()) set_value(v, y.key, pt.y);

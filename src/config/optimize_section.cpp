@@ -145,6 +145,10 @@ double window_scan_top(const Problem& p) {
   });
 }
 
+void add_payload_window(PayloadResult& r, const Problem& p, const Substrate& sub) {
+  if (wants_window(r)) add_payload_window(r, p.vehicle, sub, window_scan_top(p));
+}
+
 OptimizeSection read_optimize_section(const Problem& p) {
   return guard_yaml(p.path, [&] {
     const Origin o{p.path, {}};

@@ -409,9 +409,12 @@ std::optional<PayloadWindow> payload_window(const Vehicle& v, const Substrate& s
   return w;
 }
 
+bool wants_window(const PayloadResult& r) {
+  return r.status == PayloadStatus::infeasible || r.status == PayloadStatus::immobile;
+}
+
 void add_payload_window(PayloadResult& r, const Vehicle& v, const Substrate& sub, double scan_top) {
-  if (r.status == PayloadStatus::infeasible || r.status == PayloadStatus::immobile)
-    r.window = payload_window(v, sub, scan_top);
+  if (wants_window(r)) r.window = payload_window(v, sub, scan_top);
 }
 
 BladeForceWindow blade_force_window(const Geometry& g, double drive_load, const Contact& contact,

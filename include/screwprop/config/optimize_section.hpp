@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "screwprop/config/problem_file.hpp"
+#include "screwprop/model/payload.hpp"
 #include "screwprop/optimize/design_problem.hpp"
 #include "screwprop/optimize/solver.hpp"
 
@@ -34,6 +35,10 @@ bool has_optimize_section(const Problem& p);
 /// The top of the payload-window scan (docs/model.md §9.5): the section's payload bound, else 100 x the
 /// empty rover's mass.
 double window_scan_top(const Problem& p);
+
+/// add_payload_window at the problem's scan top, read only when r wants a window (a payload case that holds
+/// empty pays nothing): what `payload`, batch payload cases and Python's payload() call.
+void add_payload_window(PayloadResult& r, const Problem& p, const Substrate& sub);
 
 /// One key of the `optimize:` section as `screwprop keys` and docs/config.md list it.
 struct SectionKeyDoc {

@@ -83,7 +83,10 @@ std::optional<PayloadWindow> payload_window(const Vehicle& v, const Substrate& s
 /// The default top of the window scan: 100 x the empty rover's mass [kg].
 double default_window_scan_top(const Vehicle& v);
 
-/// Fills r.window when r's status calls for one (see payload_window).
+/// Whether r's status calls for a payload window: the empty rover fails (infeasible or immobile).
+bool wants_window(const PayloadResult& r);
+
+/// Fills r.window when wants_window(r) (see payload_window).
 void add_payload_window(PayloadResult& r, const Vehicle& v, const Substrate& sub, double scan_top);
 
 /// The motor torque per drive the rover needs at the result's maximum payload (eq 50; with the tier, with its
