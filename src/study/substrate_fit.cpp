@@ -43,8 +43,7 @@ struct LmFunctor {
 struct LmResult {
   VectorXd x;
   VectorXd r;
-  MatrixXd cov;            // the covariance the fit reports (Covariance below)
-  MatrixXd cov_classical;  // s^2 (J^T J)^-1 at the solution: right only when every reading has the same sd
+  MatrixXd cov;  // the covariance the fit reports: HC3 sandwich or s^2 (J^T J)^-1 (LsqProblem::covariance)
   double s = 0;
   int dof = 0, iterations = 0;
 };
@@ -98,8 +97,7 @@ LmResult solve(const LsqProblem& p, VectorXd x, const char* what) {
         what, qr.rank(), p.nx));
   const MatrixXd inv = (js.transpose() * js).inverse();
   const auto unscale = [&](const MatrixXd& c) { return MatrixXd(norms.cwiseInverse().asDiagonal() * c * norms.cwiseInverse().asDiagonal()); };
-  out.cov_classical = unscale(inv * (out.s * out.s));
-  out.cov = p.covariance == Covariance::sandwich ? unscale(hc3(js, out.r, inv)) : out.cov_classical;
+  out.cov = unscale(p.covariance == Covariance::sandwich ? hc3(js, out.r, inv) : MatrixXd(inv * (out.s * out.s)));
   return out;
 }
 
@@ -109,6 +107,18 @@ double t95(int dof) {
 }
 
 Estimate estimate(double value, double se, int dof) { return {value, se, se * t95(dof)}; }
+
+// A parameter fitted as its logarithm (so that it stays positive): its value and, by the delta method, its
+// standard error value * se(ln value).
+Estimate log_estimate(double log_value, double log_variance, int dof) {
+  const double v = std::exp(log_value);
+  return estimate(v, v * std::sqrt(log_variance), dof);
+}
+
+// Akaike's information criterion of a least-squares fit under Gaussian residuals: N ln(RSS/N) + 2 p.
+double aic(double rss, int points, int parameters) {
+  return points * std::log(rss / points) + 2.0 * parameters;
+}
 
 // Points whose |standardised residual| exceeds the rule's limit.
 std::vector<int> outliers(const VectorXd& r, double s) {
@@ -219,8 +229,7 @@ HumpFit fit_hump(const ShearData& d, const std::vector<ShearCurve>& curves) {
   };
   const LmResult fit = solve(pr, x, "hump (Wong type B)");
   HumpFit out;
-  const double kwv = std::exp(fit.x[0]);
-  out.K_w = {kwv, kwv * std::sqrt(fit.cov(0, 0)), kwv * std::sqrt(fit.cov(0, 0)) * t95(fit.dof)};
+  out.K_w = log_estimate(fit.x[0], fit.cov(0, 0), fit.dof);
   out.K_r = estimate(fit.x[1], std::sqrt(fit.cov(1, 1)), fit.dof);
   for (int k = 0; k < m; ++k) out.peaks.push_back(estimate(fit.x[k + 2], std::sqrt(fit.cov(k + 2, k + 2)), fit.dof));
   std::vector<double> y, r;
@@ -228,7 +237,7 @@ HumpFit fit_hump(const ShearData& d, const std::vector<ShearCurve>& curves) {
   out.r_squared = r_squared(y, r);
   const double ss = fit.r.squaredNorm();
   out.rms_residual = std::sqrt(ss / pr.m);
-  out.aic = pr.m * std::log(ss / pr.m) + 2.0 * pr.nx;
+  out.aic = aic(ss, pr.m, pr.nx);
   out.points = pr.m;
   out.dof = fit.dof;
   return out;
@@ -252,7 +261,7 @@ double runs_test_z(const std::vector<std::vector<double>>& sequences) {
     if (n < 2) continue;
     runs += seq_runs;
     mean += 2 * np * nm / n + 1;
-    var += n > 1 ? 2 * np * nm * (2 * np * nm - n) / (n * n * (n - 1)) : 0;
+    var += 2 * np * nm * (2 * np * nm - n) / (n * n * (n - 1));
     used += static_cast<int>(n);
   }
   return used >= 10 && var > 0 ? (runs - mean) / std::sqrt(var) : kNaN;
@@ -324,8 +333,8 @@ std::vector<double> estimated_weights(const SinkageData& d, const BekkerFit& fir
   MatrixXd a(m, 2);
   VectorXd y(m);
   for (int i = 0; i < m; ++i) a(i, 0) = 1, a(i, 1) = f2[static_cast<std::size_t>(i)], y[i] = r2[static_cast<std::size_t>(i)];
-  // Squared residuals scatter like sd^2 chi^2_1, so the regression is reweighted by 1/sd^4 of the previous
-  // estimate (three rounds; iteratively reweighted least squares for a variance function).
+  // Squared residuals scatter like sd^2 chi^2_1, so after a first unweighted round the regression is reweighted
+  // by 1/sd^4 of the previous estimate, three times (iteratively reweighted least squares for a variance function).
   Eigen::Vector2d ab(y.mean(), 0.0);
   for (int round = 0; round < 4; ++round) {
     VectorXd w(m);
@@ -529,112 +538,109 @@ ShearFit fit_shear(const ShearData& d, ShearStrength strength, Covariance covari
   std::vector<std::vector<double>> janosi_sequences;
   std::vector<double> janosi_fitted, janosi_residuals;
   try {
-  // Janosi-Hanamoto: tau = A_k (1 - exp(-j/K)), one asymptote A_k per test and one K, x = (ln K, A_1..A_m).
-  std::vector<int> index(d.points.size());
-  for (std::size_t i = 0; i < index.size(); ++i) index[i] = static_cast<int>(i);
-  std::map<std::string, int> curve_of;
-  for (int k = 0; k < m; ++k) curve_of[out.curves[static_cast<std::size_t>(k)].test] = k;
-  VectorXd x(m + 1);
-  {
-    std::vector<double> ks;  // per test: where the curve first reaches 63.2 % of its maximum
-    for (int k = 0; k < m; ++k) {
-      const auto& idx = members[out.curves[static_cast<std::size_t>(k)].test];
-      double top = 0, jmax = 0;
-      for (int i : idx) top = std::max(top, d.points[static_cast<std::size_t>(i)].tau), jmax = std::max(jmax, d.points[static_cast<std::size_t>(i)].j);
-      x[k + 1] = top;
-      double prev_j = 0, prev_t = 0;
-      for (int i : idx) {
-        const auto& p = d.points[static_cast<std::size_t>(i)];
-        if (p.tau >= (1 - std::exp(-1.0)) * top) {
-          const double f = p.tau > prev_t ? ((1 - std::exp(-1.0)) * top - prev_t) / (p.tau - prev_t) : 1.0;
-          ks.push_back(std::max(prev_j + f * (p.j - prev_j), 1e-6 * std::max(jmax, 1e-9)));
-          break;
+    // Janosi-Hanamoto: tau = A_k (1 - exp(-j/K)), one asymptote A_k per test and one K, x = (ln K, A_1..A_m).
+    std::vector<int> index(d.points.size());
+    for (std::size_t i = 0; i < index.size(); ++i) index[i] = static_cast<int>(i);
+    std::map<std::string, int> curve_of;
+    for (int k = 0; k < m; ++k) curve_of[out.curves[static_cast<std::size_t>(k)].test] = k;
+    VectorXd x(m + 1);
+    {
+      std::vector<double> ks;  // per test: where the curve first reaches 63.2 % of its maximum
+      for (int k = 0; k < m; ++k) {
+        const auto& idx = members[out.curves[static_cast<std::size_t>(k)].test];
+        double top = 0, jmax = 0;
+        for (int i : idx) top = std::max(top, d.points[static_cast<std::size_t>(i)].tau), jmax = std::max(jmax, d.points[static_cast<std::size_t>(i)].j);
+        x[k + 1] = top;
+        double prev_j = 0, prev_t = 0;
+        for (int i : idx) {
+          const auto& p = d.points[static_cast<std::size_t>(i)];
+          if (p.tau >= (1 - std::exp(-1.0)) * top) {
+            const double f = p.tau > prev_t ? ((1 - std::exp(-1.0)) * top - prev_t) / (p.tau - prev_t) : 1.0;
+            ks.push_back(std::max(prev_j + f * (p.j - prev_j), 1e-6 * std::max(jmax, 1e-9)));
+            break;
+          }
+          prev_j = p.j, prev_t = p.tau;
         }
-        prev_j = p.j, prev_t = p.tau;
       }
+      std::sort(ks.begin(), ks.end());
+      x[0] = std::log(ks.empty() ? 0.01 : ks[ks.size() / 2]);
     }
-    std::sort(ks.begin(), ks.end());
-    x[0] = std::log(ks.empty() ? 0.01 : ks[ks.size() / 2]);
-  }
-  LmResult fit;
-  for (int pass = 0; pass < 2; ++pass) {
-    std::vector<const ShearPoint*> pts;
-    std::vector<int> cv;
+    LmResult fit;
+    for (int pass = 0; pass < 2; ++pass) {
+      std::vector<const ShearPoint*> pts;
+      std::vector<int> cv;
+      for (int i : index) {
+        pts.push_back(&d.points[static_cast<std::size_t>(i)]);
+        cv.push_back(curve_of[pts.back()->test]);
+      }
+      if (static_cast<int>(pts.size()) < m + 2)
+        throw std::invalid_argument(fmt::format("the Janosi-Hanamoto fit needs at least {} readings, has {}", m + 2, pts.size()));
+      LsqProblem pr;
+      pr.m = static_cast<int>(pts.size());
+      pr.nx = m + 1;
+      pr.covariance = covariance;
+      pr.residual = [&](const VectorXd& v, VectorXd& r) {
+        const double kk = std::exp(v[0]);
+        for (int i = 0; i < pr.m; ++i) {
+          const auto* p = pts[static_cast<std::size_t>(i)];
+          r[i] = p->tau - v[cv[static_cast<std::size_t>(i)] + 1] * (1 - std::exp(-p->j / kk));
+        }
+      };
+      pr.jacobian = [&](const VectorXd& v, MatrixXd& j) {
+        const double kk = std::exp(v[0]);
+        j.setZero();
+        for (int i = 0; i < pr.m; ++i) {
+          const auto* p = pts[static_cast<std::size_t>(i)];
+          const int c = cv[static_cast<std::size_t>(i)] + 1;
+          const double e = std::exp(-p->j / kk);
+          j(i, 0) = v[c] * e * p->j / kk;
+          j(i, c) = -(1 - e);
+        }
+      };
+      fit = solve(pr, x, "Janosi-Hanamoto");
+      x = fit.x;
+      const auto bad = outliers(fit.r, fit.s);
+      if (pass == 1 || bad.empty()) break;
+      std::vector<int> keep;
+      for (int k = 0; k < static_cast<int>(index.size()); ++k) {
+        if (std::find(bad.begin(), bad.end(), k) != bad.end())
+          out.k_dropped.push_back({d.points[static_cast<std::size_t>(index[static_cast<std::size_t>(k)])].row, fit.r[k] / fit.s});
+        else
+          keep.push_back(index[static_cast<std::size_t>(k)]);
+      }
+      index = keep;
+    }
+    const double kk = std::exp(x[0]);
+    out.K = log_estimate(x[0], fit.cov(0, 0), fit.dof);
+    for (int k = 0; k < m; ++k)
+      out.curves[static_cast<std::size_t>(k)].tau_max = estimate(x[k + 1], std::sqrt(fit.cov(k + 1, k + 1)), fit.dof);
+    out.k_s = fit.s;
+    out.k_dof = fit.dof;
+    out.k_points = static_cast<int>(index.size());
+    out.k_iterations = fit.iterations;
+    out.k_residuals.assign(d.points.size(), 0.0);
+    out.k_used.assign(d.points.size(), false);
+    std::vector<double> ty, tr;
     for (int i : index) {
-      pts.push_back(&d.points[static_cast<std::size_t>(i)]);
-      cv.push_back(curve_of[pts.back()->test]);
+      const auto& p = d.points[static_cast<std::size_t>(i)];
+      const double ri = p.tau - x[curve_of[p.test] + 1] * (1 - std::exp(-p.j / kk));
+      out.k_residuals[static_cast<std::size_t>(i)] = ri;
+      out.k_used[static_cast<std::size_t>(i)] = true;
+      ty.push_back(p.tau);
+      tr.push_back(ri);
     }
-    if (static_cast<int>(pts.size()) < m + 2)
-      throw std::invalid_argument(fmt::format("the Janosi-Hanamoto fit needs at least {} readings, has {}", m + 2, pts.size()));
-    LsqProblem pr;
-    pr.m = static_cast<int>(pts.size());
-    pr.nx = m + 1;
-    pr.covariance = covariance;
-    pr.residual = [&](const VectorXd& v, VectorXd& r) {
-      const double kk = std::exp(v[0]);
-      for (int i = 0; i < pr.m; ++i) {
-        const auto* p = pts[static_cast<std::size_t>(i)];
-        r[i] = p->tau - v[cv[static_cast<std::size_t>(i)] + 1] * (1 - std::exp(-p->j / kk));
-      }
-    };
-    pr.jacobian = [&](const VectorXd& v, MatrixXd& j) {
-      const double kk = std::exp(v[0]);
-      j.setZero();
-      for (int i = 0; i < pr.m; ++i) {
-        const auto* p = pts[static_cast<std::size_t>(i)];
-        const int c = cv[static_cast<std::size_t>(i)] + 1;
-        const double e = std::exp(-p->j / kk);
-        j(i, 0) = v[c] * e * p->j / kk;
-        j(i, c) = -(1 - e);
-      }
-    };
-    fit = solve(pr, x, "Janosi-Hanamoto");
-    x = fit.x;
-    const auto bad = outliers(fit.r, fit.s);
-    if (pass == 1 || bad.empty()) break;
-    std::vector<int> keep;
-    for (int k = 0; k < static_cast<int>(index.size()); ++k) {
-      if (std::find(bad.begin(), bad.end(), k) != bad.end())
-        out.k_dropped.push_back({d.points[static_cast<std::size_t>(index[static_cast<std::size_t>(k)])].row, fit.r[k] / fit.s});
-      else
-        keep.push_back(index[static_cast<std::size_t>(k)]);
+    out.k_r_squared = r_squared(ty, tr);
+    double ss = 0;
+    for (double v : tr) ss += v * v;
+    out.k_rms_residual = std::sqrt(ss / static_cast<double>(tr.size()));
+    janosi_sequences.assign(static_cast<std::size_t>(m), {});
+    for (int i : index) {   // the readings are in file order, within a test by displacement (the reader checks it)
+      const auto& p = d.points[static_cast<std::size_t>(i)];
+      janosi_sequences[static_cast<std::size_t>(curve_of[p.test])].push_back(out.k_residuals[static_cast<std::size_t>(i)]);
+      janosi_fitted.push_back(p.tau - out.k_residuals[static_cast<std::size_t>(i)]);
     }
-    index = keep;
-  }
-  const double kk = std::exp(x[0]);
-  out.K = {kk, kk * std::sqrt(fit.cov(0, 0)), kk * std::sqrt(fit.cov(0, 0)) * t95(fit.dof)};
-  for (int k = 0; k < m; ++k)
-    out.curves[static_cast<std::size_t>(k)].tau_max = estimate(x[k + 1], std::sqrt(fit.cov(k + 1, k + 1)), fit.dof);
-  out.k_s = fit.s;
-  out.k_dof = fit.dof;
-  out.k_points = static_cast<int>(index.size());
-  out.k_iterations = fit.iterations;
-  out.k_residuals.assign(d.points.size(), 0.0);
-  out.k_used.assign(d.points.size(), false);
-  std::vector<double> ty, tr;
-  for (int i : index) {
-    const auto& p = d.points[static_cast<std::size_t>(i)];
-    const double ri = p.tau - x[curve_of[p.test] + 1] * (1 - std::exp(-p.j / kk));
-    out.k_residuals[static_cast<std::size_t>(i)] = ri;
-    out.k_used[static_cast<std::size_t>(i)] = true;
-    ty.push_back(p.tau);
-    tr.push_back(ri);
-  }
-  out.k_r_squared = r_squared(ty, tr);
-  double ss = 0;
-  for (double v : tr) ss += v * v;
-  out.k_rms_residual = std::sqrt(ss / static_cast<double>(tr.size()));
-  std::vector<std::vector<double>> sequences(static_cast<std::size_t>(m));
-  std::vector<double> fitted;
-  for (int i : index) {   // the readings are in file order, within a test by displacement (the reader checks it)
-    const auto& p = d.points[static_cast<std::size_t>(i)];
-    sequences[static_cast<std::size_t>(curve_of[p.test])].push_back(out.k_residuals[static_cast<std::size_t>(i)]);
-    fitted.push_back(p.tau - out.k_residuals[static_cast<std::size_t>(i)]);
-  }
-  out.k_aic = static_cast<double>(tr.size()) * std::log(ss / static_cast<double>(tr.size())) + 2.0 * (m + 1);
-  janosi_sequences = sequences;
-  janosi_fitted = fitted;
-  janosi_residuals = tr;
+    out.k_aic = aic(ss, static_cast<int>(tr.size()), m + 1);
+    janosi_residuals = std::move(tr);
   } catch (const std::invalid_argument&) {
     // A humped curve can leave Janosi-Hanamoto without a K (the fit runs off to K -> 0); with a hump asked for
     // or allowed, the hump fit answers instead.
