@@ -39,7 +39,9 @@ SinkageData synthetic_sinkage(std::uint64_t seed, double sd = kSdP) {
   return d;
 }
 
-ShearData synthetic_shear(std::uint64_t seed) {
+// Janosi-Hanamoto curves at four normal pressures, each reading with Gaussian noise of sd `sd_of(tau)`.
+template <class Sd>
+ShearData synthetic_shear_with(std::uint64_t seed, Sd sd_of) {
   Normal g(seed);
   ShearData d;
   d.file = "synthetic";
@@ -48,11 +50,16 @@ ShearData synthetic_shear(std::uint64_t seed) {
     const double tmax = kC + sigma * std::tan(kPhi);
     for (int i = 0; i <= 25; ++i) {
       const double j = 0.004 * i;  // to 10 K: the last reading is the asymptote to 5e-5
-      d.points.push_back({std::to_string(sigma), sigma, j, tmax * (1 - std::exp(-j / kK)) + kSdTau * g(), row++});
+      const double t = tmax * (1 - std::exp(-j / kK));
+      d.points.push_back({std::to_string(sigma), sigma, j, t + sd_of(t) * g(), row++});
     }
   }
   d.normal_pressures = 4;
   return d;
+}
+
+ShearData synthetic_shear(std::uint64_t seed) {
+  return synthetic_shear_with(seed, [](double) { return kSdTau; });
 }
 
 bool covers(const Estimate& e, double truth) { return std::abs(e.value - truth) <= e.ci95; }
@@ -177,21 +184,8 @@ SinkageData synthetic_sinkage_noise(std::uint64_t seed, Noise n) {
 }
 
 ShearData synthetic_shear_noise(std::uint64_t seed, Noise n) {
-  Normal g(seed);
-  ShearData d;
-  d.file = "synthetic";
-  int row = 2;
-  for (double sigma : {10e3, 20e3, 40e3, 60e3}) {
-    const double tmax = kC + sigma * std::tan(kPhi);
-    for (int i = 0; i <= 25; ++i) {
-      const double j = 0.004 * i;
-      const double t = tmax * (1 - std::exp(-j / kK));
-      const double add = n == Noise::proportional ? 0.0 : kSdTau / 2, rel = n == Noise::additive ? 0.0 : 0.02;
-      d.points.push_back({std::to_string(sigma), sigma, j, t + std::hypot(add, rel * t) * g(), row++});
-    }
-  }
-  d.normal_pressures = 4;
-  return d;
+  const double add = n == Noise::proportional ? 0.0 : kSdTau / 2, rel = n == Noise::additive ? 0.0 : 0.02;
+  return synthetic_shear_with(seed, [&](double t) { return std::hypot(add, rel * t); });
 }
 
 struct Coverage {
